@@ -1,0 +1,101 @@
+//! The goal message (client -> service): one end-effector pose per chain.
+
+use iceoryx2::prelude::*;
+
+use crate::capacity::MAX_CHAINS;
+use crate::pose::PoseMsg;
+
+/// Frame a chain goal is expressed in (`ChainGoal::frame` on the wire).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[repr(u32)]
+pub enum GoalFrame {
+    /// Absolute pose in the robot's base frame.
+    #[default]
+    Base = 0,
+    /// Offset from the end-effector pose at the starting configuration: position added in the
+    /// base frame, rotation applied on the left (`R = dR * R0`).
+    RelativeToStart = 1,
+}
+
+impl GoalFrame {
+    /// Reads the wire value; `None` for an unknown frame.
+    #[must_use]
+    pub const fn from_wire(v: u32) -> Option<Self> {
+        match v {
+            0 => Some(Self::Base),
+            1 => Some(Self::RelativeToStart),
+            _ => None,
+        }
+    }
+}
+
+/// The goal of one chain.
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("cik.ChainGoal.v1")]
+#[repr(C)]
+pub struct ChainGoal {
+    /// Target pose of the chain's tip link.
+    pub pose: PoseMsg,
+    /// How to read `pose`: a [`GoalFrame`] as `u32`.
+    pub frame: u32,
+    /// Padding, always zero.
+    pub reserved: u32,
+}
+
+/// A goal for every chain, sampled at one instant. Latest value wins.
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("cik.Goal.v1")]
+#[repr(C)]
+pub struct Goal {
+    /// Sequence number chosen by the client; the solution answering it repeats it.
+    pub seq: u64,
+    /// When the goal was sampled (ns, `CLOCK_MONOTONIC`).
+    pub stamp_ns: u64,
+    /// Number of valid entries in `chains`.
+    pub chain_count: u32,
+    /// Padding, always zero.
+    pub reserved: u32,
+    /// Per-chain goals; only the first `chain_count` are read.
+    pub chains: [ChainGoal; MAX_CHAINS],
+}
+
+impl Goal {
+    /// The valid chain goals; a `chain_count` beyond capacity is clamped, never trusted.
+    #[must_use]
+    pub fn chains(&self) -> &[ChainGoal] {
+        let n = (self.chain_count as usize).min(MAX_CHAINS);
+        &self.chains[..n]
+    }
+}
+
+const _: () = assert!(size_of::<ChainGoal>() == 64);
+const _: () = assert!(size_of::<Goal>() == 24 + 64 * MAX_CHAINS);
+const _: () = assert!(align_of::<Goal>() == 8);
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chain_count_beyond_capacity_is_clamped() {
+        let goal = Goal {
+            chain_count: u32::MAX,
+            ..Goal::default()
+        };
+        assert_eq!(goal.chains().len(), MAX_CHAINS);
+        let goal = Goal {
+            chain_count: 1,
+            ..Goal::default()
+        };
+        assert_eq!(goal.chains().len(), 1);
+    }
+
+    #[test]
+    #[allow(unsafe_code)]
+    fn type_names_are_versioned() {
+        // SAFETY: `type_name` is unsafe only for implementors, who promise a unique name;
+        // calling it has no precondition.
+        let name = unsafe { <Goal as ZeroCopySend>::type_name() };
+        assert_eq!(name, "cik.Goal.v1");
+    }
+}

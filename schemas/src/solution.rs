@@ -1,0 +1,83 @@
+//! The solution message (service -> clients): joint positions answering a goal.
+
+use iceoryx2::prelude::*;
+
+use crate::capacity::MAX_DOF;
+
+/// Status bits of a solution.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
+#[type_name("cik.SolutionFlags.v1")]
+#[repr(C)]
+pub struct SolutionFlags(pub u32);
+
+impl SolutionFlags {
+    /// The optimizer met its tolerance.
+    pub const CONVERGED: u32 = 1 << 0;
+    /// The optimizer stopped at its iteration cap.
+    pub const ITERATION_CAP: u32 = 1 << 1;
+    /// The optimizer stopped at its time cap.
+    pub const TIME_CAP: u32 = 1 << 2;
+    /// The goal was rejected (not finite, unknown chain); the previous goal was kept.
+    pub const GOAL_REJECTED: u32 = 1 << 3;
+    /// A link is within the near-collision margin of an obstacle.
+    pub const NEAR_COLLISION: u32 = 1 << 4;
+    /// No new goal arrived since the last solution.
+    pub const STALE_GOAL: u32 = 1 << 5;
+    /// The goal is out of reach: best effort.
+    pub const OUT_OF_REACH: u32 = 1 << 6;
+
+    /// Whether every bit of `mask` is set.
+    #[must_use]
+    pub fn contains(self, mask: u32) -> bool {
+        self.0 & mask == mask
+    }
+}
+
+/// Joint positions answering one goal.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[type_name("cik.Solution.v1")]
+#[repr(C)]
+pub struct Solution {
+    /// Sequence number of the goal this answers.
+    pub goal_seq: u64,
+    /// When the goal was read (ns, `CLOCK_MONOTONIC`).
+    pub goal_read_ns: u64,
+    /// When the solution was published (ns, `CLOCK_MONOTONIC`).
+    pub published_ns: u64,
+    /// Time spent in the solver (ns).
+    pub solve_time_ns: u64,
+    /// Smallest distance from a link to an obstacle (m); `+inf` with no obstacle.
+    pub min_distance_m: f64,
+    /// Status bits, see [`SolutionFlags`].
+    pub flags: SolutionFlags,
+    /// Number of valid entries in `q`.
+    pub dof: u32,
+    /// Joint positions (rad or m) in the robot's joint order.
+    pub q: [f64; MAX_DOF],
+}
+
+impl Default for Solution {
+    fn default() -> Self {
+        Self {
+            goal_seq: 0,
+            goal_read_ns: 0,
+            published_ns: 0,
+            solve_time_ns: 0,
+            min_distance_m: f64::INFINITY,
+            flags: SolutionFlags::default(),
+            dof: 0,
+            q: [0.0; MAX_DOF],
+        }
+    }
+}
+
+impl Solution {
+    /// The valid joint positions; a `dof` beyond capacity is clamped.
+    #[must_use]
+    pub fn q(&self) -> &[f64] {
+        &self.q[..(self.dof as usize).min(MAX_DOF)]
+    }
+}
+
+const _: () = assert!(size_of::<Solution>() == 48 + 8 * MAX_DOF);
+const _: () = assert!(align_of::<Solution>() == 8);

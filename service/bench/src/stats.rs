@@ -1,0 +1,47 @@
+//! Summary statistics of timing samples and the machine they were taken on.
+
+use serde::Serialize;
+
+/// Median, percentiles and extremes of a sample, in the sample's unit.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Summary {
+    pub mean: f64,
+    pub median: f64,
+    pub p99: f64,
+    pub max: f64,
+}
+
+impl Summary {
+    /// Summarises `samples` (sorted in place). Empty input gives zeros.
+    pub fn of(samples: &mut [f64]) -> Self {
+        if samples.is_empty() {
+            return Self {
+                mean: 0.0,
+                median: 0.0,
+                p99: 0.0,
+                max: 0.0,
+            };
+        }
+        samples.sort_by(f64::total_cmp);
+        let at = |p: f64| samples[((samples.len() - 1) as f64 * p).round() as usize];
+        Self {
+            mean: samples.iter().sum::<f64>() / samples.len() as f64,
+            median: at(0.5),
+            p99: at(0.99),
+            max: samples[samples.len() - 1],
+        }
+    }
+}
+
+/// The CPU model name from `/proc/cpuinfo`, for the record.
+pub fn cpu_model() -> String {
+    std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split(':').nth(1))
+                .map(|m| m.trim().to_string())
+        })
+        .unwrap_or_else(|| "unknown".into())
+}

@@ -1,0 +1,32 @@
+//! CollisionIK engine: robot kinematics, collision scene, objective terms and the per-instant
+//! solver. Pure math: no IPC, no unsafe code, no allocation per solve.
+//!
+//! # Numeric types
+//!
+//! Everything here is `f64`. Kinematics and the optimizer need it: gradients are checked
+//! against finite differences to 1e-5 and poses against independent references to 1e-9 m,
+//! which `f32` cannot resolve. The vector types are glam's `DVec3`/`DMat3`/`DQuat` (glam
+//! 0.33, the one parry's `glamx` builds on, so there is a single glam in the tree); the
+//! collision scene uses `parry3d-f64`, parry3d's 64-bit build, so link frames pass to the
+//! distance queries with no conversion. nalgebra is used for the dense linear algebra
+//! (decompositions) that glam does not offer.
+//!
+//! # Layers
+//!
+//! `robot` (model, forward kinematics, Jacobians) is at the bottom; the robot package
+//! (`cik.toml`, [`Robot`]) sits on it.
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+mod config;
+mod robot;
+
+pub use config::{
+    CONFIG_FILE, ChainConfig, CollisionConfig, Robot, RobotConfig, RobotLoadError, SceneConfig,
+    SphereConfig, WeightsConfig, resolve_robot_dir, robot_search_path,
+};
+pub use glam;
+pub use robot::{
+    Chain, ChainSpec, DofMismatchError, Joint, JointKind, Kinematics, Link, LinkCollision,
+    LinkGeometry, LinkId, Pose, RobotModel, UrdfLoadError,
+};

@@ -1,0 +1,13 @@
+//! Robot model layer: URDF loading, link tree, forward kinematics and Jacobians.
+
+mod error;
+mod kinematics;
+mod model;
+mod pose;
+
+pub use error::UrdfLoadError;
+pub use kinematics::{DofMismatchError, Kinematics};
+pub use model::{
+    Chain, ChainSpec, Joint, JointKind, Link, LinkCollision, LinkGeometry, LinkId, RobotModel,
+};
+pub use pose::Pose;

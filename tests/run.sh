@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# The single test command: lint, build, every Rust test, and the Python-side checks.
+# Installs what it needs itself (a venv in .venv, Python packages from PyPI).
+set -euo pipefail
+
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+venv="${CIK_VENV:-$root/.venv}"
+
+step() { printf '\n==> %s\n' "$*"; }
+
+step "python venv ($venv)"
+if [ ! -x "$venv/bin/python" ]; then
+    python3 -m venv "$venv"
+fi
+"$venv/bin/python" -m pip install --quiet --upgrade pip
+"$venv/bin/python" -m pip install --quiet -r tests/python/requirements.txt maturin mypy
+
+step "cargo fmt --check"
+cargo fmt --all -- --check
+
+step "cargo clippy -D warnings"
+cargo clippy --workspace --all-targets -- -D warnings
+
+step "cargo doc"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
+
+step "cargo test"
+cargo test --workspace
+
+step "release binaries"
+cargo build --release -p cik-bench -p cik-service
+export CIK_BENCH="$root/target/release/cik-bench"
+"$CIK_BENCH" fk --robot ur5 --calls 20000 --json > /dev/null
+
+step "python package (maturin, pip install ./client-py)"
+"$venv/bin/python" -m pip install --quiet ./client-py
+"$venv/bin/python" -m mypy.stubtest collisionik._native
+
+step "pytest"
+"$venv/bin/python" -m pytest -q tests/python client-py/tests
