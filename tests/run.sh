@@ -35,7 +35,7 @@ export CIK_BENCH="$root/target/release/cik-bench"
 
 step "python package (maturin, pip install ./client-py)"
 "$venv/bin/python" -m pip install --quiet ./client-py
-"$venv/bin/python" -m mypy.stubtest collisionik._native
+"$venv/bin/python" -m mypy.stubtest collisionik
 
 step "pytest"
 "$venv/bin/python" -m pytest -q tests/python client-py/tests

@@ -1,5 +1,7 @@
 """Type stubs of the native module of `collisionik`."""
 
+__all__ = ["MAX_CHAINS", "SCHEMA_VERSION", "topic"]
+
 SCHEMA_VERSION: int
 """Version of the message layouts; a service with another version is refused."""
 

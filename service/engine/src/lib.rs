@@ -14,19 +14,34 @@
 //! # Layers
 //!
 //! `robot` (model, forward kinematics, Jacobians) is at the bottom; the robot package
-//! (`cik.toml`, [`Robot`]) sits on it.
+//! (`cik.toml`, [`Robot`]) sits on it; `objective` (one file per term) reads the kinematics;
+//! `optimizer` sees only slices and callbacks; `solver` ties them together.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
 mod config;
+mod groove;
+mod objective;
+mod optimizer;
 mod robot;
+mod solver;
 
 pub use config::{
     CONFIG_FILE, ChainConfig, CollisionConfig, Robot, RobotConfig, RobotLoadError, SceneConfig,
     SphereConfig, WeightsConfig, resolve_robot_dir, robot_search_path,
 };
 pub use glam;
+pub use groove::Groove;
+pub use objective::{
+    EeOrientation, EePosition, JointLimits, MinAcceleration, MinJerk, MinVelocity, Objective,
+    Singularity, Term, TermValues, Weights,
+};
+pub use optimizer::{BoxOptimizer, Budget, OptimizerReport, ProjectedLbfgs, Termination};
 pub use robot::{
     Chain, ChainSpec, DofMismatchError, Joint, JointKind, Kinematics, Link, LinkCollision,
     LinkGeometry, LinkId, Pose, RobotModel, UrdfLoadError,
+};
+pub use solver::{
+    EeGoal, GoalFrame, Mode, ResetError, SettingsError, SolveError, SolveStatus, Solver,
+    SolverCreateError, SolverSettings,
 };

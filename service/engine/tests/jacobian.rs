@@ -1,26 +1,12 @@
 //! The analytic geometric Jacobian against central finite differences of forward kinematics.
 
 use cik_engine::glam::{DMat3, DQuat, DVec3};
-use cik_engine::{Kinematics, Robot, RobotModel};
-use rand::{Rng, SeedableRng};
+mod common;
+
+use cik_engine::Kinematics;
+use common::{ROBOTS, random_q, robot};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-
-const ROBOTS: [&str; 5] = ["ur5", "sawyer", "jaco7", "iiwa7", "hubo8"];
-
-fn robot(name: &str) -> Robot {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../robots")
-        .join(name);
-    Robot::from_dir(&dir).unwrap_or_else(|e| panic!("{name}: {e}"))
-}
-
-fn random_q(model: &RobotModel, rng: &mut ChaCha8Rng) -> Vec<f64> {
-    model
-        .joints()
-        .iter()
-        .map(|j| rng.random_range(j.lower.max(-3.1)..=j.upper.min(3.1)))
-        .collect()
-}
 
 /// Rotation vector `w` with `exp([w]) = r`.
 fn log_so3(r: DMat3) -> DVec3 {

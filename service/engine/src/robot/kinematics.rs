@@ -15,6 +15,25 @@ pub struct DofMismatchError {
     pub found: usize,
 }
 
+/// `r * Rot(axis, angle)`, with the cheap column rotation for a principal axis.
+#[inline]
+fn rotate_about(r: &DMat3, axis: DVec3, angle: f64) -> DMat3 {
+    let (sin, cos) = angle.sin_cos();
+    let turn = |a: DVec3, b: DVec3| (a * cos + b * sin, b * cos - a * sin);
+    if axis == DVec3::Z {
+        let (x, y) = turn(r.x_axis, r.y_axis);
+        DMat3::from_cols(x, y, r.z_axis)
+    } else if axis == DVec3::Y {
+        let (z, x) = turn(r.z_axis, r.x_axis);
+        DMat3::from_cols(x, r.y_axis, z)
+    } else if axis == DVec3::X {
+        let (y, z) = turn(r.y_axis, r.z_axis);
+        DMat3::from_cols(r.x_axis, y, z)
+    } else {
+        *r * DMat3::from_axis_angle(axis, angle)
+    }
+}
+
 /// Link frames and joint axes of one configuration, in the base frame.
 ///
 /// Created once per model with [`Kinematics::new`] and refilled by [`Kinematics::update`]
@@ -64,14 +83,21 @@ impl Kinematics {
                 Some(p) => self.link_poses[p],
                 None => Pose::IDENTITY,
             };
-            let frame = parent.mul(&link.origin);
+            let frame = if link.origin_is_translation {
+                Pose {
+                    rotation: parent.rotation,
+                    translation: parent.transform_point(link.origin.translation),
+                }
+            } else {
+                parent.mul(&link.origin)
+            };
             self.link_poses[i] = match link.motion {
                 Motion::Fixed => frame,
                 Motion::Revolute { axis, dof } => {
                     self.joint_axes[dof] = frame.rotation * axis;
                     self.joint_origins[dof] = frame.translation;
                     Pose {
-                        rotation: frame.rotation * DMat3::from_axis_angle(axis, q[dof]),
+                        rotation: rotate_about(&frame.rotation, axis, q[dof]),
                         translation: frame.translation,
                     }
                 }

@@ -122,6 +122,8 @@ pub struct Link {
     /// Collision elements from the URDF (meshes are skipped).
     pub collision: Vec<LinkCollision>,
     pub(crate) origin: Pose,
+    /// Whether `origin` has no rotation (FK then skips a matrix product).
+    pub(crate) origin_is_translation: bool,
     pub(crate) motion: Motion,
     /// Degrees of freedom on the path from the base to this link, base first.
     pub(crate) dof_path: Vec<usize>,
@@ -219,6 +221,7 @@ impl RobotModel {
                 joint_name: None,
                 collision: link_collision(urdf_links[base])?,
                 origin: Pose::IDENTITY,
+                origin_is_translation: true,
                 motion: Motion::Fixed,
                 dof_path: Vec::new(),
             }],
@@ -382,6 +385,7 @@ impl RobotModel {
                 .transpose()?
                 .unwrap_or_default(),
             origin,
+            origin_is_translation: rpy == [0.0; 3],
             motion,
             dof_path,
         });

@@ -1,0 +1,64 @@
+//! What every term reads: configuration, kinematics, tip Jacobians, history and goals.
+
+use glam::{DMat3, DVec3};
+
+use crate::robot::{Kinematics, LinkId, RobotModel};
+
+/// Per-chain state at the configuration being evaluated.
+#[derive(Debug, Clone)]
+pub(crate) struct ChainState {
+    /// Tip link.
+    pub tip: LinkId,
+    /// Tip position (m).
+    pub position: DVec3,
+    /// Tip rotation.
+    pub rotation: DMat3,
+    /// Geometric Jacobian of the tip, one `[v; w]` column per dof.
+    pub jacobian: Vec<[f64; 6]>,
+    /// Goal position (m), base frame.
+    pub goal_position: DVec3,
+    /// Goal rotation, base frame.
+    pub goal_rotation: DMat3,
+}
+
+/// The last three solutions, newest first (`q1` is the previous solution).
+#[derive(Debug, Clone)]
+pub(crate) struct History {
+    pub q1: Vec<f64>,
+    pub q2: Vec<f64>,
+    pub q3: Vec<f64>,
+}
+
+impl History {
+    pub fn new(q: &[f64]) -> Self {
+        Self {
+            q1: q.to_vec(),
+            q2: q.to_vec(),
+            q3: q.to_vec(),
+        }
+    }
+
+    /// Forgets the motion: every entry becomes `q`.
+    pub fn reset(&mut self, q: &[f64]) {
+        self.q1.copy_from_slice(q);
+        self.q2.copy_from_slice(q);
+        self.q3.copy_from_slice(q);
+    }
+
+    /// Shifts in a new solution.
+    pub fn push(&mut self, q: &[f64]) {
+        std::mem::swap(&mut self.q3, &mut self.q2);
+        std::mem::swap(&mut self.q2, &mut self.q1);
+        self.q1.copy_from_slice(q);
+    }
+}
+
+/// Everything a term may read while evaluating one configuration.
+#[derive(Debug)]
+pub(crate) struct EvalContext<'a> {
+    pub model: &'a RobotModel,
+    pub kin: &'a Kinematics,
+    pub q: &'a [f64],
+    pub history: &'a History,
+    pub chains: &'a [ChainState],
+}

@@ -1,0 +1,42 @@
+//! `JointLimits`: a soft penalty that rises in the band next to each joint's limits.
+
+use super::EvalContext;
+
+/// `sum_i u_i^2`, where `u_i` in `[0, 1]` is how far joint `i` has entered the band of width
+/// `band` (a fraction of its range) next to either limit. Zero in the interior and 1 per joint
+/// at a limit, so it is already on the groove's scale. Joints without finite limits are skipped.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointLimits {
+    /// Band width as a fraction of the joint's range.
+    pub band: f64,
+}
+
+impl Default for JointLimits {
+    fn default() -> Self {
+        Self { band: 0.1 }
+    }
+}
+
+impl JointLimits {
+    /// Adds `weight * d value / dq` to `grad` and returns the unweighted value.
+    pub(crate) fn eval(&self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
+        let mut value = 0.0;
+        for ((joint, &q), g) in ctx.model.joints().iter().zip(ctx.q).zip(grad.iter_mut()) {
+            let range = joint.upper - joint.lower;
+            if !range.is_finite() || range <= 0.0 {
+                continue;
+            }
+            let width = self.band * range;
+            let (u, du) = if q > joint.upper - width {
+                ((q - (joint.upper - width)) / width, 1.0 / width)
+            } else if q < joint.lower + width {
+                (((joint.lower + width) - q) / width, -1.0 / width)
+            } else {
+                continue;
+            };
+            value += u * u;
+            *g += weight * 2.0 * u * du;
+        }
+        value
+    }
+}

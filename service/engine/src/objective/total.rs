@@ -1,0 +1,194 @@
+//! The weighted sum of all terms, evaluated with its gradient at one configuration.
+
+use glam::{DMat3, DVec3};
+
+use super::{
+    ChainState, EeOrientation, EePosition, EvalContext, History, JointLimits, MinAcceleration,
+    MinJerk, MinVelocity, Singularity, Term, TermValues, Weights,
+};
+use crate::robot::{Kinematics, RobotModel};
+
+/// The per-instant objective `sum_j w_j * term_j(q)`, with every buffer it needs.
+///
+/// Built once per robot; [`Objective::evaluate`] allocates nothing.
+#[derive(Debug, Clone)]
+pub struct Objective {
+    kin: Kinematics,
+    chains: Vec<ChainState>,
+    pub(crate) history: History,
+    /// Weight per term as used (after the mode is applied).
+    pub(crate) weights: Weights,
+    /// Values of the last evaluation.
+    pub(crate) values: TermValues,
+    /// End-effector position term.
+    pub ee_position: EePosition,
+    /// End-effector orientation term.
+    pub ee_orientation: EeOrientation,
+    /// Joint velocity term.
+    pub min_velocity: MinVelocity,
+    /// Joint acceleration term.
+    pub min_acceleration: MinAcceleration,
+    /// Joint jerk term.
+    pub min_jerk: MinJerk,
+    /// Soft joint-limit term.
+    pub joint_limits: JointLimits,
+    /// Singularity term.
+    pub singularity: Singularity,
+}
+
+impl Objective {
+    /// An objective for `model`, its history filled with `q0`, goals at the pose of `q0`.
+    ///
+    /// `log_manipulability_floor[c]` is the singularity threshold `ln m_min` of chain `c`.
+    #[must_use]
+    pub fn new(
+        model: &RobotModel,
+        q0: &[f64],
+        weights: Weights,
+        log_manipulability_floor: Vec<f64>,
+    ) -> Self {
+        let n = model.dof();
+        let mut kin = Kinematics::new(model);
+        let _ = kin.update(model, q0);
+        let chains = model
+            .chains()
+            .iter()
+            .map(|c| {
+                let pose = *kin.link_pose(c.tip);
+                ChainState {
+                    tip: c.tip,
+                    position: pose.translation,
+                    rotation: pose.rotation,
+                    jacobian: vec![[0.0; 6]; n],
+                    goal_position: pose.translation,
+                    goal_rotation: pose.rotation,
+                }
+            })
+            .collect();
+        Self {
+            kin,
+            chains,
+            history: History::new(q0),
+            weights,
+            values: TermValues::default(),
+            ee_position: EePosition::default(),
+            ee_orientation: EeOrientation::default(),
+            min_velocity: MinVelocity::default(),
+            min_acceleration: MinAcceleration::default(),
+            min_jerk: MinJerk::default(),
+            joint_limits: JointLimits::default(),
+            singularity: Singularity::new(log_manipulability_floor, n),
+        }
+    }
+
+    /// Shifts `q` into the motion history as the newest solution.
+    pub fn record(&mut self, q: &[f64]) {
+        self.history.push(q);
+    }
+
+    /// Sets the goal of chain `c` (base frame).
+    pub fn set_goal(&mut self, c: usize, position: DVec3, rotation: DMat3) {
+        self.chains[c].goal_position = position;
+        self.chains[c].goal_rotation = rotation;
+    }
+
+    /// Weights in use.
+    #[must_use]
+    pub fn weights(&self) -> &Weights {
+        &self.weights
+    }
+
+    /// Sets the weights in use.
+    pub fn set_weights(&mut self, weights: Weights) {
+        self.weights = weights;
+    }
+
+    /// Unweighted term values of the last evaluation.
+    #[must_use]
+    pub fn values(&self) -> &TermValues {
+        &self.values
+    }
+
+    /// Kinematics of the last evaluated configuration.
+    #[must_use]
+    pub fn kinematics(&self) -> &Kinematics {
+        &self.kin
+    }
+
+    /// Tip position error (m) and rotation error (rad) of chain `c` at the last evaluation.
+    #[must_use]
+    pub fn chain_error(&self, c: usize) -> (f64, f64) {
+        let s = &self.chains[c];
+        let e = super::ee_orientation::rotation_error(s.rotation * s.goal_rotation.transpose());
+        ((s.position - s.goal_position).length(), e.length())
+    }
+
+    /// Objective value at `q`; writes its gradient into `grad`.
+    ///
+    /// # Panics
+    /// If `q` or `grad` does not have one entry per dof.
+    pub fn evaluate(&mut self, model: &RobotModel, q: &[f64], grad: &mut [f64]) -> f64 {
+        self.evaluate_terms(model, q, grad, &Term::ALL)
+    }
+
+    /// Like [`Objective::evaluate`] but over `terms` only (each still at its weight), e.g. to
+    /// check one term's gradient alone.
+    ///
+    /// # Panics
+    /// If `q` or `grad` does not have one entry per dof.
+    pub fn evaluate_terms(
+        &mut self,
+        model: &RobotModel,
+        q: &[f64],
+        grad: &mut [f64],
+        terms: &[Term],
+    ) -> f64 {
+        assert_eq!(q.len(), model.dof(), "one value per dof");
+        assert_eq!(grad.len(), model.dof(), "one gradient entry per dof");
+        self.kin
+            .update(model, q)
+            .expect("q has one value per dof (checked above)");
+        let need_jacobian = [Term::EePosition, Term::EeOrientation, Term::Singularity]
+            .iter()
+            .any(|t| terms.contains(t) && self.weights.get(*t) > 0.0);
+        for chain in &mut self.chains {
+            let pose = self.kin.link_pose(chain.tip);
+            chain.position = pose.translation;
+            chain.rotation = pose.rotation;
+            if need_jacobian {
+                self.kin
+                    .jacobian(model, chain.tip, chain.position, &mut chain.jacobian);
+            }
+        }
+        grad.fill(0.0);
+        self.values = TermValues::default();
+        let ctx = EvalContext {
+            model,
+            kin: &self.kin,
+            q,
+            history: &self.history,
+            chains: &self.chains,
+        };
+        let mut total = 0.0;
+        for &term in terms {
+            let w = self.weights.get(term);
+            if w <= 0.0 {
+                continue;
+            }
+            let v = match term {
+                Term::EePosition => self.ee_position.eval(&ctx, w, grad),
+                Term::EeOrientation => self.ee_orientation.eval(&ctx, w, grad),
+                Term::MinVelocity => self.min_velocity.eval(&ctx, w, grad),
+                Term::MinAcceleration => self.min_acceleration.eval(&ctx, w, grad),
+                Term::MinJerk => self.min_jerk.eval(&ctx, w, grad),
+                Term::JointLimits => self.joint_limits.eval(&ctx, w, grad),
+                Term::Singularity => self.singularity.eval(&ctx, w, grad),
+                // The collision terms join with the collision scene.
+                Term::SelfCollision | Term::EnvCollision => 0.0,
+            };
+            self.values.0[term as usize] = v;
+            total += w * v;
+        }
+        total
+    }
+}

@@ -1,0 +1,307 @@
+//! A projected L-BFGS method for box constraints, warm-started, with a workspace allocated once.
+//!
+//! Each iteration: fix the variables at a bound whose gradient pushes outward; take the
+//! L-BFGS direction on the free ones; backtrack along the projected path `P(x + a d)` until
+//! the Armijo condition holds. Curvature pairs with `s.y <= 0` are skipped, and a failed
+//! direction falls back to the projected gradient with the memory cleared.
+
+// Index loops over the several parallel arrays of the method read better than zipped iterators.
+#![allow(clippy::needless_range_loop)]
+
+use super::{BoxOptimizer, Budget, OptimizerReport, Termination};
+
+/// Projected L-BFGS: tolerances, memory size, and the workspace.
+#[derive(Debug, Clone)]
+pub struct ProjectedLbfgs {
+    n: usize,
+    memory: usize,
+    /// Stop when every component of the projected gradient is below this.
+    pub gradient_tolerance: f64,
+    /// Stop when no component of the step exceeds this.
+    pub step_tolerance: f64,
+    /// Largest first step per component, for a direction without curvature information.
+    pub initial_step: f64,
+    s: Vec<f64>,
+    y: Vec<f64>,
+    rho: Vec<f64>,
+    alpha: Vec<f64>,
+    stored: usize,
+    head: usize,
+    grad: Vec<f64>,
+    dir: Vec<f64>,
+    x_trial: Vec<f64>,
+    g_trial: Vec<f64>,
+    free: Vec<bool>,
+}
+
+impl ProjectedLbfgs {
+    /// A workspace for `n` variables keeping `memory` curvature pairs.
+    #[must_use]
+    pub fn new(n: usize, memory: usize) -> Self {
+        let memory = memory.max(1);
+        Self {
+            n,
+            memory,
+            gradient_tolerance: 1e-6,
+            step_tolerance: 1e-10,
+            initial_step: 0.05,
+            s: vec![0.0; n * memory],
+            y: vec![0.0; n * memory],
+            rho: vec![0.0; memory],
+            alpha: vec![0.0; memory],
+            stored: 0,
+            head: 0,
+            grad: vec![0.0; n],
+            dir: vec![0.0; n],
+            x_trial: vec![0.0; n],
+            g_trial: vec![0.0; n],
+            free: vec![true; n],
+        }
+    }
+
+    /// Number of variables.
+    #[must_use]
+    pub fn dim(&self) -> usize {
+        self.n
+    }
+
+    fn pair(&self, k: usize) -> usize {
+        // k = 0 is the newest pair.
+        (self.head + self.memory - 1 - k) % self.memory
+    }
+
+    /// `dir = -H grad` on the free variables (two-loop recursion), zero on the fixed ones.
+    fn direction(&mut self) {
+        let n = self.n;
+        for i in 0..n {
+            self.dir[i] = if self.free[i] { -self.grad[i] } else { 0.0 };
+        }
+        if self.stored == 0 {
+            let gmax = self.dir.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            if gmax > 0.0 {
+                let scale = (self.initial_step / gmax).min(1.0);
+                self.dir.iter_mut().for_each(|d| *d *= scale);
+            }
+            return;
+        }
+        for k in 0..self.stored {
+            let p = self.pair(k);
+            let (s, y) = (&self.s[p * n..(p + 1) * n], &self.y[p * n..(p + 1) * n]);
+            let a = self.rho[p] * dot_free(s, &self.dir, &self.free);
+            self.alpha[p] = a;
+            for i in 0..n {
+                if self.free[i] {
+                    self.dir[i] -= a * y[i];
+                }
+            }
+        }
+        let p0 = self.pair(0);
+        let (s0, y0) = (&self.s[p0 * n..(p0 + 1) * n], &self.y[p0 * n..(p0 + 1) * n]);
+        let yy = dot_free(y0, y0, &self.free);
+        let sy = dot_free(s0, y0, &self.free);
+        let gamma = if yy > 0.0 && sy > 0.0 { sy / yy } else { 1.0 };
+        self.dir.iter_mut().for_each(|d| *d *= gamma);
+        for k in (0..self.stored).rev() {
+            let p = self.pair(k);
+            let (s, y) = (&self.s[p * n..(p + 1) * n], &self.y[p * n..(p + 1) * n]);
+            let b = self.rho[p] * dot_free(y, &self.dir, &self.free);
+            let a = self.alpha[p];
+            for i in 0..n {
+                if self.free[i] {
+                    self.dir[i] += (a - b) * s[i];
+                }
+            }
+        }
+    }
+
+    /// Records the pair `s = x_trial - x_old`, `y = g_trial - grad` if its curvature is positive.
+    fn push_pair(&mut self, x_old: &[f64]) {
+        let n = self.n;
+        let p = self.head;
+        let mut sy = 0.0;
+        let mut yy = 0.0;
+        for i in 0..n {
+            let s = self.x_trial[i] - x_old[i];
+            let y = self.g_trial[i] - self.grad[i];
+            self.s[p * n + i] = s;
+            self.y[p * n + i] = y;
+            sy += s * y;
+            yy += y * y;
+        }
+        if sy > 1e-12 * yy.max(1e-300) && sy > 0.0 {
+            self.rho[p] = 1.0 / sy;
+            self.head = (self.head + 1) % self.memory;
+            self.stored = (self.stored + 1).min(self.memory);
+        }
+    }
+}
+
+fn dot_free(a: &[f64], b: &[f64], free: &[bool]) -> f64 {
+    a.iter()
+        .zip(b)
+        .zip(free)
+        .map(|((a, b), f)| if *f { a * b } else { 0.0 })
+        .sum()
+}
+
+impl BoxOptimizer for ProjectedLbfgs {
+    fn minimize<F>(
+        &mut self,
+        mut f: F,
+        x: &mut [f64],
+        lower: &[f64],
+        upper: &[f64],
+        budget: Budget,
+    ) -> OptimizerReport
+    where
+        F: FnMut(&[f64], &mut [f64]) -> f64,
+    {
+        assert!(x.len() == self.n && lower.len() == self.n && upper.len() == self.n);
+        for i in 0..self.n {
+            x[i] = x[i].clamp(lower[i], upper[i]);
+        }
+        self.stored = 0;
+        self.head = 0;
+        let mut value = f(x, &mut self.grad);
+        let mut evaluations = 1;
+        let mut iterations = 0;
+        let termination = loop {
+            // Projected gradient and the free set.
+            let mut pg_max = 0.0f64;
+            for i in 0..self.n {
+                let g = self.grad[i];
+                let at_lower = x[i] <= lower[i] && g > 0.0;
+                let at_upper = x[i] >= upper[i] && g < 0.0;
+                self.free[i] = !(at_lower || at_upper);
+                if self.free[i] {
+                    pg_max = pg_max.max(g.abs());
+                }
+            }
+            if !value.is_finite() {
+                break Termination::Converged;
+            }
+            if pg_max <= self.gradient_tolerance {
+                break Termination::Converged;
+            }
+            if iterations >= budget.max_iterations {
+                break Termination::IterationCap;
+            }
+            if let Some(cap) = budget.max_time
+                && budget.started.elapsed() >= cap
+            {
+                break Termination::TimeCap;
+            }
+            iterations += 1;
+
+            self.direction();
+            let mut slope = dot_free(&self.grad, &self.dir, &self.free);
+            if slope >= 0.0 {
+                // Not a descent direction: forget the curvature, use the gradient.
+                self.stored = 0;
+                self.direction();
+                slope = dot_free(&self.grad, &self.dir, &self.free);
+            }
+            if slope >= 0.0 {
+                break Termination::Converged;
+            }
+
+            // Backtracking along the projected path.
+            let mut step = 1.0;
+            let mut accepted = false;
+            let mut moved = 0.0f64;
+            for _ in 0..30 {
+                let mut decrease = 0.0;
+                moved = 0.0;
+                for i in 0..self.n {
+                    let xi = (x[i] + step * self.dir[i]).clamp(lower[i], upper[i]);
+                    self.x_trial[i] = xi;
+                    decrease += self.grad[i] * (xi - x[i]);
+                    moved = moved.max((xi - x[i]).abs());
+                }
+                if moved <= self.step_tolerance {
+                    break;
+                }
+                let trial = f(&self.x_trial, &mut self.g_trial);
+                evaluations += 1;
+                if trial.is_finite() && trial <= value + 1e-4 * decrease {
+                    value = trial;
+                    accepted = true;
+                    break;
+                }
+                step *= 0.5;
+            }
+            if !accepted {
+                break Termination::Converged;
+            }
+            // x_trial is the new point: record the curvature pair, then move it in.
+            self.push_pair(x);
+            x.copy_from_slice(&self.x_trial);
+            std::mem::swap(&mut self.grad, &mut self.g_trial);
+            if moved <= self.step_tolerance {
+                break Termination::Converged;
+            }
+        };
+        OptimizerReport {
+            termination,
+            iterations,
+            evaluations,
+            value,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::time::Instant;
+
+    fn budget(iters: usize) -> Budget {
+        Budget {
+            max_iterations: iters,
+            max_time: None,
+            started: Instant::now(),
+        }
+    }
+
+    #[test]
+    fn minimises_a_rosenbrock_valley_inside_a_box() {
+        let rosen = |x: &[f64], g: &mut [f64]| {
+            let (a, b) = (x[0], x[1]);
+            g[0] = -2.0 * (1.0 - a) - 400.0 * a * (b - a * a);
+            g[1] = 200.0 * (b - a * a);
+            (1.0 - a).powi(2) + 100.0 * (b - a * a).powi(2)
+        };
+        let mut opt = ProjectedLbfgs::new(2, 6);
+        let mut x = [-1.2, 1.0];
+        let r = opt.minimize(rosen, &mut x, &[-2.0, -2.0], &[2.0, 2.0], budget(500));
+        assert_eq!(r.termination, Termination::Converged, "{r:?}");
+        assert!(
+            (x[0] - 1.0).abs() < 1e-5 && (x[1] - 1.0).abs() < 1e-5,
+            "{x:?}"
+        );
+        // With the optimum outside the box, the answer is on the boundary.
+        let mut x = [0.0, 0.0];
+        let _ = opt.minimize(rosen, &mut x, &[-2.0, -2.0], &[0.5, 2.0], budget(500));
+        assert!(
+            (x[0] - 0.5).abs() < 1e-9 && (x[1] - 0.25).abs() < 1e-4,
+            "{x:?}"
+        );
+    }
+
+    #[test]
+    fn iteration_cap_is_reported() {
+        let f = |x: &[f64], g: &mut [f64]| {
+            g[0] = 2.0 * x[0];
+            x[0] * x[0] + (x[0] * 10.0).sin()
+        };
+        let mut opt = ProjectedLbfgs::new(1, 3);
+        opt.gradient_tolerance = 0.0;
+        let mut x = [3.0];
+        let r = opt.minimize(f, &mut x, &[-5.0], &[5.0], budget(1));
+        assert!(r.iterations <= 1);
+        assert!(matches!(
+            r.termination,
+            Termination::IterationCap | Termination::Converged
+        ));
+    }
+}

@@ -1,0 +1,13 @@
+//! The per-instant solver: goals in, a joint configuration out, inside joint and velocity limits.
+
+mod error;
+mod goal;
+mod settings;
+mod solve;
+mod status;
+
+pub use error::{ResetError, SolveError, SolverCreateError};
+pub use goal::{EeGoal, GoalFrame};
+pub use settings::{Mode, SettingsError, SolverSettings};
+pub use solve::Solver;
+pub use status::SolveStatus;

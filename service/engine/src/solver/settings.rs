@@ -1,0 +1,165 @@
+//! Solver settings: built, validated once, then used; modes of the paper.
+
+use crate::objective::{Term, Weights};
+
+/// Objective modes of the paper.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Mode {
+    /// Every term (CollisionIK).
+    #[default]
+    Cik,
+    /// Position only: orientation weight 0 (CIK-3).
+    Cik3,
+    /// Orientation weight lowered near collision, restored away from it (CIK-A).
+    CikA,
+    /// No environment term (RelaxedIK).
+    Rik,
+}
+
+impl Mode {
+    /// Parses `cik`, `cik3`, `cika`, `rik`.
+    #[must_use]
+    pub fn parse(s: &str) -> Option<Self> {
+        match s.to_ascii_lowercase().as_str() {
+            "cik" => Some(Self::Cik),
+            "cik3" | "cik-3" => Some(Self::Cik3),
+            "cika" | "cik-a" => Some(Self::CikA),
+            "rik" => Some(Self::Rik),
+            _ => None,
+        }
+    }
+
+    /// The weights in force under this mode, given the base weights and the smallest
+    /// link-obstacle distance (m; `+inf` when there is none).
+    #[must_use]
+    pub fn effective_weights(
+        self,
+        base: &Weights,
+        settings: &SolverSettings,
+        min_distance_m: f64,
+    ) -> Weights {
+        let mut w = *base;
+        match self {
+            Self::Cik => {}
+            Self::Cik3 => w.set(Term::EeOrientation, 0.0),
+            Self::Rik => w.set(Term::EnvCollision, 0.0),
+            Self::CikA => {
+                let (near, far) = (settings.adaptive_near_m, settings.adaptive_far_m);
+                let t = ((min_distance_m - near) / (far - near)).clamp(0.0, 1.0);
+                let scale = settings.adaptive_min_scale + (1.0 - settings.adaptive_min_scale) * t;
+                w.set(Term::EeOrientation, base.get(Term::EeOrientation) * scale);
+            }
+        }
+        w
+    }
+}
+
+/// A setting is out of range; names the field.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("solver setting `{field}` is invalid: {reason}")]
+pub struct SettingsError {
+    /// The field.
+    pub field: &'static str,
+    /// Why.
+    pub reason: &'static str,
+}
+
+/// Everything that tunes the solver. Build with `SolverSettings::default()` and the fields
+/// you need, then [`SolverSettings::validate`] (the solver does so on creation).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SolverSettings {
+    /// Time between solves (s): each joint moves at most `v_max * dt_s` per solve.
+    pub dt_s: f64,
+    /// Iteration cap per solve.
+    pub max_iterations: usize,
+    /// Time cap per solve (s); `None` for none.
+    pub max_time_s: Option<f64>,
+    /// Optimizer stops when every projected-gradient component is below this.
+    pub gradient_tolerance: f64,
+    /// Curvature pairs kept by the quasi-Newton method.
+    pub lbfgs_memory: usize,
+    /// Objective mode.
+    pub mode: Mode,
+    /// Base weights per term.
+    pub weights: Weights,
+    /// Singularity floor as a fraction of the manipulability at the starting configuration.
+    pub manipulability_floor_ratio: f64,
+    /// A converged solve farther than this (m) from its position goal is flagged out of reach.
+    pub out_of_reach_m: f64,
+    /// CIK-A: at or below this distance (m) the orientation weight is at its minimum.
+    pub adaptive_near_m: f64,
+    /// CIK-A: at or above this distance (m) the orientation weight is fully restored.
+    pub adaptive_far_m: f64,
+    /// CIK-A: smallest fraction of the orientation weight.
+    pub adaptive_min_scale: f64,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        Self {
+            dt_s: 0.001,
+            max_iterations: 60,
+            max_time_s: Some(0.002),
+            gradient_tolerance: 1e-3,
+            lbfgs_memory: 6,
+            mode: Mode::Cik,
+            weights: Weights::default(),
+            manipulability_floor_ratio: 0.1,
+            out_of_reach_m: 0.02,
+            adaptive_near_m: 0.05,
+            adaptive_far_m: 0.3,
+            adaptive_min_scale: 0.1,
+        }
+    }
+}
+
+impl SolverSettings {
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`SettingsError`] naming the first bad field.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        let positive = |v: f64| v.is_finite() && v > 0.0;
+        let bad = |field, reason| Err(SettingsError { field, reason });
+        if !positive(self.dt_s) {
+            return bad("dt_s", "must be a positive number of seconds");
+        }
+        if self.max_iterations == 0 {
+            return bad("max_iterations", "must be at least 1");
+        }
+        if let Some(t) = self.max_time_s
+            && !positive(t)
+        {
+            return bad("max_time_s", "must be a positive number of seconds");
+        }
+        if !(self.gradient_tolerance.is_finite() && self.gradient_tolerance >= 0.0) {
+            return bad("gradient_tolerance", "must be a non-negative number");
+        }
+        if self.lbfgs_memory == 0 || self.lbfgs_memory > 64 {
+            return bad("lbfgs_memory", "must be between 1 and 64");
+        }
+        if !self.weights.is_valid() {
+            return bad("weights", "every weight must be a non-negative number");
+        }
+        if !(self.manipulability_floor_ratio.is_finite() && self.manipulability_floor_ratio >= 0.0)
+        {
+            return bad(
+                "manipulability_floor_ratio",
+                "must be a non-negative number",
+            );
+        }
+        if !positive(self.out_of_reach_m) {
+            return bad("out_of_reach_m", "must be a positive distance");
+        }
+        if !(self.adaptive_near_m >= 0.0
+            && self.adaptive_far_m > self.adaptive_near_m
+            && self.adaptive_far_m.is_finite())
+        {
+            return bad("adaptive_far_m", "must exceed adaptive_near_m >= 0");
+        }
+        if !(0.0..=1.0).contains(&self.adaptive_min_scale) {
+            return bad("adaptive_min_scale", "must be in [0, 1]");
+        }
+        Ok(())
+    }
+}

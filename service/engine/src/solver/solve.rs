@@ -1,0 +1,317 @@
+//! `Solver`: owns the model, the objective and the optimizer workspace; one `solve` per instant.
+
+use std::time::{Duration, Instant};
+
+use glam::DMat3;
+
+use super::{
+    EeGoal, GoalFrame, Mode, ResetError, SolveError, SolveStatus, SolverCreateError, SolverSettings,
+};
+use crate::config::Robot;
+use crate::objective::{Objective, Singularity, Weights};
+use crate::optimizer::{BoxOptimizer, Budget, ProjectedLbfgs, Termination};
+use crate::robot::{DofMismatchError, Kinematics, Pose, RobotModel};
+
+/// The per-instant CollisionIK solver.
+///
+/// Everything is allocated in [`Solver::new`]; [`Solver::solve`] allocates nothing. Each
+/// solve is warm-started from the previous solution and bounded, per joint, by the joint
+/// limits intersected with `q_prev +- v_max * dt`, so no output ever leaves the joint or
+/// velocity limits.
+#[derive(Debug, Clone)]
+pub struct Solver {
+    model: RobotModel,
+    settings: SolverSettings,
+    objective: Objective,
+    optimizer: ProjectedLbfgs,
+    start_poses: Vec<Pose>,
+    q: Vec<f64>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    grad: Vec<f64>,
+    min_distance_m: f64,
+}
+
+impl Solver {
+    /// A solver for `model` starting at configuration `start`.
+    ///
+    /// # Errors
+    /// [`SolverCreateError`] for invalid settings, a start outside the limits, or a robot
+    /// without joints.
+    pub fn new(
+        model: RobotModel,
+        start: &[f64],
+        settings: SolverSettings,
+    ) -> Result<Self, SolverCreateError> {
+        settings.validate()?;
+        let n = model.dof();
+        if n == 0 {
+            return Err(SolverCreateError::NoJoint);
+        }
+        check_configuration(&model, start)?;
+        let mut kin = Kinematics::new(&model);
+        kin.update(&model, start).map_err(ResetError::from)?;
+        let start_poses: Vec<Pose> = model
+            .chains()
+            .iter()
+            .map(|c| *kin.link_pose(c.tip))
+            .collect();
+        // Singularity floor per chain: a fraction of the starting manipulability. With fewer
+        // than six joints J J^T is always singular, so the term is off (floor -inf).
+        let mut jac = vec![[0.0; 6]; n];
+        let floors = model
+            .chains()
+            .iter()
+            .map(|c| {
+                kin.jacobian(&model, c.tip, kin.link_pose(c.tip).translation, &mut jac);
+                match Singularity::log_manipulability(&jac, 1e-9) {
+                    Some((s, _))
+                        if c.dofs.len() >= 6 && settings.manipulability_floor_ratio > 0.0 =>
+                    {
+                        s + settings.manipulability_floor_ratio.ln()
+                    }
+                    _ => f64::NEG_INFINITY,
+                }
+            })
+            .collect();
+        let mut objective = Objective::new(&model, start, settings.weights, floors);
+        objective.set_weights(settings.mode.effective_weights(
+            &settings.weights,
+            &settings,
+            f64::INFINITY,
+        ));
+        let mut optimizer = ProjectedLbfgs::new(n, settings.lbfgs_memory);
+        optimizer.gradient_tolerance = settings.gradient_tolerance;
+        Ok(Self {
+            model,
+            objective,
+            optimizer,
+            start_poses,
+            q: start.to_vec(),
+            lower: vec![0.0; n],
+            upper: vec![0.0; n],
+            grad: vec![0.0; n],
+            min_distance_m: f64::INFINITY,
+            settings,
+        })
+    }
+
+    /// A solver for a loaded robot: its starting configuration and `cik.toml` weights.
+    ///
+    /// # Errors
+    /// As [`Solver::new`].
+    pub fn for_robot(
+        robot: &Robot,
+        mut settings: SolverSettings,
+    ) -> Result<Self, SolverCreateError> {
+        settings.weights = Weights::from_config(&robot.config.weights);
+        Self::new(robot.model.clone(), &robot.config.start, settings)
+    }
+
+    /// The robot model.
+    #[must_use]
+    pub fn model(&self) -> &RobotModel {
+        &self.model
+    }
+
+    /// The settings in use.
+    #[must_use]
+    pub fn settings(&self) -> &SolverSettings {
+        &self.settings
+    }
+
+    /// The last solution (or the configuration of the last reset).
+    #[must_use]
+    pub fn current(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// Tip pose of chain `c` at the starting configuration: the origin of relative goals.
+    #[must_use]
+    pub fn start_pose(&self, c: usize) -> &Pose {
+        &self.start_poses[c]
+    }
+
+    /// The objective (term parameters may be tuned through it).
+    pub fn objective_mut(&mut self) -> &mut Objective {
+        &mut self.objective
+    }
+
+    /// Moves the solver to `q` and forgets the motion history (velocity, acceleration, jerk).
+    ///
+    /// # Errors
+    /// [`ResetError`] if `q` has the wrong length, is not finite or is outside the limits.
+    pub fn reset(&mut self, q: &[f64]) -> Result<(), ResetError> {
+        check_configuration(&self.model, q)?;
+        self.q.copy_from_slice(q);
+        self.objective.history.reset(q);
+        Ok(())
+    }
+
+    /// Sets the base weights (the mode is applied on top). Finite, non-negative weights only;
+    /// others are ignored and `false` returned.
+    pub fn set_weights(&mut self, weights: Weights) -> bool {
+        if !weights.is_valid() {
+            return false;
+        }
+        self.settings.weights = weights;
+        self.apply_mode();
+        true
+    }
+
+    /// Switches the objective mode.
+    pub fn set_mode(&mut self, mode: Mode) {
+        self.settings.mode = mode;
+        self.apply_mode();
+    }
+
+    /// Changes the time between solves (s); ignored unless positive and finite.
+    pub fn set_dt(&mut self, dt_s: f64) -> bool {
+        if dt_s.is_finite() && dt_s > 0.0 {
+            self.settings.dt_s = dt_s;
+            true
+        } else {
+            false
+        }
+    }
+
+    fn apply_mode(&mut self) {
+        let w = self.settings.mode.effective_weights(
+            &self.settings.weights,
+            &self.settings,
+            self.min_distance_m,
+        );
+        self.objective.set_weights(w);
+    }
+
+    /// Solves one instant: writes the configuration that best meets `goals` (one per chain)
+    /// into `out` and makes it the new warm start.
+    ///
+    /// # Errors
+    /// [`SolveError`] for malformed goals or output; then `out` and the solver state are
+    /// untouched, and the previous solution stays in force.
+    pub fn solve(&mut self, goals: &[EeGoal], out: &mut [f64]) -> Result<SolveStatus, SolveError> {
+        let started = Instant::now();
+        let n = self.model.dof();
+        if goals.len() != self.start_poses.len() {
+            return Err(SolveError::GoalCount {
+                expected: self.start_poses.len(),
+                found: goals.len(),
+            });
+        }
+        if out.len() != n {
+            return Err(SolveError::OutputLength {
+                expected: n,
+                found: out.len(),
+            });
+        }
+        for (c, g) in goals.iter().enumerate() {
+            if !(g.position_m.is_finite() && g.rotation.is_finite()) {
+                return Err(SolveError::GoalNotFinite { chain: c });
+            }
+            if g.rotation.length() < 1e-6 {
+                return Err(SolveError::ZeroQuaternion { chain: c });
+            }
+        }
+        for (c, g) in goals.iter().enumerate() {
+            let r = DMat3::from_quat(g.rotation.normalize());
+            let (p, r) = match g.frame {
+                GoalFrame::Base => (g.position_m, r),
+                GoalFrame::RelativeToStart => {
+                    let s = &self.start_poses[c];
+                    (s.translation + g.position_m, r * s.rotation)
+                }
+            };
+            self.objective.set_goal(c, p, r);
+        }
+        if self.settings.mode == Mode::CikA {
+            self.apply_mode();
+        }
+
+        let dt = self.settings.dt_s;
+        for (i, joint) in self.model.joints().iter().enumerate() {
+            let step = joint.velocity_limit * dt;
+            let lo = joint.lower.max(self.q[i] - step);
+            let hi = joint.upper.min(self.q[i] + step);
+            // q is inside the limits, so lo <= q <= hi.
+            self.lower[i] = lo.min(self.q[i]);
+            self.upper[i] = hi.max(self.q[i]);
+        }
+
+        out.copy_from_slice(&self.q);
+        let budget = Budget {
+            max_iterations: self.settings.max_iterations,
+            max_time: self.settings.max_time_s.map(Duration::from_secs_f64),
+            started,
+        };
+        let model = &self.model;
+        let objective = &mut self.objective;
+        let report = self.optimizer.minimize(
+            |x, g| objective.evaluate(model, x, g),
+            out,
+            &self.lower,
+            &self.upper,
+            budget,
+        );
+
+        let fell_back = out.iter().any(|v| !v.is_finite());
+        if fell_back {
+            out.copy_from_slice(&self.q);
+        }
+        for ((v, lo), hi) in out.iter_mut().zip(&self.lower).zip(&self.upper) {
+            *v = v.clamp(*lo, *hi);
+        }
+        // Term values and errors at the output itself (the optimizer's last call may have
+        // been a rejected trial point).
+        let objective_value = self.evaluate_at(out);
+        let mut position_error_m = 0.0f64;
+        let mut rotation_error_rad = 0.0f64;
+        for c in 0..self.start_poses.len() {
+            let (p, r) = self.objective.chain_error(c);
+            position_error_m = position_error_m.max(p);
+            rotation_error_rad = rotation_error_rad.max(r);
+        }
+        self.q.copy_from_slice(out);
+        self.objective.history.push(out);
+        Ok(SolveStatus {
+            termination: report.termination,
+            iterations: report.iterations,
+            evaluations: report.evaluations + 1,
+            objective: objective_value,
+            terms: *self.objective.values(),
+            position_error_m,
+            rotation_error_rad,
+            out_of_reach: report.termination == Termination::Converged
+                && position_error_m > self.settings.out_of_reach_m,
+            fell_back,
+        })
+    }
+
+    fn evaluate_at(&mut self, q: &[f64]) -> f64 {
+        self.objective.evaluate(&self.model, q, &mut self.grad)
+    }
+}
+
+fn check_configuration(model: &RobotModel, q: &[f64]) -> Result<(), ResetError> {
+    if q.len() != model.dof() {
+        return Err(DofMismatchError {
+            expected: model.dof(),
+            found: q.len(),
+        }
+        .into());
+    }
+    for (i, (joint, &v)) in model.joints().iter().zip(q).enumerate() {
+        if !v.is_finite() {
+            return Err(ResetError::NotFinite { joint: i });
+        }
+        if v < joint.lower || v > joint.upper {
+            return Err(ResetError::OutsideLimits {
+                joint: i,
+                value: v,
+                lower: joint.lower,
+                upper: joint.upper,
+            });
+        }
+    }
+    Ok(())
+}
