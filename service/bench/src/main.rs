@@ -1,7 +1,10 @@
 //! `cik-bench`: benchmarks of the CollisionIK engine and the paper's experiments; JSON out.
 
+mod cloud;
 mod fk;
+mod hull;
 mod path;
+mod scene;
 mod solve;
 mod stats;
 
@@ -22,6 +25,10 @@ struct Cli {
 enum Command {
     /// Forward kinematics: time per call, or the poses of given configurations.
     Fk(fk::FkArgs),
+    /// Build and simplify the convex hull of a point cloud.
+    Hull(hull::HullArgs),
+    /// Broad-phase cost as the obstacle count grows.
+    Scene(scene::SceneArgs),
     /// Solve along a goal path: time per solve and motion quality.
     Solve(solve::SolveArgs),
 }
@@ -30,5 +37,7 @@ fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Fk(args) => fk::run(&args),
         Command::Solve(args) => solve::run(&args),
+        Command::Hull(args) => hull::run(&args),
+        Command::Scene(args) => scene::run(&args),
     }
 }

@@ -3,7 +3,11 @@
 use std::time::Instant;
 
 use anyhow::{Context, bail};
-use cik_engine::{Mode, Robot, Solver, SolverSettings, Termination};
+use cik_engine::glam::{DMat3, DVec3};
+use cik_engine::{
+    ConvexHull, HullSettings, Mode, Obstacle, ObstacleShape, Pose, Robot, Solver, SolverSettings,
+    Term, Termination,
+};
 use serde_json::json;
 
 use crate::path::PathKind;
@@ -16,6 +20,8 @@ pub enum SceneKind {
     Free,
     /// BENCH.md's four static spheres (ur5 and sawyer).
     Spheres4,
+    /// 100 hulls of the `--cloud` point cloud (2x), on rings around the robot.
+    Bunnies100,
 }
 
 /// Arguments of `cik-bench solve`.
@@ -45,6 +51,21 @@ pub struct SolveArgs {
     /// Iteration cap per solve.
     #[arg(long)]
     max_iterations: Option<usize>,
+    /// Optimizer tolerance on the projected gradient.
+    #[arg(long)]
+    gradient_tolerance: Option<f64>,
+    /// Override a term weight, e.g. `--weight singularity=0` (repeatable).
+    #[arg(long = "weight", value_name = "TERM=W")]
+    weights: Vec<String>,
+    /// Point cloud for --scene bunnies100 (one x,y,z per line).
+    #[arg(long)]
+    cloud: Option<std::path::PathBuf>,
+    /// Scale of the cloud.
+    #[arg(long, default_value_t = 2.0)]
+    cloud_scale: f64,
+    /// Write one CSV line per solve (k, errors, iterations, q) to this file.
+    #[arg(long)]
+    trace: Option<std::path::PathBuf>,
     /// Print JSON (the only format).
     #[arg(long)]
     json: bool,
@@ -70,9 +91,73 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
     if let Some(m) = args.max_iterations {
         settings.max_iterations = m;
     }
+    if let Some(t) = args.gradient_tolerance {
+        settings.gradient_tolerance = t;
+    }
+    settings.scene.capacity = settings.scene.capacity.max(128);
     let mut solver = Solver::for_robot(&robot, settings).context("building the solver")?;
+    let mut weights = solver.settings().weights;
+    for spec in &args.weights {
+        let (name, value) = spec.split_once('=').context("--weight takes TERM=W")?;
+        let term = Term::ALL
+            .into_iter()
+            .find(|t| t.name() == name)
+            .with_context(|| format!("unknown term `{name}`"))?;
+        weights.set(
+            term,
+            value
+                .parse()
+                .with_context(|| format!("bad weight `{value}`"))?,
+        );
+    }
+    if !solver.set_weights(weights) {
+        bail!("weights must be finite and non-negative");
+    }
+    if args.scene == SceneKind::Spheres4 {
+        let scene = robot
+            .config
+            .scene
+            .iter()
+            .find(|s| s.name == "spheres4")
+            .context("no spheres4 scene")?;
+        for (i, sphere) in scene.sphere.iter().enumerate() {
+            let pose = Pose::new(DMat3::IDENTITY, DVec3::from_array(sphere.center_m));
+            let obstacle = Obstacle {
+                id: i as u32,
+                shape: ObstacleShape::Sphere {
+                    radius_m: sphere.radius_m,
+                },
+                pose,
+            };
+            solver.scene_mut().add(obstacle)?;
+        }
+    }
+    let mut hull_build_ms = Vec::new();
+    if args.scene == SceneKind::Bunnies100 {
+        let path = args
+            .cloud
+            .as_ref()
+            .context("--scene bunnies100 needs --cloud FILE")?;
+        let cloud = crate::cloud::read_cloud(path, args.cloud_scale)?;
+        // Centre the cloud on its own centroid so a pose places the bunny's middle.
+        let c = cloud.iter().copied().sum::<DVec3>() / cloud.len() as f64;
+        let cloud: Vec<DVec3> = cloud.into_iter().map(|p| p - c).collect();
+        for (i, pose) in bunny_ring_poses().into_iter().enumerate() {
+            let hull = ConvexHull::build(&cloud, &HullSettings::default())?;
+            hull_build_ms.push(hull.build_time_s * 1e3);
+            solver.scene_mut().add(Obstacle {
+                id: i as u32,
+                shape: ObstacleShape::hull(hull),
+                pose,
+            })?;
+        }
+    }
     let n = solver.model().dof();
     let start = *solver.start_pose(0);
+    let mut env_collisions = 0usize;
+    let mut self_collisions = 0usize;
+    let mut min_clearance = f64::INFINITY;
+    let mut min_self = f64::INFINITY;
     let mut q = vec![0.0; n];
     let mut prev = robot.config.start.clone();
     let mut times_us = Vec::with_capacity(args.instants);
@@ -83,6 +168,12 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
     let mut max_step_ratio = 0.0f64;
     let mut capped = 0usize;
     let mut goals = [args.path.goal(&start, 0, args.period)];
+    let mut trace = match &args.trace {
+        Some(p) => Some(std::io::BufWriter::new(
+            std::fs::File::create(p).with_context(|| format!("creating {}", p.display()))?,
+        )),
+        None => None,
+    };
     for k in 0..args.instants {
         goals[0] = args.path.goal(&start, k + 1, args.period);
         let t0 = Instant::now();
@@ -91,6 +182,14 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
         pos_err.push(status.position_error_m);
         rot_err.push(status.rotation_error_rad);
         iterations.push(status.iterations as f64);
+        if status.min_distance_m < 0.0 {
+            env_collisions += 1;
+        }
+        if status.self_distance_m < 0.0 {
+            self_collisions += 1;
+        }
+        min_clearance = min_clearance.min(status.min_distance_m);
+        min_self = min_self.min(status.self_distance_m);
         if status.termination != Termination::Converged {
             capped += 1;
         }
@@ -100,6 +199,19 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
             max_step_ratio = max_step_ratio.max(step / (joint.velocity_limit * args.dt));
         }
         prev.copy_from_slice(&q);
+        if let Some(w) = trace.as_mut() {
+            use std::io::Write;
+            let qs: Vec<String> = q.iter().map(|v| format!("{v:.6}")).collect();
+            writeln!(
+                w,
+                "{k},{:.6e},{:.6e},{},{:?},{}",
+                status.position_error_m,
+                status.rotation_error_rad,
+                status.iterations,
+                status.termination,
+                qs.join(",")
+            )?;
+        }
     }
     let solve_us = Summary::of(&mut times_us);
     let pos = Summary::of(&mut pos_err);
@@ -107,7 +219,11 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
     let iters = Summary::of(&mut iterations);
     let out = json!({
         "robot": robot.config.name,
-        "scene": match args.scene { SceneKind::Free => "free", SceneKind::Spheres4 => "spheres4" },
+        "scene": match args.scene {
+            SceneKind::Free => "free",
+            SceneKind::Spheres4 => "spheres4",
+            SceneKind::Bunnies100 => "bunnies100",
+        },
         "path": args.path.name(),
         "period": args.period,
         "instants": args.instants,
@@ -120,11 +236,33 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
         "rot_err_rad": {"mean": rot.mean, "median": rot.median, "max": rot.max},
         "max_joint_step_rad": max_step,
         "max_joint_step_over_limit": max_step_ratio,
-        "env_collision_instants": serde_json::Value::Null,
-        "self_collision_instants": serde_json::Value::Null,
-        "min_clearance_m": serde_json::Value::Null,
+        "env_collision_instants": env_collisions,
+        "self_collision_instants": self_collisions,
+        "min_clearance_m": if min_clearance.is_finite() { json!(min_clearance) } else { serde_json::Value::Null },
+        "min_self_clearance_m": if min_self.is_finite() { json!(min_self) } else { serde_json::Value::Null },
+        "obstacles": solver.scene().len(),
+        "hull_build_ms": if hull_build_ms.is_empty() { serde_json::Value::Null } else { json!(Summary::of(&mut hull_build_ms)) },
         "cpu": cpu_model(),
     });
     println!("{}", serde_json::to_string_pretty(&out)?);
     Ok(())
+}
+
+/// 100 poses on three rings around the base: 10 at 1.25 m (some within the 1 m margin of the
+/// arm as it moves), 30 at 2.5 m and 60 at 4 m, at varied heights and yaws.
+pub fn bunny_ring_poses() -> Vec<Pose> {
+    let mut poses = Vec::with_capacity(100);
+    for (count, radius) in [(10usize, 1.25f64), (30, 2.5), (60, 4.0)] {
+        for k in 0..count {
+            let a = 2.0 * std::f64::consts::PI * k as f64 / count as f64 + radius;
+            let z = 0.2 + 0.3 * ((k % 3) as f64);
+            let rot =
+                DMat3::from_rotation_z(a) * DMat3::from_rotation_x(std::f64::consts::FRAC_PI_2);
+            poses.push(Pose::new(
+                rot,
+                DVec3::new(radius * a.cos(), radius * a.sin(), z),
+            ));
+        }
+    }
+    poses
 }

@@ -24,6 +24,7 @@ mod groove;
 mod objective;
 mod optimizer;
 mod robot;
+mod scene;
 mod solver;
 
 pub use config::{
@@ -33,13 +34,19 @@ pub use config::{
 pub use glam;
 pub use groove::Groove;
 pub use objective::{
-    EeOrientation, EePosition, JointLimits, MinAcceleration, MinJerk, MinVelocity, Objective,
-    Singularity, Term, TermValues, Weights,
+    EeOrientation, EePosition, EnvCollision, JointLimits, MinAcceleration, MinJerk, MinVelocity,
+    Objective, SelfCollision, Singularity, Term, TermValues, Weights,
 };
 pub use optimizer::{BoxOptimizer, Budget, OptimizerReport, ProjectedLbfgs, Termination};
 pub use robot::{
     Chain, ChainSpec, DofMismatchError, Joint, JointKind, Kinematics, Link, LinkCollision,
     LinkGeometry, LinkId, Pose, RobotModel, UrdfLoadError,
+};
+pub use scene::{
+    CollisionScene, ConvexHull, EnvPair, HullBuildError, HullSettings, LinkCapsule, Obstacle,
+    ObstacleAddError, ObstacleId, ObstacleShape, ObstacleUpdateError, Proximity, SceneSettings,
+    capsule_obstacle, closest_between_segments, closest_on_segment, fit_link_capsules, pair_cost,
+    self_collision_pairs,
 };
 pub use solver::{
     EeGoal, GoalFrame, Mode, ResetError, SettingsError, SolveError, SolveStatus, Solver,

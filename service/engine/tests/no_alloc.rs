@@ -1,4 +1,5 @@
-//! The solve path allocates nothing: a counting global allocator over 1,000 solves per robot.
+//! The solve path allocates nothing: a counting global allocator over 1,000 solves per robot
+//! and mode, with obstacles of every kind, one moving through the arm (contact included).
 
 mod common;
 
@@ -6,8 +7,10 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use cik_engine::glam::{DQuat, DVec3};
-use cik_engine::{EeGoal, Mode, Solver, SolverSettings};
+use cik_engine::glam::{DMat3, DQuat, DVec3};
+use cik_engine::{
+    ConvexHull, EeGoal, HullSettings, Mode, Obstacle, ObstacleShape, Pose, Solver, SolverSettings,
+};
 use common::{ROBOTS, robot};
 
 /// Counts allocations made by threads that opted in, and passes everything to `System`.
@@ -67,6 +70,50 @@ fn a_thousand_solves_allocate_nothing_after_warm_up() {
             let mut out = vec![0.0; n];
             let mut goals = vec![EeGoal::HOLD_START; solver.model().chains().len()];
             let start = r.config.start.clone();
+            // Obstacles of every kind around the tip, one of them moving every solve.
+            let tip = solver.start_pose(0).translation;
+            let cloud: Vec<DVec3> = (0..200)
+                .map(|i| {
+                    let t = f64::from(i) * 0.7;
+                    DVec3::new(t.sin(), (1.3 * t).cos(), (0.7 * t).sin()) * 0.08
+                })
+                .collect();
+            let hull = ConvexHull::build(&cloud, &HullSettings::default()).unwrap();
+            let at = |d: DVec3| Pose::new(DMat3::IDENTITY, tip + d);
+            let scene = solver.scene_mut();
+            scene
+                .add(Obstacle {
+                    id: 1,
+                    shape: ObstacleShape::Sphere { radius_m: 0.05 },
+                    pose: at(DVec3::new(0.0, 0.2, 0.0)),
+                })
+                .unwrap();
+            scene
+                .add(Obstacle {
+                    id: 2,
+                    shape: ObstacleShape::Box {
+                        half_extents_m: DVec3::splat(0.04),
+                    },
+                    pose: at(DVec3::new(0.0, -0.2, 0.1)),
+                })
+                .unwrap();
+            scene
+                .add(Obstacle {
+                    id: 3,
+                    shape: ObstacleShape::hull(hull),
+                    pose: at(DVec3::new(0.15, 0.0, 0.15)),
+                })
+                .unwrap();
+            scene
+                .add(Obstacle {
+                    id: 4,
+                    shape: ObstacleShape::Capsule {
+                        half_length_m: 0.1,
+                        radius_m: 0.02,
+                    },
+                    pose: at(DVec3::new(-0.2, 0.0, 0.0)),
+                })
+                .unwrap();
             // Warm-up.
             for _ in 0..10 {
                 solver.solve(&goals, &mut out).unwrap();
@@ -79,6 +126,9 @@ fn a_thousand_solves_allocate_nothing_after_warm_up() {
                     DVec3::new(0.1 * t.sin(), 0.2 * (1.0 - t.cos()), 0.05 * t.sin()),
                     DQuat::from_rotation_z(0.3 * t.sin()),
                 );
+                // The sphere sweeps through the arm's space, through contact and out.
+                let sweep = DVec3::new(0.0, 0.2 - 0.0004 * k as f64, 0.0);
+                solver.scene_mut().set_pose(1, at(sweep)).unwrap();
                 solver.solve(&goals, &mut out).unwrap();
                 if k == 500 {
                     solver.reset(&start).unwrap();

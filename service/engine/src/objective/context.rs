@@ -3,6 +3,7 @@
 use glam::{DMat3, DVec3};
 
 use crate::robot::{Kinematics, LinkId, RobotModel};
+use crate::scene::{EnvPair, LinkCapsule};
 
 /// Per-chain state at the configuration being evaluated.
 #[derive(Debug, Clone)]
@@ -61,4 +62,7 @@ pub(crate) struct EvalContext<'a> {
     pub q: &'a [f64],
     pub history: &'a History,
     pub chains: &'a [ChainState],
+    pub capsules: &'a [LinkCapsule],
+    pub self_pairs: &'a [(usize, usize)],
+    pub env_pairs: &'a [EnvPair],
 }

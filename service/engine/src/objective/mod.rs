@@ -7,10 +7,12 @@
 mod context;
 mod ee_orientation;
 mod ee_position;
+mod env_collision;
 mod joint_limits;
 mod min_acceleration;
 mod min_jerk;
 mod min_velocity;
+mod self_collision;
 mod singularity;
 mod term;
 mod total;
@@ -21,8 +23,10 @@ pub use total::Objective;
 
 pub use ee_orientation::EeOrientation;
 pub use ee_position::EePosition;
+pub use env_collision::EnvCollision;
 pub use joint_limits::JointLimits;
 pub use min_acceleration::MinAcceleration;
 pub use min_jerk::MinJerk;
 pub use min_velocity::MinVelocity;
+pub use self_collision::SelfCollision;
 pub use singularity::Singularity;

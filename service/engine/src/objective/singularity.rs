@@ -49,14 +49,18 @@ impl Singularity {
         }
         let chol = a.cholesky()?;
         let l = chol.l_dirty();
-        let log_det: f64 = (0..6).map(|i| l[(i, i)].ln()).sum::<f64>() * 2.0;
-        Some((0.5 * log_det, chol))
+        // ln m = ln sqrt(det A) = sum ln L_ii; one logarithm of the product.
+        let log_m = (0..6).map(|i| l[(i, i)]).product::<f64>().ln();
+        Some((log_m, chol))
     }
 
     /// Adds `weight * d value / dq` to `grad` and returns the unweighted value.
     pub(crate) fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
         let mut value = 0.0;
         for (c, chain) in ctx.chains.iter().enumerate() {
+            if self.log_threshold[c] == f64::NEG_INFINITY {
+                continue;
+            }
             let Some((s, chol)) = Self::log_manipulability(&chain.jacobian, self.damping) else {
                 continue;
             };

@@ -66,7 +66,11 @@ pub struct Weights(pub [f64; Term::COUNT]);
 
 impl Default for Weights {
     /// Our defaults: pose terms dominate, smoothness terms are light (the original weighted
-    /// velocity 7x the pose, which made it lag far behind slow goals).
+    /// velocity 7x the pose, which made it lag far behind slow goals). The environment
+    /// weight is small because its groove is steep: at contact a single pair's gradient is
+    /// about 15x the pose term's largest pull even at 0.001, while farther away it lets the
+    /// arm pass close to obstacles instead of being held off them (measured on BENCH.md's
+    /// spheres4 scene: 3.5 cm mean position error at 0.001, 11 cm at 0.02, 29 cm at 5).
     fn default() -> Self {
         let mut w = [0.0; Term::COUNT];
         w[Term::EePosition as usize] = 50.0;
@@ -76,8 +80,8 @@ impl Default for Weights {
         w[Term::MinJerk as usize] = 0.3;
         w[Term::JointLimits as usize] = 0.5;
         w[Term::Singularity as usize] = 0.2;
-        w[Term::SelfCollision as usize] = 0.01;
-        w[Term::EnvCollision as usize] = 5.0;
+        w[Term::SelfCollision as usize] = 5.0;
+        w[Term::EnvCollision as usize] = 0.001;
         Self(w)
     }
 }

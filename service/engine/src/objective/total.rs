@@ -3,10 +3,11 @@
 use glam::{DMat3, DVec3};
 
 use super::{
-    ChainState, EeOrientation, EePosition, EvalContext, History, JointLimits, MinAcceleration,
-    MinJerk, MinVelocity, Singularity, Term, TermValues, Weights,
+    ChainState, EeOrientation, EePosition, EnvCollision, EvalContext, History, JointLimits,
+    MinAcceleration, MinJerk, MinVelocity, SelfCollision, Singularity, Term, TermValues, Weights,
 };
 use crate::robot::{Kinematics, RobotModel};
+use crate::scene::{EnvPair, LinkCapsule};
 
 /// The per-instant objective `sum_j w_j * term_j(q)`, with every buffer it needs.
 ///
@@ -34,6 +35,13 @@ pub struct Objective {
     pub joint_limits: JointLimits,
     /// Singularity term.
     pub singularity: Singularity,
+    /// Self-collision term.
+    pub self_collision: SelfCollision,
+    /// Environment-collision term.
+    pub env_collision: EnvCollision,
+    capsules: Vec<LinkCapsule>,
+    self_pairs: Vec<(usize, usize)>,
+    env_pairs: Vec<EnvPair>,
 }
 
 impl Objective {
@@ -78,7 +86,48 @@ impl Objective {
             min_jerk: MinJerk::default(),
             joint_limits: JointLimits::default(),
             singularity: Singularity::new(log_manipulability_floor, n),
+            self_collision: SelfCollision::default(),
+            env_collision: EnvCollision::new(n),
+            capsules: Vec::new(),
+            self_pairs: Vec::new(),
+            env_pairs: Vec::new(),
         }
+    }
+
+    /// Sets the link capsules and the capsule pairs the self-collision term checks, and
+    /// sizes the active-pair storage for `max_env_pairs`. Allocates: call at set-up.
+    pub fn set_collision_model(
+        &mut self,
+        capsules: Vec<LinkCapsule>,
+        self_pairs: Vec<(usize, usize)>,
+        max_env_pairs: usize,
+    ) {
+        self.capsules = capsules;
+        self.self_pairs = self_pairs;
+        self.env_pairs = Vec::with_capacity(max_env_pairs);
+    }
+
+    /// Sets the active environment pairs for the next evaluations. Allocation-free up to the
+    /// capacity given to [`Objective::set_collision_model`]; pairs beyond it are dropped.
+    pub fn set_env_pairs(&mut self, pairs: &[EnvPair]) {
+        self.env_pairs.clear();
+        let room = self.env_pairs.capacity();
+        self.env_pairs
+            .extend_from_slice(&pairs[..pairs.len().min(room)]);
+    }
+
+    /// Smallest distance (m) between two checked link capsules at the last evaluation.
+    #[must_use]
+    pub fn self_distance_m(&self) -> f64 {
+        let mut best = f64::INFINITY;
+        for &(i, j) in &self.self_pairs {
+            let (ci, cj) = (&self.capsules[i], &self.capsules[j]);
+            let (a0, a1) = ci.world_segment(self.kin.link_pose(ci.link));
+            let (b0, b1) = cj.world_segment(self.kin.link_pose(cj.link));
+            let (p, r) = crate::scene::closest_between_segments(a0, a1, b0, b1);
+            best = best.min(p.distance(r) - ci.radius_m - cj.radius_m);
+        }
+        best
     }
 
     /// Shifts `q` into the motion history as the newest solution.
@@ -168,6 +217,9 @@ impl Objective {
             q,
             history: &self.history,
             chains: &self.chains,
+            capsules: &self.capsules,
+            self_pairs: &self.self_pairs,
+            env_pairs: &self.env_pairs,
         };
         let mut total = 0.0;
         for &term in terms {
@@ -183,8 +235,8 @@ impl Objective {
                 Term::MinJerk => self.min_jerk.eval(&ctx, w, grad),
                 Term::JointLimits => self.joint_limits.eval(&ctx, w, grad),
                 Term::Singularity => self.singularity.eval(&ctx, w, grad),
-                // The collision terms join with the collision scene.
-                Term::SelfCollision | Term::EnvCollision => 0.0,
+                Term::SelfCollision => self.self_collision.eval(&ctx, w, grad),
+                Term::EnvCollision => self.env_collision.eval(&ctx, w, grad),
             };
             self.values.0[term as usize] = v;
             total += w * v;

@@ -1,6 +1,7 @@
 //! Solver settings: built, validated once, then used; modes of the paper.
 
 use crate::objective::{Term, Weights};
+use crate::scene::SceneSettings;
 
 /// Objective modes of the paper.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -92,6 +93,12 @@ pub struct SolverSettings {
     pub adaptive_far_m: f64,
     /// CIK-A: smallest fraction of the orientation weight.
     pub adaptive_min_scale: f64,
+    /// Broad phase and active set.
+    pub scene: SceneSettings,
+    /// Configurations sampled to build the allowed-collision matrix.
+    pub acm_samples: usize,
+    /// Capsule pairs never closer than this over the samples are not checked (m).
+    pub acm_never_m: f64,
 }
 
 impl Default for SolverSettings {
@@ -100,7 +107,7 @@ impl Default for SolverSettings {
             dt_s: 0.001,
             max_iterations: 60,
             max_time_s: Some(0.002),
-            gradient_tolerance: 1e-3,
+            gradient_tolerance: 1e-2,
             lbfgs_memory: 6,
             mode: Mode::Cik,
             weights: Weights::default(),
@@ -109,6 +116,9 @@ impl Default for SolverSettings {
             adaptive_near_m: 0.05,
             adaptive_far_m: 0.3,
             adaptive_min_scale: 0.1,
+            scene: SceneSettings::default(),
+            acm_samples: 2000,
+            acm_never_m: 0.15,
         }
     }
 }
@@ -159,6 +169,18 @@ impl SolverSettings {
         }
         if !(0.0..=1.0).contains(&self.adaptive_min_scale) {
             return bad("adaptive_min_scale", "must be in [0, 1]");
+        }
+        if !(self.scene.margin_m.is_finite() && self.scene.margin_m > 0.0) {
+            return bad("scene.margin_m", "must be a positive distance");
+        }
+        if self.scene.max_active == 0 {
+            return bad("scene.max_active", "must be at least 1");
+        }
+        if self.scene.capacity == 0 {
+            return bad("scene.capacity", "must be at least 1");
+        }
+        if !(self.acm_never_m.is_finite() && self.acm_never_m > 0.0) {
+            return bad("acm_never_m", "must be a positive distance");
         }
         Ok(())
     }

@@ -11,6 +11,7 @@ use crate::config::Robot;
 use crate::objective::{Objective, Singularity, Weights};
 use crate::optimizer::{BoxOptimizer, Budget, ProjectedLbfgs, Termination};
 use crate::robot::{DofMismatchError, Kinematics, Pose, RobotModel};
+use crate::scene::{CollisionScene, LinkCapsule, fit_link_capsules, self_collision_pairs};
 
 /// The per-instant CollisionIK solver.
 ///
@@ -30,6 +31,10 @@ pub struct Solver {
     upper: Vec<f64>,
     grad: Vec<f64>,
     min_distance_m: f64,
+    scene: CollisionScene,
+    kin_prev: Kinematics,
+    /// Scene version whose distances `scene` holds at `q`; `None` after a reset.
+    scene_seen: Option<u64>,
 }
 
 impl Solver {
@@ -42,6 +47,20 @@ impl Solver {
         model: RobotModel,
         start: &[f64],
         settings: SolverSettings,
+    ) -> Result<Self, SolverCreateError> {
+        let capsules = fit_link_capsules(&model, |_| 0.05, |_| None);
+        Self::with_capsules(model, start, settings, capsules)
+    }
+
+    /// A solver with the given link capsules (see [`fit_link_capsules`]).
+    ///
+    /// # Errors
+    /// As [`Solver::new`].
+    pub fn with_capsules(
+        model: RobotModel,
+        start: &[f64],
+        settings: SolverSettings,
+        capsules: Vec<LinkCapsule>,
     ) -> Result<Self, SolverCreateError> {
         settings.validate()?;
         let n = model.dof();
@@ -80,6 +99,18 @@ impl Solver {
             &settings,
             f64::INFINITY,
         ));
+        let self_pairs = self_collision_pairs(
+            &model,
+            &capsules,
+            settings.acm_samples,
+            settings.acm_never_m,
+        );
+        objective.set_collision_model(
+            capsules.clone(),
+            self_pairs,
+            settings.scene.max_active * capsules.len(),
+        );
+        let scene = CollisionScene::new(capsules, settings.scene);
         let mut optimizer = ProjectedLbfgs::new(n, settings.lbfgs_memory);
         optimizer.gradient_tolerance = settings.gradient_tolerance;
         Ok(Self {
@@ -92,6 +123,9 @@ impl Solver {
             upper: vec![0.0; n],
             grad: vec![0.0; n],
             min_distance_m: f64::INFINITY,
+            scene,
+            kin_prev: kin,
+            scene_seen: None,
             settings,
         })
     }
@@ -105,7 +139,30 @@ impl Solver {
         mut settings: SolverSettings,
     ) -> Result<Self, SolverCreateError> {
         settings.weights = Weights::from_config(&robot.config.weights);
-        Self::new(robot.model.clone(), &robot.config.start, settings)
+        let config = &robot.config;
+        let capsules = fit_link_capsules(
+            &robot.model,
+            |link| config.link_radius_m(link),
+            |link| config.collision.radius_m.get(link).copied(),
+        );
+        Self::with_capsules(robot.model.clone(), &robot.config.start, settings, capsules)
+    }
+
+    /// The collision scene (obstacles, link capsules).
+    #[must_use]
+    pub fn scene(&self) -> &CollisionScene {
+        &self.scene
+    }
+
+    /// The collision scene, to add, move or remove obstacles between solves.
+    pub fn scene_mut(&mut self) -> &mut CollisionScene {
+        &mut self.scene
+    }
+
+    /// The objective (terms, self-collision pairs, active environment pairs).
+    #[must_use]
+    pub fn objective(&self) -> &Objective {
+        &self.objective
     }
 
     /// The robot model.
@@ -145,6 +202,7 @@ impl Solver {
         check_configuration(&self.model, q)?;
         self.q.copy_from_slice(q);
         self.objective.history.reset(q);
+        self.scene_seen = None;
         Ok(())
     }
 
@@ -224,6 +282,14 @@ impl Solver {
             };
             self.objective.set_goal(c, p, r);
         }
+        // Distances at the warm start: reuse those computed at the last output unless an
+        // obstacle changed since (or the solver was reset).
+        if self.scene_seen != Some(self.scene.version()) {
+            let _ = self.kin_prev.update(&self.model, &self.q);
+            self.scene.update(&self.kin_prev);
+        }
+        self.min_distance_m = self.scene.min_distance_m();
+        self.objective.set_env_pairs(self.scene.pairs());
         if self.settings.mode == Mode::CikA {
             self.apply_mode();
         }
@@ -271,6 +337,11 @@ impl Solver {
             position_error_m = position_error_m.max(p);
             rotation_error_rad = rotation_error_rad.max(r);
         }
+        // Distances at the output: reported now, and the warm start of the next solve.
+        self.scene.update(self.objective.kinematics());
+        self.scene_seen = Some(self.scene.version());
+        let min_distance_m = self.scene.min_distance_m();
+        let self_distance_m = self.objective.self_distance_m();
         self.q.copy_from_slice(out);
         self.objective.history.push(out);
         Ok(SolveStatus {
@@ -284,6 +355,8 @@ impl Solver {
             out_of_reach: report.termination == Termination::Converged
                 && position_error_m > self.settings.out_of_reach_m,
             fell_back,
+            min_distance_m,
+            self_distance_m,
         })
     }
 

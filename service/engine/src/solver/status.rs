@@ -25,4 +25,9 @@ pub struct SolveStatus {
     pub out_of_reach: bool,
     /// The optimizer produced a non-finite point and the previous solution was kept.
     pub fell_back: bool,
+    /// Smallest distance from a link capsule to an obstacle within the broad-phase margin at
+    /// the output (m); `+inf` when none is within it. Negative means overlap.
+    pub min_distance_m: f64,
+    /// Smallest distance between two link capsules the self-collision term checks (m).
+    pub self_distance_m: f64,
 }

@@ -1,0 +1,63 @@
+//! `SelfCollision`: keeps non-adjacent link capsules apart, with exact capsule distances.
+
+use glam::DVec3;
+
+use crate::scene::closest_between_segments;
+
+use super::EvalContext;
+
+/// `sum over checked pairs of u^2`, `u = max(0, margin - dis) / margin`, where `dis` is the
+/// exact distance between the two capsules at each evaluation. Zero while every pair is
+/// farther than `margin_m`, 1 per pair at contact, rising further inside.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SelfCollision {
+    /// Distance below which a pair starts to cost (m).
+    pub margin_m: f64,
+}
+
+impl Default for SelfCollision {
+    fn default() -> Self {
+        Self { margin_m: 0.03 }
+    }
+}
+
+impl SelfCollision {
+    /// Adds `weight * d value / dq` to `grad` and returns the unweighted value.
+    pub(crate) fn eval(&self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
+        let mut value = 0.0;
+        for &(i, j) in ctx.self_pairs {
+            let (ci, cj) = (&ctx.capsules[i], &ctx.capsules[j]);
+            let (a0, a1) = ci.world_segment(ctx.kin.link_pose(ci.link));
+            let (b0, b1) = cj.world_segment(ctx.kin.link_pose(cj.link));
+            // Bounding spheres first: most pairs are far apart and need no segment query.
+            let reach = 0.5 * (a0.distance(a1) + b0.distance(b1))
+                + ci.radius_m
+                + cj.radius_m
+                + self.margin_m;
+            if (a0 + a1).distance_squared(b0 + b1) >= 4.0 * reach * reach {
+                continue;
+            }
+            let (p, r) = closest_between_segments(a0, a1, b0, b1);
+            let v = p - r;
+            let len = v.length();
+            let dis = len - ci.radius_m - cj.radius_m;
+            if dis >= self.margin_m || len < 1e-12 {
+                continue;
+            }
+            let u = (self.margin_m - dis) / self.margin_m;
+            value += u * u;
+            // d dis / dq = n . (J_i(p) - J_j(r)); d value / d dis = -2 u / margin.
+            let n: DVec3 = v / len;
+            let s = weight * -2.0 * u / self.margin_m;
+            for &dof in ctx.model.dof_path(ci.link) {
+                let c = ctx.kin.jacobian_column(ctx.model, dof, p);
+                grad[dof] += s * (n.x * c[0] + n.y * c[1] + n.z * c[2]);
+            }
+            for &dof in ctx.model.dof_path(cj.link) {
+                let c = ctx.kin.jacobian_column(ctx.model, dof, r);
+                grad[dof] -= s * (n.x * c[0] + n.y * c[1] + n.z * c[2]);
+            }
+        }
+        value
+    }
+}

@@ -1,0 +1,393 @@
+//! The collision scene: obstacles in a bounding-volume tree, the broad phase that drops far
+//! ones, the narrow phase, and the active set that the environment term sees.
+
+use std::collections::HashMap;
+
+use glam::DVec3;
+use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::math::Pose as PPose;
+use parry3d_f64::partitioning::Bvh;
+
+use super::capsule::LinkCapsule;
+use super::narrow::{Proximity, capsule_obstacle};
+use super::obstacle::{Obstacle, ObstacleId};
+use crate::robot::{Kinematics, LinkId, Pose};
+
+/// Broad phase and active-set settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SceneSettings {
+    /// Obstacles farther than this from every link are dropped (m). The paper's U.
+    pub margin_m: f64,
+    /// Most obstacles kept, those of highest cost. The paper's N.
+    pub max_active: usize,
+    /// Most obstacles the scene holds (storage is sized for it at creation).
+    pub capacity: usize,
+}
+
+impl Default for SceneSettings {
+    fn default() -> Self {
+        Self {
+            margin_m: 1.0,
+            max_active: 3,
+            capacity: 256,
+        }
+    }
+}
+
+/// Why an obstacle could not be added or replaced.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum ObstacleAddError {
+    /// An obstacle with this id exists (use replace).
+    #[error("obstacle {0} already exists")]
+    DuplicateId(ObstacleId),
+    /// The scene is full.
+    #[error("the scene holds its capacity of {0} obstacles")]
+    Capacity(usize),
+    /// A size or pose value is not finite or not positive.
+    #[error("obstacle {0} has an invalid shape or pose")]
+    Invalid(ObstacleId),
+}
+
+/// Why an obstacle could not be moved or removed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum ObstacleUpdateError {
+    /// No obstacle has this id.
+    #[error("no obstacle with id {0}")]
+    UnknownId(ObstacleId),
+    /// The pose is not finite.
+    #[error("pose of obstacle {0} is not finite")]
+    NotFinite(ObstacleId),
+}
+
+/// One (link capsule, obstacle) pair of the active set, as the environment term models it
+/// during a solve: the witness point fixed on the link, the plane through the obstacle's
+/// witness point fixed in the world.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnvPair {
+    /// Link carrying the capsule.
+    pub link: LinkId,
+    /// Witness point on the capsule core, link frame.
+    pub local_point: DVec3,
+    /// Witness point on the obstacle core, base frame.
+    pub obstacle_point: DVec3,
+    /// Unit normal from obstacle to link, base frame.
+    pub normal: DVec3,
+    /// Radii to subtract (m).
+    pub radius_sum_m: f64,
+    /// Distance when the pair was computed (m).
+    pub distance_m: f64,
+}
+
+#[derive(Debug, Clone)]
+struct Entry {
+    obstacle: Obstacle,
+    ppose: PPose,
+    bound_m: f64,
+}
+
+/// Link capsules and obstacles, with the per-update scratch allocated at creation.
+#[derive(Debug, Clone)]
+pub struct CollisionScene {
+    settings: SceneSettings,
+    capsules: Vec<LinkCapsule>,
+    slots: Vec<Option<Entry>>,
+    ids: HashMap<ObstacleId, usize>,
+    bvh: Bvh,
+    bvh_dirty: bool,
+    version: u64,
+    world: Vec<(DVec3, DVec3)>,
+    marked: Vec<bool>,
+    candidates: Vec<usize>,
+    proximities: Vec<Option<Proximity>>,
+    scored: Vec<(f64, usize)>,
+    pairs: Vec<EnvPair>,
+    min_distance_m: f64,
+}
+
+/// The paper's pair cost `(5 eps)^2 / d^2`, `eps = 0.02 m`, continued below `eps` by its
+/// tangent so that it keeps rising through contact and penetration (the plain inverse square
+/// falls again inside an obstacle, pushing deeper). Returns the cost and its derivative.
+#[inline]
+#[must_use]
+pub fn pair_cost(distance_m: f64) -> (f64, f64) {
+    const EPS: f64 = 0.02;
+    const K: f64 = 25.0 * EPS * EPS;
+    if distance_m >= EPS {
+        let inv = 1.0 / distance_m;
+        (K * inv * inv, -2.0 * K * inv * inv * inv)
+    } else {
+        let c0 = K / (EPS * EPS);
+        let slope = -2.0 * K / (EPS * EPS * EPS);
+        (c0 + slope * (distance_m - EPS), slope)
+    }
+}
+
+impl CollisionScene {
+    /// A scene around the given link capsules.
+    #[must_use]
+    pub fn new(capsules: Vec<LinkCapsule>, settings: SceneSettings) -> Self {
+        let caps = capsules.len();
+        let capacity = settings.capacity;
+        Self {
+            settings,
+            world: vec![(DVec3::ZERO, DVec3::ZERO); caps],
+            capsules,
+            slots: Vec::with_capacity(capacity),
+            ids: HashMap::with_capacity(capacity),
+            bvh: Bvh::new(),
+            bvh_dirty: false,
+            version: 0,
+            marked: Vec::with_capacity(capacity),
+            candidates: Vec::with_capacity(capacity),
+            proximities: Vec::with_capacity(capacity * caps),
+            scored: Vec::with_capacity(capacity),
+            pairs: Vec::with_capacity(settings.max_active * caps),
+            min_distance_m: f64::INFINITY,
+        }
+    }
+
+    /// The settings.
+    #[must_use]
+    pub fn settings(&self) -> &SceneSettings {
+        &self.settings
+    }
+
+    /// The link capsules.
+    #[must_use]
+    pub fn capsules(&self) -> &[LinkCapsule] {
+        &self.capsules
+    }
+
+    /// Number of obstacles.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.ids.len()
+    }
+
+    /// Whether the scene has no obstacle.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.ids.is_empty()
+    }
+
+    /// Bumped on every change of an obstacle, its shape or pose.
+    #[must_use]
+    pub fn version(&self) -> u64 {
+        self.version
+    }
+
+    /// The obstacle with this id.
+    #[must_use]
+    pub fn obstacle(&self, id: ObstacleId) -> Option<&Obstacle> {
+        self.ids
+            .get(&id)
+            .and_then(|&s| self.slots[s].as_ref())
+            .map(|e| &e.obstacle)
+    }
+
+    /// Iterates over the obstacles.
+    pub fn obstacles(&self) -> impl Iterator<Item = &Obstacle> {
+        self.slots.iter().flatten().map(|e| &e.obstacle)
+    }
+
+    fn aabb(entry: &Entry) -> Aabb {
+        let c = entry.obstacle.pose.translation;
+        let r = DVec3::splat(entry.bound_m);
+        Aabb::new(c - r, c + r)
+    }
+
+    /// Adds an obstacle. Allocates: call it off the real-time path.
+    ///
+    /// # Errors
+    /// [`ObstacleAddError`] for a taken id, a full scene or an invalid shape or pose.
+    pub fn add(&mut self, obstacle: Obstacle) -> Result<(), ObstacleAddError> {
+        let id = obstacle.id;
+        if self.ids.contains_key(&id) {
+            return Err(ObstacleAddError::DuplicateId(id));
+        }
+        if self.ids.len() >= self.settings.capacity {
+            return Err(ObstacleAddError::Capacity(self.settings.capacity));
+        }
+        if !obstacle.shape.is_valid() || !pose_is_finite(&obstacle.pose) {
+            return Err(ObstacleAddError::Invalid(id));
+        }
+        let slot = self
+            .slots
+            .iter()
+            .position(Option::is_none)
+            .unwrap_or_else(|| {
+                self.slots.push(None);
+                self.marked.push(false);
+                self.slots.len() - 1
+            });
+        let entry = Entry {
+            ppose: to_parry(&obstacle.pose),
+            bound_m: obstacle.shape.bounding_radius_m(),
+            obstacle,
+        };
+        self.bvh.insert(Self::aabb(&entry), slot as u32);
+        self.slots[slot] = Some(entry);
+        self.ids.insert(id, slot);
+        self.proximities
+            .resize(self.slots.len() * self.capsules.len(), None);
+        self.version += 1;
+        Ok(())
+    }
+
+    /// Replaces the shape (and pose) of an obstacle, or adds it if new.
+    ///
+    /// # Errors
+    /// As [`CollisionScene::add`].
+    pub fn replace(&mut self, obstacle: Obstacle) -> Result<(), ObstacleAddError> {
+        if self.ids.contains_key(&obstacle.id) {
+            if !obstacle.shape.is_valid() || !pose_is_finite(&obstacle.pose) {
+                return Err(ObstacleAddError::Invalid(obstacle.id));
+            }
+            let _ = self.remove(obstacle.id);
+        }
+        self.add(obstacle)
+    }
+
+    /// Removes an obstacle and returns it.
+    ///
+    /// # Errors
+    /// [`ObstacleUpdateError::UnknownId`].
+    pub fn remove(&mut self, id: ObstacleId) -> Result<Obstacle, ObstacleUpdateError> {
+        let slot = self
+            .ids
+            .remove(&id)
+            .ok_or(ObstacleUpdateError::UnknownId(id))?;
+        self.bvh.remove(slot as u32);
+        self.version += 1;
+        let entry = self.slots[slot]
+            .take()
+            .ok_or(ObstacleUpdateError::UnknownId(id))?;
+        Ok(entry.obstacle)
+    }
+
+    /// Moves an obstacle. Allocation-free: fit for the real-time path.
+    ///
+    /// # Errors
+    /// [`ObstacleUpdateError`] for an unknown id or a pose that is not finite.
+    pub fn set_pose(&mut self, id: ObstacleId, pose: Pose) -> Result<(), ObstacleUpdateError> {
+        if !pose_is_finite(&pose) {
+            return Err(ObstacleUpdateError::NotFinite(id));
+        }
+        let slot = *self
+            .ids
+            .get(&id)
+            .ok_or(ObstacleUpdateError::UnknownId(id))?;
+        let entry = self.slots[slot]
+            .as_mut()
+            .ok_or(ObstacleUpdateError::UnknownId(id))?;
+        entry.obstacle.pose = pose;
+        entry.ppose = to_parry(&pose);
+        let aabb = Self::aabb(entry);
+        // Leaves are enlarged by a small margin, so small motions leave the tree alone.
+        let _ = self.bvh.insert_or_update_partially(aabb, slot as u32, 0.02);
+        self.bvh_dirty = true;
+        self.version += 1;
+        Ok(())
+    }
+
+    /// Smallest obstacle distance (m) found by the last [`CollisionScene::update`]; `+inf`
+    /// when no obstacle is within the margin.
+    #[must_use]
+    pub fn min_distance_m(&self) -> f64 {
+        self.min_distance_m
+    }
+
+    /// The active pairs of the last update.
+    #[must_use]
+    pub fn pairs(&self) -> &[EnvPair] {
+        &self.pairs
+    }
+
+    /// Broad phase, narrow phase and active set at the configuration `kin` holds.
+    /// Allocation-free.
+    pub fn update(&mut self, kin: &Kinematics) {
+        if self.bvh_dirty {
+            self.bvh.refit_without_opt();
+            self.bvh_dirty = false;
+        }
+        let caps = self.capsules.len();
+        let margin = self.settings.margin_m;
+        for (w, c) in self.world.iter_mut().zip(&self.capsules) {
+            *w = c.world_segment(kin.link_pose(c.link));
+        }
+        // Broad phase: obstacles whose box meets a capsule's box grown by the margin.
+        self.candidates.clear();
+        for ((a, b), c) in self.world.iter().zip(&self.capsules) {
+            let grow = DVec3::splat(c.radius_m + margin);
+            let query = Aabb::new(a.min(*b) - grow, a.max(*b) + grow);
+            for slot in self.bvh.intersect_aabb(&query) {
+                let slot = slot as usize;
+                if !self.marked[slot] {
+                    self.marked[slot] = true;
+                    self.candidates.push(slot);
+                }
+            }
+        }
+        // Narrow phase: every capsule against every candidate.
+        self.min_distance_m = f64::INFINITY;
+        self.scored.clear();
+        for &slot in &self.candidates {
+            self.marked[slot] = false;
+            let Some(entry) = self.slots[slot].as_ref() else {
+                continue;
+            };
+            let mut cost = 0.0;
+            let mut near = false;
+            for (k, ((a, b), c)) in self.world.iter().zip(&self.capsules).enumerate() {
+                let prox = capsule_obstacle(
+                    *a,
+                    *b,
+                    c.radius_m,
+                    &entry.obstacle.shape,
+                    &entry.obstacle.pose,
+                    &entry.ppose,
+                    margin,
+                );
+                if let Some(p) = prox {
+                    cost += pair_cost(p.distance_m).0;
+                    self.min_distance_m = self.min_distance_m.min(p.distance_m);
+                    near = true;
+                }
+                self.proximities[slot * caps + k] = prox;
+            }
+            if near {
+                self.scored.push((cost, slot));
+            }
+        }
+        // Active set: the max_active candidates of highest cost.
+        self.scored.sort_unstable_by(|x, y| y.0.total_cmp(&x.0));
+        self.scored.truncate(self.settings.max_active);
+        self.pairs.clear();
+        for &(_, slot) in &self.scored {
+            for (k, c) in self.capsules.iter().enumerate() {
+                if let Some(p) = self.proximities[slot * caps + k] {
+                    let pose = kin.link_pose(c.link);
+                    self.pairs.push(EnvPair {
+                        link: c.link,
+                        local_point: pose.inverse().transform_point(p.link_point),
+                        obstacle_point: p.obstacle_point,
+                        normal: p.normal,
+                        radius_sum_m: p.radius_sum_m,
+                        distance_m: p.distance_m,
+                    });
+                }
+            }
+        }
+    }
+}
+
+fn pose_is_finite(p: &Pose) -> bool {
+    p.translation.is_finite() && p.rotation.is_finite()
+}
+
+fn to_parry(p: &Pose) -> PPose {
+    PPose::from_parts(
+        p.translation,
+        glam::DQuat::from_mat3(&p.rotation).normalize(),
+    )
+}

@@ -1,0 +1,20 @@
+//! Collision scene: link capsules, obstacles (primitives and simplified hulls), broad phase,
+//! narrow phase and the active set.
+
+mod acm;
+mod capsule;
+mod collision_scene;
+mod hull;
+mod narrow;
+mod obstacle;
+mod segment;
+
+pub use acm::self_collision_pairs;
+pub use capsule::{LinkCapsule, fit_link_capsules};
+pub use collision_scene::{
+    CollisionScene, EnvPair, ObstacleAddError, ObstacleUpdateError, SceneSettings, pair_cost,
+};
+pub use hull::{ConvexHull, HullBuildError, HullSettings};
+pub use narrow::{Proximity, capsule_obstacle};
+pub use obstacle::{Obstacle, ObstacleId, ObstacleShape};
+pub use segment::{closest_between_segments, closest_on_segment};

@@ -1,0 +1,175 @@
+//! Narrow phase: signed distance, witness points and normal between a link capsule and an
+//! obstacle, including penetration depth and a push-out normal when they overlap.
+
+use glam::DVec3;
+use parry3d_f64::math::Pose as PPose;
+use parry3d_f64::query::{ClosestPoints, closest_points};
+use parry3d_f64::shape::{Cuboid, Segment, Shape};
+
+use super::hull::ConvexHull;
+use super::obstacle::ObstacleShape;
+use super::segment::{closest_between_segments, closest_on_segment};
+use crate::robot::Pose;
+
+/// Proximity of a capsule to an obstacle, in the base frame.
+///
+/// `distance_m = normal . (link_point - obstacle_point) - radius_sum_m`: exact at the
+/// configuration it was computed at, and a lower bound on the distance for any motion of the
+/// link point while the plane through `obstacle_point` supports the obstacle.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Proximity {
+    /// Signed distance (m): negative when overlapping, then the penetration depth.
+    pub distance_m: f64,
+    /// Unit normal pointing from the obstacle towards the link.
+    pub normal: DVec3,
+    /// Witness point on the capsule's core segment.
+    pub link_point: DVec3,
+    /// Witness point on the obstacle's core (centre of a sphere, axis of a capsule, surface of
+    /// a box or hull).
+    pub obstacle_point: DVec3,
+    /// Capsule radius plus the obstacle core's rounding (sphere or capsule radius) (m).
+    pub radius_sum_m: f64,
+}
+
+/// A unit vector perpendicular to `axis` (any, if `axis` is zero).
+fn perpendicular(axis: DVec3) -> DVec3 {
+    let a = axis.normalize_or_zero();
+    if a == DVec3::ZERO {
+        return DVec3::Z;
+    }
+    a.any_orthonormal_vector()
+}
+
+fn from_points(
+    link_point: DVec3,
+    obstacle_point: DVec3,
+    fallback: DVec3,
+    radius_sum_m: f64,
+) -> Proximity {
+    let v = link_point - obstacle_point;
+    let len = v.length();
+    let normal = if len > 1e-12 { v / len } else { fallback };
+    Proximity {
+        distance_m: len - radius_sum_m,
+        normal,
+        link_point,
+        obstacle_point,
+        radius_sum_m,
+    }
+}
+
+/// Proximity of the capsule `[a, b]` (base frame) of radius `radius_m` to an obstacle, or
+/// `None` if it is farther than `max_distance_m`.
+pub fn capsule_obstacle(
+    a: DVec3,
+    b: DVec3,
+    radius_m: f64,
+    shape: &ObstacleShape,
+    pose: &Pose,
+    ppose: &PPose,
+    max_distance_m: f64,
+) -> Option<Proximity> {
+    match shape {
+        ObstacleShape::Sphere { radius_m: r } => {
+            let c = pose.translation;
+            let (_, p) = closest_on_segment(a, b, c);
+            let prox = from_points(p, c, perpendicular(b - a), radius_m + r);
+            (prox.distance_m <= max_distance_m).then_some(prox)
+        }
+        ObstacleShape::Capsule {
+            half_length_m,
+            radius_m: r,
+        } => {
+            let axis = pose.rotation.z_axis * *half_length_m;
+            let (c0, c1) = (pose.translation - axis, pose.translation + axis);
+            let (p, q) = closest_between_segments(a, b, c0, c1);
+            let prox = from_points(p, q, perpendicular((b - a).cross(c1 - c0)), radius_m + r);
+            (prox.distance_m <= max_distance_m).then_some(prox)
+        }
+        ObstacleShape::Box { half_extents_m: h } => {
+            let planes = [
+                (DVec3::X, h.x),
+                (DVec3::NEG_X, h.x),
+                (DVec3::Y, h.y),
+                (DVec3::NEG_Y, h.y),
+                (DVec3::Z, h.z),
+                (DVec3::NEG_Z, h.z),
+            ];
+            polytope(
+                a,
+                b,
+                radius_m,
+                &Cuboid::new(*h),
+                &planes,
+                pose,
+                ppose,
+                max_distance_m,
+            )
+        }
+        ObstacleShape::Convex(parts) => parts
+            .iter()
+            .filter_map(|part: &ConvexHull| {
+                polytope(
+                    a,
+                    b,
+                    radius_m,
+                    part.core(),
+                    part.planes(),
+                    pose,
+                    ppose,
+                    max_distance_m,
+                )
+            })
+            .min_by(|x, y| x.distance_m.total_cmp(&y.distance_m)),
+    }
+}
+
+/// Segment against a convex polytope: GJK closest points when apart; when the core segment
+/// overlaps the polytope, separating-axis depth over its face planes.
+#[allow(clippy::too_many_arguments)]
+fn polytope(
+    a: DVec3,
+    b: DVec3,
+    radius_m: f64,
+    shape: &dyn Shape,
+    planes: &[(DVec3, f64)],
+    pose: &Pose,
+    ppose: &PPose,
+    max_distance_m: f64,
+) -> Option<Proximity> {
+    let segment = Segment::new(a, b);
+    match closest_points(
+        &PPose::IDENTITY,
+        &segment,
+        ppose,
+        shape,
+        max_distance_m + radius_m,
+    ) {
+        Ok(ClosestPoints::WithinMargin(p, q)) if p.distance(q) > 1e-9 => {
+            Some(from_points(p, q, perpendicular(b - a), radius_m))
+        }
+        Ok(ClosestPoints::Disjoint) => None,
+        // Overlapping (or touching): the face whose plane the segment is least far behind.
+        _ => {
+            let inv = pose.inverse();
+            let (la, lb) = (inv.transform_point(a), inv.transform_point(b));
+            let mut best: Option<(f64, DVec3, DVec3)> = None;
+            for (n, o) in planes {
+                let (sa, sb) = (n.dot(la) - o, n.dot(lb) - o);
+                let (sep, end) = if sa <= sb { (sa, a) } else { (sb, b) };
+                if best.is_none_or(|(s, _, _)| sep > s) {
+                    best = Some((sep, *n, end));
+                }
+            }
+            let (sep, n_local, end) = best?;
+            let normal = pose.rotation * n_local;
+            Some(Proximity {
+                distance_m: sep - radius_m,
+                normal,
+                link_point: end,
+                obstacle_point: end - normal * sep,
+                radius_sum_m: radius_m,
+            })
+        }
+    }
+}

@@ -1,0 +1,375 @@
+//! Collision avoidance: term gradients, recovery from penetration, a fast sphere swept through
+//! the arm, and the allowed-collision matrix.
+
+mod common;
+
+use cik_engine::glam::{DMat3, DQuat, DVec3};
+use cik_engine::{
+    CollisionScene, ConvexHull, EeGoal, HullSettings, Kinematics, Objective, Obstacle,
+    ObstacleShape, Pose, SceneSettings, Solver, SolverSettings, Term, Weights, fit_link_capsules,
+};
+use common::{ROBOTS, random_q, robot};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn sphere(id: u32, centre: DVec3, radius_m: f64) -> Obstacle {
+    Obstacle {
+        id,
+        shape: ObstacleShape::Sphere { radius_m },
+        pose: Pose::new(DMat3::IDENTITY, centre),
+    }
+}
+
+/// A few obstacles of every kind around `centre`.
+fn mixed_obstacles(centre: DVec3, rng: &mut ChaCha8Rng) -> Vec<Obstacle> {
+    let mut jitter = || {
+        DVec3::new(
+            rng.random_range(-0.3..0.3),
+            rng.random_range(-0.3..0.3),
+            rng.random_range(-0.3..0.3),
+        )
+    };
+    let cloud: Vec<DVec3> = (0..400).map(|_| jitter() * 0.3).collect();
+    let hull = ConvexHull::build(&cloud, &HullSettings::default()).unwrap();
+    vec![
+        sphere(0, centre + jitter(), 0.05),
+        Obstacle {
+            id: 1,
+            shape: ObstacleShape::Box {
+                half_extents_m: DVec3::new(0.05, 0.08, 0.04),
+            },
+            pose: Pose::from_quat(DQuat::from_rotation_z(0.4), centre + jitter()),
+        },
+        Obstacle {
+            id: 2,
+            shape: ObstacleShape::Capsule {
+                half_length_m: 0.1,
+                radius_m: 0.03,
+            },
+            pose: Pose::from_quat(DQuat::from_rotation_x(0.7), centre + jitter()),
+        },
+        Obstacle {
+            id: 3,
+            shape: ObstacleShape::hull(hull),
+            pose: Pose::new(DMat3::IDENTITY, centre + jitter()),
+        },
+    ]
+}
+
+/// `groove(chi)` from exact distances at `q`: the paper's term evaluated without the witness model.
+fn exact_env_term(model: &cik_engine::RobotModel, scene: &mut CollisionScene, q: &[f64]) -> f64 {
+    let mut kin = Kinematics::new(model);
+    kin.update(model, q).unwrap();
+    scene.update(&kin);
+    let chi: f64 = scene
+        .pairs()
+        .iter()
+        .map(|p| cik_engine::pair_cost(p.distance_m).0)
+        .sum();
+    cik_engine::Groove::ENV_COLLISION.value(chi)
+}
+
+#[test]
+fn env_term_gradient_matches_differences_of_the_exact_distances() {
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let mut checked = 0;
+    for name in ROBOTS {
+        let r = robot(name);
+        let model = &r.model;
+        let capsules = fit_link_capsules(model, |l| r.config.link_radius_m(l), |_| None);
+        // A wide margin and room for every obstacle keep the active set fixed under the
+        // differences, so the exact term is smooth.
+        let settings = SceneSettings {
+            margin_m: 20.0,
+            max_active: 8,
+            capacity: 16,
+        };
+        for _ in 0..15 {
+            let q = random_q(model, &mut rng);
+            let mut kin = Kinematics::new(model);
+            kin.update(model, &q).unwrap();
+            let tip = kin.link_pose(model.chains()[0].tip).translation;
+            let mut scene = CollisionScene::new(capsules.clone(), settings);
+            for o in mixed_obstacles(tip * 0.7, &mut rng) {
+                scene.add(o).unwrap();
+            }
+            scene.update(&kin);
+            // Away from contact: every pair at least 1 cm clear.
+            if scene.pairs().iter().any(|p| p.distance_m < 0.01) {
+                continue;
+            }
+            let mut weights = Weights([0.0; Term::COUNT]);
+            weights.set(Term::EnvCollision, 1.0);
+            let mut obj = Objective::new(model, &q, weights, vec![f64::NEG_INFINITY]);
+            obj.set_collision_model(capsules.clone(), Vec::new(), 64);
+            obj.set_env_pairs(scene.pairs());
+            let mut grad = vec![0.0; model.dof()];
+            let value = obj.evaluate_terms(model, &q, &mut grad, &[Term::EnvCollision]);
+            assert!(
+                (value - exact_env_term(model, &mut scene, &q)).abs() < 1e-9 * (1.0 + value.abs()),
+                "{name}: model differs from exact at its own point"
+            );
+            let h = 1e-6;
+            let mut fd = vec![0.0; model.dof()];
+            for i in 0..model.dof() {
+                let mut qp = q.clone();
+                qp[i] += h;
+                let mut qm = q.clone();
+                qm[i] -= h;
+                fd[i] = (exact_env_term(model, &mut scene, &qp)
+                    - exact_env_term(model, &mut scene, &qm))
+                    / (2.0 * h);
+            }
+            let diff = grad
+                .iter()
+                .zip(&fd)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            let scale = fd.iter().map(|v| v * v).sum::<f64>().sqrt();
+            assert!(
+                diff <= 1e-5 * scale.max(1e-6),
+                "{name}: relative error {:e}\n{grad:?}\n{fd:?}",
+                diff / scale
+            );
+            checked += 1;
+        }
+    }
+    assert!(
+        checked >= 20,
+        "only {checked} configurations were away from contact"
+    );
+}
+
+#[test]
+fn self_collision_gradient_matches_central_differences() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let mut active = 0;
+    for name in ROBOTS {
+        let r = robot(name);
+        let model = &r.model;
+        let solver = Solver::for_robot(&r, SolverSettings::default()).unwrap();
+        let capsules = solver.scene().capsules().to_vec();
+        let pairs = cik_engine::self_collision_pairs(model, &capsules, 500, 0.15);
+        let mut weights = Weights([0.0; Term::COUNT]);
+        weights.set(Term::SelfCollision, 1.0);
+        let mut obj = Objective::new(model, &r.config.start, weights, vec![f64::NEG_INFINITY]);
+        obj.set_collision_model(capsules, pairs, 0);
+        let mut grad = vec![0.0; model.dof()];
+        let mut scratch = vec![0.0; model.dof()];
+        for _ in 0..400 {
+            let q = random_q(model, &mut rng);
+            let v = obj.evaluate_terms(model, &q, &mut grad, &[Term::SelfCollision]);
+            if v == 0.0 {
+                continue;
+            }
+            active += 1;
+            // Fourth-order central differences (the closest points of two segments switch
+            // between their interiors and ends, where the distance is only once
+            // differentiable; the wider stencil keeps its error well below the tolerance).
+            let h = 1e-5;
+            let fd: Vec<f64> = (0..model.dof())
+                .map(|i| {
+                    let mut at = |dx: f64| {
+                        let mut qd = q.clone();
+                        qd[i] += dx;
+                        obj.evaluate_terms(model, &qd, &mut scratch, &[Term::SelfCollision])
+                    };
+                    (-at(2.0 * h) + 8.0 * at(h) - 8.0 * at(-h) + at(-2.0 * h)) / (12.0 * h)
+                })
+                .collect();
+            let diff = grad
+                .iter()
+                .zip(&fd)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            let scale = fd.iter().map(|v| v * v).sum::<f64>().sqrt();
+            assert!(
+                diff <= 1e-5 * scale.max(1e-3),
+                "{name}: relative error {:e} at value {v}\n{grad:?}\n{fd:?}",
+                diff / scale
+            );
+        }
+    }
+    assert!(
+        active >= 20,
+        "the self-collision term was active in only {active} samples"
+    );
+}
+
+fn ur5_solver() -> (Solver, Vec<f64>) {
+    let r = robot("ur5");
+    let solver = Solver::for_robot(
+        &r,
+        SolverSettings {
+            dt_s: 0.01,
+            ..SolverSettings::default()
+        },
+    )
+    .unwrap();
+    (solver, r.config.start.clone())
+}
+
+/// Midpoint of the forearm capsule at the starting configuration.
+fn forearm_point(solver: &Solver, start: &[f64]) -> DVec3 {
+    let model = solver.model();
+    let mut kin = Kinematics::new(model);
+    kin.update(model, start).unwrap();
+    let forearm = model.link_id("forearm_link").unwrap();
+    let cap = solver
+        .scene()
+        .capsules()
+        .iter()
+        .find(|c| c.link == forearm)
+        .unwrap();
+    let (a, b) = cap.world_segment(kin.link_pose(forearm));
+    (a + b) * 0.5
+}
+
+#[test]
+fn a_link_started_inside_an_obstacle_gets_out() {
+    for shape in ["sphere", "box", "hull"] {
+        let (mut solver, start) = ur5_solver();
+        let centre = forearm_point(&solver, &start);
+        let obstacle = match shape {
+            "sphere" => sphere(7, centre + DVec3::new(0.0, 0.0, 0.03), 0.06),
+            "box" => Obstacle {
+                id: 7,
+                shape: ObstacleShape::Box {
+                    half_extents_m: DVec3::splat(0.05),
+                },
+                pose: Pose::new(DMat3::IDENTITY, centre),
+            },
+            _ => {
+                let cube: Vec<DVec3> = (0..8)
+                    .map(|i| {
+                        DVec3::new(f64::from(i & 1), f64::from((i >> 1) & 1), f64::from(i >> 2))
+                            * 0.1
+                            - 0.05
+                    })
+                    .collect();
+                Obstacle {
+                    id: 7,
+                    shape: ObstacleShape::hull(
+                        ConvexHull::build(&cube, &HullSettings::default()).unwrap(),
+                    ),
+                    pose: Pose::new(DMat3::IDENTITY, centre),
+                }
+            }
+        };
+        solver.scene_mut().add(obstacle).unwrap();
+        let mut q = vec![0.0; 6];
+        let first = solver.solve(&[EeGoal::HOLD_START], &mut q).unwrap();
+        assert!(
+            first.min_distance_m < 0.0,
+            "{shape}: the test must start in contact"
+        );
+        let mut out_after = None;
+        for k in 0..200 {
+            let s = solver.solve(&[EeGoal::HOLD_START], &mut q).unwrap();
+            if s.min_distance_m >= 0.0 {
+                out_after = Some(k);
+                break;
+            }
+        }
+        let k = out_after.unwrap_or_else(|| panic!("{shape}: still in contact after 200 solves"));
+        assert!(k < 200, "{shape}");
+    }
+}
+
+#[test]
+fn a_fast_sphere_swept_through_the_arm_is_avoided_while_the_goal_is_held() {
+    let (mut solver, start) = ur5_solver();
+    let target = forearm_point(&solver, &start);
+    // 1 m/s at dt = 10 ms: 1 cm per solve, straight through the forearm, from 60 cm away.
+    let dir = DVec3::new(0.0, 1.0, 0.2).normalize();
+    let from = target - dir * 0.6;
+    solver.scene_mut().add(sphere(1, from, 0.05)).unwrap();
+    let mut q = vec![0.0; 6];
+    let mut closest = f64::INFINITY;
+    for k in 0..120 {
+        let centre = from + dir * (0.01 * k as f64);
+        solver
+            .scene_mut()
+            .set_pose(1, Pose::new(DMat3::IDENTITY, centre))
+            .unwrap();
+        let s = solver.solve(&[EeGoal::HOLD_START], &mut q).unwrap();
+        closest = closest.min(s.min_distance_m);
+        assert!(
+            s.min_distance_m >= 0.0,
+            "solve {k}: penetration {} m",
+            s.min_distance_m
+        );
+    }
+    assert!(
+        closest < 0.1,
+        "the sphere must come close for the test to mean anything ({closest})"
+    );
+}
+
+#[test]
+fn obstacles_far_beyond_the_margin_are_dropped_and_only_the_costliest_are_kept() {
+    let (mut solver, start) = ur5_solver();
+    let near = forearm_point(&solver, &start);
+    for i in 0..5 {
+        solver
+            .scene_mut()
+            .add(sphere(
+                i,
+                near + DVec3::new(0.0, 0.0, 0.15 + 0.05 * f64::from(i)),
+                0.03,
+            ))
+            .unwrap();
+    }
+    solver
+        .scene_mut()
+        .add(sphere(99, DVec3::new(5.0, 5.0, 5.0), 0.1))
+        .unwrap();
+    let mut q = vec![0.0; 6];
+    solver.solve(&[EeGoal::HOLD_START], &mut q).unwrap();
+    let scene = solver.scene();
+    let caps = scene.capsules().len();
+    // N = 3 obstacles, every capsule near each of them.
+    assert!(scene.pairs().len() <= 3 * caps && !scene.pairs().is_empty());
+    let far_pairs = scene
+        .pairs()
+        .iter()
+        .filter(|p| p.obstacle_point.length() > 4.0)
+        .count();
+    assert_eq!(far_pairs, 0, "an obstacle 8 m away reached the active set");
+}
+
+#[test]
+fn allowed_collision_matrix_drops_adjacent_and_rigid_pairs() {
+    for name in ROBOTS {
+        let r = robot(name);
+        let solver = Solver::for_robot(&r, SolverSettings::default()).unwrap();
+        let caps = solver.scene().capsules();
+        let pairs = cik_engine::self_collision_pairs(&r.model, caps, 2000, 0.15);
+        for &(i, j) in &pairs {
+            let (li, lj) = (caps[i].link, caps[j].link);
+            let links = r.model.links();
+            assert!(
+                li != lj && links[li].parent != Some(lj) && links[lj].parent != Some(li),
+                "{name}: adjacent pair checked"
+            );
+        }
+        // No pair the matrix keeps overlaps at the starting configuration (else the start
+        // would already be a self-collision).
+        let mut obj = Objective::new(
+            &r.model,
+            &r.config.start,
+            Weights::default(),
+            vec![f64::NEG_INFINITY],
+        );
+        obj.set_collision_model(caps.to_vec(), pairs, 0);
+        let mut g = vec![0.0; r.model.dof()];
+        obj.evaluate(&r.model, &r.config.start, &mut g);
+        assert!(
+            obj.self_distance_m() > 0.0,
+            "{name}: start in self-collision ({})",
+            obj.self_distance_m()
+        );
+    }
+}

@@ -1,0 +1,113 @@
+//! Convex hulls: conservative simplification (property test over random clouds) and typed
+//! errors for degenerate clouds.
+
+use cik_engine::glam::DVec3;
+use cik_engine::{ConvexHull, HullBuildError, HullSettings};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn cloud(rng: &mut ChaCha8Rng, n: usize, kind: u32) -> Vec<DVec3> {
+    (0..n)
+        .map(|_| {
+            let v = DVec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            );
+            match kind {
+                // On a sphere: every point a hull vertex, so simplification must bound them all.
+                0 => v.normalize() * 0.3,
+                // A flattened, skewed box.
+                1 => DVec3::new(v.x * 0.5, v.y * 0.05 + v.x * 0.2, v.z * 0.2),
+                // A solid ball offset from the origin.
+                _ => v * 0.2 + DVec3::new(1.0, -2.0, 0.5),
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn simplified_hulls_contain_every_input_point() {
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    for trial in 0..60 {
+        let n = [10, 60, 300, 3000, 6000][trial % 5];
+        let points = cloud(&mut rng, n, (trial % 3) as u32);
+        let budget = [8, 16, 32, 64][trial % 4];
+        let hull = ConvexHull::build(
+            &points,
+            &HullSettings {
+                max_vertices: budget,
+            },
+        )
+        .unwrap();
+        assert!(
+            hull.vertices().len() <= budget,
+            "trial {trial}: {} vertices > {budget}",
+            hull.vertices().len()
+        );
+        for (i, p) in points.iter().enumerate() {
+            let d = hull.distance_to_point(*p);
+            assert!(
+                d <= 1e-9,
+                "trial {trial} ({n} points, budget {budget}): point {i} is {d} m outside"
+            );
+        }
+    }
+}
+
+#[test]
+fn small_clouds_keep_their_exact_hull() {
+    let cube: Vec<DVec3> = (0..8)
+        .map(|i| DVec3::new(f64::from(i & 1), f64::from((i >> 1) & 1), f64::from(i >> 2)))
+        .collect();
+    let hull = ConvexHull::build(&cube, &HullSettings::default()).unwrap();
+    assert!(hull.is_exact);
+    assert_eq!(hull.vertices().len(), 8);
+    assert!((hull.distance_to_point(DVec3::new(2.0, 0.5, 0.5)) - 1.0).abs() < 1e-12);
+    assert!((hull.distance_to_point(DVec3::splat(0.5)) + 0.5).abs() < 1e-12);
+}
+
+#[test]
+fn degenerate_clouds_are_typed_errors() {
+    let s = HullSettings::default();
+    let three = [DVec3::ZERO, DVec3::X, DVec3::Y];
+    assert_eq!(
+        ConvexHull::build(&three, &s).unwrap_err(),
+        HullBuildError::TooFewPoints { found: 3 }
+    );
+    let coplanar: Vec<DVec3> = (0..50)
+        .map(|i| DVec3::new(f64::from(i % 7), f64::from(i / 7), 0.0))
+        .collect();
+    assert_eq!(
+        ConvexHull::build(&coplanar, &s).unwrap_err(),
+        HullBuildError::Coplanar
+    );
+    let collinear: Vec<DVec3> = (0..20).map(|i| DVec3::X * f64::from(i)).collect();
+    assert_eq!(
+        ConvexHull::build(&collinear, &s).unwrap_err(),
+        HullBuildError::Collinear
+    );
+    let same = vec![DVec3::new(0.3, 0.2, 0.1); 10];
+    assert_eq!(
+        ConvexHull::build(&same, &s).unwrap_err(),
+        HullBuildError::Coincident
+    );
+    let mut nan = vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z];
+    nan[2].y = f64::NAN;
+    assert_eq!(
+        ConvexHull::build(&nan, &s).unwrap_err(),
+        HullBuildError::NotFinite { index: 2 }
+    );
+    assert_eq!(
+        ConvexHull::build(
+            &[DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z],
+            &HullSettings { max_vertices: 4 }
+        )
+        .unwrap_err(),
+        HullBuildError::Settings
+    );
+    // Duplicated points in a cloud with volume are fine.
+    let mut dup = vec![DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z];
+    dup.extend_from_within(..);
+    assert!(ConvexHull::build(&dup, &s).is_ok());
+}
