@@ -3,6 +3,7 @@
 mod cloud;
 mod fk;
 mod hull;
+mod panoc;
 mod path;
 mod scene;
 mod solve;

@@ -5,11 +5,12 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use cik_engine::glam::{DMat3, DVec3};
 use cik_engine::{
-    ConvexHull, HullSettings, Mode, Obstacle, ObstacleShape, Pose, Robot, Solver, SolverSettings,
-    Term, Termination,
+    BoxOptimizer, ConvexHull, HullSettings, Mode, Obstacle, ObstacleShape, Pose, Robot, Solver,
+    SolverSettings, Term, Termination,
 };
 use serde_json::json;
 
+use crate::panoc::Panoc;
 use crate::path::PathKind;
 use crate::stats::{Summary, cpu_model};
 
@@ -48,6 +49,9 @@ pub struct SolveArgs {
     /// Time between solves (s); bounds each joint step to v_max * dt.
     #[arg(long, default_value_t = 0.01)]
     dt: f64,
+    /// Optimizer: lbfgs (ours, the default) or panoc (optimization_engine, the paper's).
+    #[arg(long, default_value = "lbfgs")]
+    optimizer: String,
     /// Iteration cap per solve.
     #[arg(long)]
     max_iterations: Option<usize>,
@@ -95,7 +99,34 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
         settings.gradient_tolerance = t;
     }
     settings.scene.capacity = settings.scene.capacity.max(128);
-    let mut solver = Solver::for_robot(&robot, settings).context("building the solver")?;
+    match args.optimizer.as_str() {
+        "lbfgs" => drive(
+            args,
+            &robot,
+            Solver::for_robot(&robot, settings).context("building the solver")?,
+        ),
+        "panoc" => {
+            let panoc = Panoc::new(
+                robot.model.dof(),
+                settings.gradient_tolerance,
+                settings.lbfgs_memory,
+            );
+            drive(
+                args,
+                &robot,
+                Solver::for_robot_with_optimizer(&robot, settings, panoc)
+                    .context("building the solver")?,
+            )
+        }
+        other => bail!("unknown optimizer `{other}` (lbfgs, panoc)"),
+    }
+}
+
+fn drive<O: BoxOptimizer>(
+    args: &SolveArgs,
+    robot: &Robot,
+    mut solver: Solver<O>,
+) -> anyhow::Result<()> {
     let mut weights = solver.settings().weights;
     for spec in &args.weights {
         let (name, value) = spec.split_once('=').context("--weight takes TERM=W")?;
@@ -228,6 +259,7 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
         "period": args.period,
         "instants": args.instants,
         "mode": args.mode,
+        "optimizer": args.optimizer,
         "dt_s": args.dt,
         "solve_us": solve_us,
         "iterations": iters,

@@ -43,10 +43,10 @@ pub use robot::{
     LinkGeometry, LinkId, Pose, RobotModel, UrdfLoadError,
 };
 pub use scene::{
-    CollisionScene, ConvexHull, EnvPair, HullBuildError, HullSettings, LinkCapsule, Obstacle,
-    ObstacleAddError, ObstacleId, ObstacleShape, ObstacleUpdateError, Proximity, SceneSettings,
-    capsule_obstacle, closest_between_segments, closest_on_segment, fit_link_capsules, pair_cost,
-    self_collision_pairs,
+    CollisionScene, ConvexHull, DecomposeError, DecomposeSettings, EnvPair, HullBuildError,
+    HullSettings, LinkCapsule, Obstacle, ObstacleAddError, ObstacleId, ObstacleShape,
+    ObstacleUpdateError, Proximity, SceneSettings, capsule_obstacle, closest_between_segments,
+    closest_on_segment, decompose_mesh, fit_link_capsules, pair_cost, self_collision_pairs,
 };
 pub use solver::{
     EeGoal, GoalFrame, Mode, ResetError, SettingsError, SolveError, SolveStatus, Solver,

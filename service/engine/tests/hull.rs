@@ -111,3 +111,68 @@ fn degenerate_clouds_are_typed_errors() {
     dup.extend_from_within(..);
     assert!(ConvexHull::build(&dup, &s).is_ok());
 }
+
+/// A closed L-shaped prism: two boxes side by side, one twice as tall.
+fn l_mesh() -> (Vec<DVec3>, Vec<[u32; 3]>) {
+    // Profile in the x-z plane, extruded along y.
+    let profile = [
+        (0.0, 0.0),
+        (0.4, 0.0),
+        (0.4, 0.1),
+        (0.1, 0.1),
+        (0.1, 0.4),
+        (0.0, 0.4),
+    ];
+    let mut v = Vec::new();
+    for y in [0.0, 0.2] {
+        for (x, z) in profile {
+            v.push(DVec3::new(x, y, z));
+        }
+    }
+    let n = profile.len() as u32;
+    let mut t = Vec::new();
+    for i in 0..n {
+        let j = (i + 1) % n;
+        t.push([i, j, n + j]);
+        t.push([i, n + j, n + i]);
+    }
+    // Caps: the L as two quads (0,1,2,3) and (0,3,4,5).
+    for (a, b, c, d) in [(0, 1, 2, 3), (0, 3, 4, 5)] {
+        t.push([a, c, b]);
+        t.push([a, d, c]);
+        t.push([n + a, n + b, n + c]);
+        t.push([n + a, n + c, n + d]);
+    }
+    (v, t)
+}
+
+#[test]
+fn a_non_convex_mesh_decomposes_into_several_parts_that_cover_it() {
+    let (v, t) = l_mesh();
+    let parts =
+        cik_engine::decompose_mesh(&v, &t, &cik_engine::DecomposeSettings::default()).unwrap();
+    assert!(
+        parts.len() >= 2,
+        "an L shape needs at least two convex parts, got {}",
+        parts.len()
+    );
+    // The notch of the L (outside the mesh) is outside every part, and the mesh's corners are
+    // covered (within the voxel size).
+    let notch = DVec3::new(0.3, 0.1, 0.3);
+    assert!(
+        parts.iter().all(|p| p.distance_to_point(notch) > 0.05),
+        "the notch must stay free"
+    );
+    for corner in &v {
+        let d = parts
+            .iter()
+            .map(|p| p.distance_to_point(*corner))
+            .fold(f64::INFINITY, f64::min);
+        assert!(d < 0.02, "corner {corner} is {d} m from every part");
+    }
+    assert_eq!(
+        cik_engine::decompose_mesh(&v, &[[0, 1, 99]], &cik_engine::DecomposeSettings::default())
+            .unwrap_err(),
+        cik_engine::DecomposeError::BadMesh
+    );
+}

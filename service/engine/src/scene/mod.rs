@@ -4,6 +4,7 @@
 mod acm;
 mod capsule;
 mod collision_scene;
+mod decomposition;
 mod hull;
 mod narrow;
 mod obstacle;
@@ -14,6 +15,7 @@ pub use capsule::{LinkCapsule, fit_link_capsules};
 pub use collision_scene::{
     CollisionScene, EnvPair, ObstacleAddError, ObstacleUpdateError, SceneSettings, pair_cost,
 };
+pub use decomposition::{DecomposeError, DecomposeSettings, decompose_mesh};
 pub use hull::{ConvexHull, HullBuildError, HullSettings};
 pub use narrow::{Proximity, capsule_obstacle};
 pub use obstacle::{Obstacle, ObstacleId, ObstacleShape};

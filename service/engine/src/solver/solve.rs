@@ -19,12 +19,15 @@ use crate::scene::{CollisionScene, LinkCapsule, fit_link_capsules, self_collisio
 /// solve is warm-started from the previous solution and bounded, per joint, by the joint
 /// limits intersected with `q_prev +- v_max * dt`, so no output ever leaves the joint or
 /// velocity limits.
+///
+/// The optimizer is a type parameter behind [`BoxOptimizer`]; the default is our
+/// [`ProjectedLbfgs`], chosen by measurement (see `cik-bench solve --optimizer`).
 #[derive(Debug, Clone)]
-pub struct Solver {
+pub struct Solver<O = ProjectedLbfgs> {
     model: RobotModel,
     settings: SolverSettings,
     objective: Objective,
-    optimizer: ProjectedLbfgs,
+    optimizer: O,
     start_poses: Vec<Pose>,
     q: Vec<f64>,
     lower: Vec<f64>,
@@ -37,7 +40,7 @@ pub struct Solver {
     scene_seen: Option<u64>,
 }
 
-impl Solver {
+impl Solver<ProjectedLbfgs> {
     /// A solver for `model` starting at configuration `start`.
     ///
     /// # Errors
@@ -61,6 +64,34 @@ impl Solver {
         start: &[f64],
         settings: SolverSettings,
         capsules: Vec<LinkCapsule>,
+    ) -> Result<Self, SolverCreateError> {
+        let mut optimizer = ProjectedLbfgs::new(model.dof(), settings.lbfgs_memory);
+        optimizer.gradient_tolerance = settings.gradient_tolerance;
+        Solver::with_optimizer(model, start, settings, capsules, optimizer)
+    }
+
+    /// A solver for a loaded robot: its starting configuration and `cik.toml` weights.
+    ///
+    /// # Errors
+    /// As [`Solver::new`].
+    pub fn for_robot(robot: &Robot, settings: SolverSettings) -> Result<Self, SolverCreateError> {
+        let mut optimizer = ProjectedLbfgs::new(robot.model.dof(), settings.lbfgs_memory);
+        optimizer.gradient_tolerance = settings.gradient_tolerance;
+        Solver::for_robot_with_optimizer(robot, settings, optimizer)
+    }
+}
+
+impl<O: BoxOptimizer> Solver<O> {
+    /// A solver with the given link capsules and optimizer.
+    ///
+    /// # Errors
+    /// As [`Solver::new`].
+    pub fn with_optimizer(
+        model: RobotModel,
+        start: &[f64],
+        settings: SolverSettings,
+        capsules: Vec<LinkCapsule>,
+        optimizer: O,
     ) -> Result<Self, SolverCreateError> {
         settings.validate()?;
         let n = model.dof();
@@ -111,8 +142,6 @@ impl Solver {
             settings.scene.max_active * capsules.len(),
         );
         let scene = CollisionScene::new(capsules, settings.scene);
-        let mut optimizer = ProjectedLbfgs::new(n, settings.lbfgs_memory);
-        optimizer.gradient_tolerance = settings.gradient_tolerance;
         Ok(Self {
             model,
             objective,
@@ -130,13 +159,14 @@ impl Solver {
         })
     }
 
-    /// A solver for a loaded robot: its starting configuration and `cik.toml` weights.
+    /// A solver for a loaded robot with the given optimizer.
     ///
     /// # Errors
     /// As [`Solver::new`].
-    pub fn for_robot(
+    pub fn for_robot_with_optimizer(
         robot: &Robot,
         mut settings: SolverSettings,
+        optimizer: O,
     ) -> Result<Self, SolverCreateError> {
         settings.weights = Weights::from_config(&robot.config.weights);
         let config = &robot.config;
@@ -145,7 +175,13 @@ impl Solver {
             |link| config.link_radius_m(link),
             |link| config.collision.radius_m.get(link).copied(),
         );
-        Self::with_capsules(robot.model.clone(), &robot.config.start, settings, capsules)
+        Self::with_optimizer(
+            robot.model.clone(),
+            &robot.config.start,
+            settings,
+            capsules,
+            optimizer,
+        )
     }
 
     /// The collision scene (obstacles, link capsules).
