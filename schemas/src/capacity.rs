@@ -1,7 +1,7 @@
 //! Fixed capacities of every message and the schema version that clients check on connect.
 
 /// Version of this set of message layouts. Bumped on any change of a message's layout or
-/// meaning; a client refuses a service whose version differs.
+/// meaning; a client refuses a service whose version differs, naming both.
 pub const SCHEMA_VERSION: u32 = 1;
 
 /// Most degrees of freedom a robot may have.
@@ -9,3 +9,18 @@ pub const MAX_DOF: usize = 16;
 
 /// Most end-effector chains a robot may have.
 pub const MAX_CHAINS: usize = 4;
+
+/// Most obstacle poses in one transforms sample.
+pub const MAX_OBSTACLE_POSES: usize = 64;
+
+/// Bytes of a name (joint, link, robot) including its zero padding.
+pub const NAME_LEN: usize = 64;
+
+/// Objective terms whose weights a goal may set (the engine's term order).
+pub const TERM_COUNT: usize = 9;
+
+/// Most points of one point-cloud obstacle sample.
+pub const MAX_CLOUD_POINTS: usize = 1 << 21;
+
+/// Buckets of the solve-time histogram in the status message.
+pub const HISTOGRAM_BUCKETS: usize = 64;

@@ -1,8 +1,9 @@
-//! The goal message (client -> service): one end-effector pose per chain.
+//! The goal message (client -> service): one end-effector pose per chain, optional mode and
+//! weights. Latest value wins.
 
 use iceoryx2::prelude::*;
 
-use crate::capacity::MAX_CHAINS;
+use crate::capacity::{MAX_CHAINS, TERM_COUNT};
 use crate::pose::PoseMsg;
 
 /// Frame a chain goal is expressed in (`ChainGoal::frame` on the wire).
@@ -29,6 +30,38 @@ impl GoalFrame {
     }
 }
 
+/// Objective mode requested by a goal (`Goal::mode` on the wire).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[repr(u32)]
+pub enum ModeMsg {
+    /// Keep the service's current mode.
+    #[default]
+    Keep = 0,
+    /// CollisionIK: every term.
+    Cik = 1,
+    /// Position only.
+    Cik3 = 2,
+    /// Orientation weight lowered near collision.
+    CikA = 3,
+    /// No environment term (RelaxedIK).
+    Rik = 4,
+}
+
+impl ModeMsg {
+    /// Reads the wire value; `None` for an unknown mode.
+    #[must_use]
+    pub const fn from_wire(v: u32) -> Option<Self> {
+        match v {
+            0 => Some(Self::Keep),
+            1 => Some(Self::Cik),
+            2 => Some(Self::Cik3),
+            3 => Some(Self::CikA),
+            4 => Some(Self::Rik),
+            _ => None,
+        }
+    }
+}
+
 /// The goal of one chain.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[type_name("cik.ChainGoal.v1")]
@@ -42,19 +75,27 @@ pub struct ChainGoal {
     pub reserved: u32,
 }
 
-/// A goal for every chain, sampled at one instant. Latest value wins.
+/// A goal for every chain, sampled at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[type_name("cik.Goal.v1")]
 #[repr(C)]
 pub struct Goal {
-    /// Sequence number chosen by the client; the solution answering it repeats it.
+    /// Sequence number chosen by the client, increasing; the solution answering it repeats it.
     pub seq: u64,
     /// When the goal was sampled (ns, `CLOCK_MONOTONIC`).
     pub stamp_ns: u64,
-    /// Number of valid entries in `chains`.
+    /// Number of valid entries in `chains`; must equal the robot's chain count.
     pub chain_count: u32,
+    /// Requested mode, a [`ModeMsg`] as `u32`.
+    pub mode: u32,
+    /// Non-zero: `weights` replaces the service's weights from this goal on.
+    pub has_weights: u32,
     /// Padding, always zero.
     pub reserved: u32,
+    /// Weight per objective term, in the engine's term order (ee-position, ee-orientation,
+    /// min-velocity, min-acceleration, min-jerk, joint-limits, singularity, self-collision,
+    /// env-collision); read only when `has_weights` is set.
+    pub weights: [f64; TERM_COUNT],
     /// Per-chain goals; only the first `chain_count` are read.
     pub chains: [ChainGoal; MAX_CHAINS],
 }
@@ -69,7 +110,7 @@ impl Goal {
 }
 
 const _: () = assert!(size_of::<ChainGoal>() == 64);
-const _: () = assert!(size_of::<Goal>() == 24 + 64 * MAX_CHAINS);
+const _: () = assert!(size_of::<Goal>() == 32 + 8 * TERM_COUNT + 64 * MAX_CHAINS);
 const _: () = assert!(align_of::<Goal>() == 8);
 
 #[cfg(test)]
@@ -88,6 +129,8 @@ mod tests {
             ..Goal::default()
         };
         assert_eq!(goal.chains().len(), 1);
+        assert_eq!(ModeMsg::from_wire(9), None);
+        assert_eq!(GoalFrame::from_wire(1), Some(GoalFrame::RelativeToStart));
     }
 
     #[test]

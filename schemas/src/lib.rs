@@ -4,18 +4,28 @@
 //! Every message is `Copy`, has no pointers and no logic, carries a versioned
 //! `#[type_name]` so that independently built binaries agree on it, and has its size and
 //! alignment pinned at compile time. Every count read from shared memory must be clamped with
-//! the type's accessor before indexing (see [`Goal::chains`]).
+//! the type's accessor before indexing (see [`Goal::chains`]). `README.md` beside this crate
+//! documents every field with its units and frames.
 #![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 mod capacity;
 mod goal;
+mod name;
+mod obstacle;
 mod pose;
 mod service;
 mod solution;
+mod status;
 
-pub use capacity::{MAX_CHAINS, MAX_DOF, SCHEMA_VERSION};
-pub use goal::{ChainGoal, Goal, GoalFrame};
+pub use capacity::{
+    HISTOGRAM_BUCKETS, MAX_CHAINS, MAX_CLOUD_POINTS, MAX_DOF, MAX_OBSTACLE_POSES, NAME_LEN,
+    SCHEMA_VERSION, TERM_COUNT,
+};
+pub use goal::{ChainGoal, Goal, GoalFrame, ModeMsg};
+pub use name::NameMsg;
+pub use obstacle::{ObstaclePose, ObstacleTransforms, PointMsg, ShapeCommand, ShapeKind, ShapeOp};
 pub use pose::PoseMsg;
-pub use service::{ServiceKind, ServiceName, ServiceNameError};
+pub use service::{ServiceKind, ServiceName, ServiceNameError, wake};
 pub use solution::{Solution, SolutionFlags};
+pub use status::{ChainInfo, LoopStats, RobotInfo, SchemaVersionMsg, Status};

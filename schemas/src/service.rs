@@ -1,10 +1,12 @@
-//! Service names: every topic of one service instance lives under `cik/<instance>/`.
+//! Service names: every topic and event of one service instance lives under `cik/<instance>/`.
 
 use core::fmt;
 
-/// The topics of a service instance.
+/// The services of an instance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ServiceKind {
+    /// Schema version (never changes layout), service -> clients.
+    Version,
     /// Goals, client -> service.
     Goal,
     /// Solutions, service -> clients.
@@ -15,6 +17,10 @@ pub enum ServiceKind {
     ObstacleShapes,
     /// Robot description and loop statistics, service -> clients.
     Status,
+    /// Event: a client published something (goal, transforms, shapes) for the service.
+    Wake,
+    /// Event: the service published a solution.
+    SolutionReady,
 }
 
 impl ServiceKind {
@@ -22,13 +28,26 @@ impl ServiceKind {
     #[must_use]
     pub const fn suffix(self) -> &'static str {
         match self {
+            Self::Version => "version",
             Self::Goal => "goal",
             Self::Solution => "solution",
             Self::ObstacleTransforms => "obstacle-transforms",
             Self::ObstacleShapes => "obstacle-shapes",
             Self::Status => "status",
+            Self::Wake => "wake",
+            Self::SolutionReady => "solution-ready",
         }
     }
+}
+
+/// Event ids on the [`ServiceKind::Wake`] service.
+pub mod wake {
+    /// A goal was published.
+    pub const GOAL: usize = 1;
+    /// Obstacle transforms were published.
+    pub const TRANSFORMS: usize = 2;
+    /// A shape command was published.
+    pub const SHAPES: usize = 3;
 }
 
 /// An instance name is empty, too long, or has characters other than `[A-Za-z0-9_-]`.
@@ -68,7 +87,7 @@ impl ServiceName {
         &self.instance
     }
 
-    /// Full service name of one topic, e.g. `cik/ur5/goal`.
+    /// Full service name, e.g. `cik/ur5/goal`.
     #[must_use]
     pub fn topic(&self, kind: ServiceKind) -> String {
         format!("cik/{}/{}", self.instance, kind.suffix())

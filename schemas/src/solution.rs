@@ -17,14 +17,17 @@ impl SolutionFlags {
     pub const ITERATION_CAP: u32 = 1 << 1;
     /// The optimizer stopped at its time cap.
     pub const TIME_CAP: u32 = 1 << 2;
-    /// The goal was rejected (not finite, unknown chain); the previous goal was kept.
+    /// The goal was rejected (not finite, zero quaternion, wrong chain count, unknown frame
+    /// or mode); the previous goal was kept and this solution answers it.
     pub const GOAL_REJECTED: u32 = 1 << 3;
-    /// A link is within the near-collision margin of an obstacle.
+    /// A link is within 5 cm of an obstacle.
     pub const NEAR_COLLISION: u32 = 1 << 4;
-    /// No new goal arrived since the last solution.
+    /// No new goal arrived since the last solution (fixed-rate mode).
     pub const STALE_GOAL: u32 = 1 << 5;
     /// The goal is out of reach: best effort.
     pub const OUT_OF_REACH: u32 = 1 << 6;
+    /// The optimizer failed numerically and the previous configuration was kept.
+    pub const FELL_BACK: u32 = 1 << 7;
 
     /// Whether every bit of `mask` is set.
     #[must_use]
@@ -38,20 +41,31 @@ impl SolutionFlags {
 #[type_name("cik.Solution.v1")]
 #[repr(C)]
 pub struct Solution {
-    /// Sequence number of the goal this answers.
+    /// Sequence number of the goal this answers (0 before any goal).
     pub goal_seq: u64,
+    /// Solver cycle that produced it.
+    pub cycle: u64,
     /// When the goal was read (ns, `CLOCK_MONOTONIC`).
     pub goal_read_ns: u64,
     /// When the solution was published (ns, `CLOCK_MONOTONIC`).
     pub published_ns: u64,
     /// Time spent in the solver (ns).
     pub solve_time_ns: u64,
-    /// Smallest distance from a link to an obstacle (m); `+inf` with no obstacle.
+    /// Smallest distance from a link to an obstacle within the broad-phase margin (m);
+    /// `+inf` when none is within it. Negative means overlap.
     pub min_distance_m: f64,
+    /// Largest tip position error over the chains (m).
+    pub position_error_m: f64,
+    /// Largest tip rotation error over the chains (rad).
+    pub rotation_error_rad: f64,
     /// Status bits, see [`SolutionFlags`].
     pub flags: SolutionFlags,
     /// Number of valid entries in `q`.
     pub dof: u32,
+    /// Optimizer iterations.
+    pub iterations: u32,
+    /// Padding, always zero.
+    pub reserved: u32,
     /// Joint positions (rad or m) in the robot's joint order.
     pub q: [f64; MAX_DOF],
 }
@@ -60,12 +74,17 @@ impl Default for Solution {
     fn default() -> Self {
         Self {
             goal_seq: 0,
+            cycle: 0,
             goal_read_ns: 0,
             published_ns: 0,
             solve_time_ns: 0,
             min_distance_m: f64::INFINITY,
+            position_error_m: 0.0,
+            rotation_error_rad: 0.0,
             flags: SolutionFlags::default(),
             dof: 0,
+            iterations: 0,
+            reserved: 0,
             q: [0.0; MAX_DOF],
         }
     }
@@ -79,5 +98,5 @@ impl Solution {
     }
 }
 
-const _: () = assert!(size_of::<Solution>() == 48 + 8 * MAX_DOF);
+const _: () = assert!(size_of::<Solution>() == 64 + 16 + 8 * MAX_DOF);
 const _: () = assert!(align_of::<Solution>() == 8);

@@ -80,7 +80,7 @@ impl Default for Weights {
         w[Term::MinJerk as usize] = 0.3;
         w[Term::JointLimits as usize] = 0.5;
         w[Term::Singularity as usize] = 0.2;
-        w[Term::SelfCollision as usize] = 5.0;
+        w[Term::SelfCollision as usize] = 50.0;
         w[Term::EnvCollision as usize] = 0.001;
         Self(w)
     }

@@ -1,0 +1,140 @@
+//! Obstacle messages (client -> service): poses of many obstacles per sample, and shape
+//! commands (add, replace, remove) whose point clouds travel as a dynamic slice.
+
+use iceoryx2::prelude::*;
+
+use crate::capacity::MAX_OBSTACLE_POSES;
+use crate::pose::PoseMsg;
+
+/// Pose of one obstacle.
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("cik.ObstaclePose.v1")]
+#[repr(C)]
+pub struct ObstaclePose {
+    /// Obstacle id (chosen by the client when adding it).
+    pub id: u32,
+    /// Padding, always zero.
+    pub reserved: u32,
+    /// New pose in the robot's base frame.
+    pub pose: PoseMsg,
+}
+
+/// New poses of up to [`MAX_OBSTACLE_POSES`] obstacles, applied at the next cycle.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[type_name("cik.ObstacleTransforms.v1")]
+#[repr(C)]
+pub struct ObstacleTransforms {
+    /// Sequence number chosen by the client.
+    pub seq: u64,
+    /// When the poses were sampled (ns, `CLOCK_MONOTONIC`).
+    pub stamp_ns: u64,
+    /// Number of valid entries in `poses`.
+    pub count: u32,
+    /// Padding, always zero.
+    pub reserved: u32,
+    /// The poses; only the first `count` are read.
+    pub poses: [ObstaclePose; MAX_OBSTACLE_POSES],
+}
+
+impl Default for ObstacleTransforms {
+    fn default() -> Self {
+        Self {
+            seq: 0,
+            stamp_ns: 0,
+            count: 0,
+            reserved: 0,
+            poses: [ObstaclePose::default(); MAX_OBSTACLE_POSES],
+        }
+    }
+}
+
+impl ObstacleTransforms {
+    /// The valid poses; a `count` beyond capacity is clamped, never trusted.
+    #[must_use]
+    pub fn poses(&self) -> &[ObstaclePose] {
+        &self.poses[..(self.count as usize).min(MAX_OBSTACLE_POSES)]
+    }
+}
+
+/// What a shape command does (`ShapeCommand::op`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum ShapeOp {
+    /// Add a new obstacle; its id must be free.
+    Add = 1,
+    /// Replace the shape and pose of an obstacle (adds it if new).
+    Replace = 2,
+    /// Remove an obstacle.
+    Remove = 3,
+}
+
+impl ShapeOp {
+    /// Reads the wire value.
+    #[must_use]
+    pub const fn from_wire(v: u32) -> Option<Self> {
+        match v {
+            1 => Some(Self::Add),
+            2 => Some(Self::Replace),
+            3 => Some(Self::Remove),
+            _ => None,
+        }
+    }
+}
+
+/// The shape of an obstacle (`ShapeCommand::kind`), with the meaning of `ShapeCommand::size`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum ShapeKind {
+    /// `size[0]` = radius (m).
+    Sphere = 1,
+    /// `size[0..3]` = half extents (m).
+    Box = 2,
+    /// Along local z: `size[0]` = half length of the core segment, `size[1]` = radius (m).
+    Capsule = 3,
+    /// The points of the sample's slice (obstacle frame, m), turned into a convex hull.
+    PointCloud = 4,
+}
+
+impl ShapeKind {
+    /// Reads the wire value.
+    #[must_use]
+    pub const fn from_wire(v: u32) -> Option<Self> {
+        match v {
+            1 => Some(Self::Sphere),
+            2 => Some(Self::Box),
+            3 => Some(Self::Capsule),
+            4 => Some(Self::PointCloud),
+            _ => None,
+        }
+    }
+}
+
+/// Header of a shape command; the payload slice holds the cloud's points as `[x, y, z]`
+/// (empty for primitives and removals).
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("cik.ShapeCommand.v1")]
+#[repr(C)]
+pub struct ShapeCommand {
+    /// Sequence number chosen by the client; echoed in the status's shape counters.
+    pub seq: u64,
+    /// A [`ShapeOp`] as `u32`.
+    pub op: u32,
+    /// Obstacle id.
+    pub id: u32,
+    /// A [`ShapeKind`] as `u32` (ignored for removals).
+    pub kind: u32,
+    /// Padding, always zero.
+    pub reserved: u32,
+    /// Sizes, see [`ShapeKind`] (m).
+    pub size: [f64; 4],
+    /// Pose in the robot's base frame.
+    pub pose: PoseMsg,
+}
+
+/// A point of a cloud (m).
+pub type PointMsg = [f64; 3];
+
+const _: () = assert!(size_of::<ObstaclePose>() == 64);
+const _: () = assert!(size_of::<ObstacleTransforms>() == 24 + 64 * MAX_OBSTACLE_POSES);
+const _: () = assert!(size_of::<ShapeCommand>() == 24 + 32 + 56);
+const _: () = assert!(align_of::<ShapeCommand>() == 8);

@@ -1,0 +1,164 @@
+//! The status message (service -> clients, about once a second and at start): the robot's
+//! description and the loop's statistics, including the goal accounting.
+
+use iceoryx2::prelude::*;
+
+use crate::capacity::{HISTOGRAM_BUCKETS, MAX_CHAINS, MAX_DOF};
+use crate::name::NameMsg;
+
+/// One chain: base and tip link names.
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("cik.ChainInfo.v1")]
+#[repr(C)]
+pub struct ChainInfo {
+    /// Base link.
+    pub base: NameMsg,
+    /// Tip link.
+    pub tip: NameMsg,
+}
+
+/// The robot the service solves for.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[type_name("cik.RobotInfo.v1")]
+#[repr(C)]
+pub struct RobotInfo {
+    /// Robot name.
+    pub name: NameMsg,
+    /// Degrees of freedom (valid entries of the per-joint arrays).
+    pub dof: u32,
+    /// Chains (valid entries of `chains`).
+    pub chain_count: u32,
+    /// Joint names in configuration order.
+    pub joint_names: [NameMsg; MAX_DOF],
+    /// Lower position limits (rad or m; `-inf` for continuous joints).
+    pub lower: [f64; MAX_DOF],
+    /// Upper position limits.
+    pub upper: [f64; MAX_DOF],
+    /// Velocity limits (rad/s or m/s).
+    pub velocity: [f64; MAX_DOF],
+    /// Starting configuration.
+    pub start: [f64; MAX_DOF],
+    /// Chains.
+    pub chains: [ChainInfo; MAX_CHAINS],
+}
+
+impl Default for RobotInfo {
+    fn default() -> Self {
+        Self {
+            name: NameMsg::default(),
+            dof: 0,
+            chain_count: 0,
+            joint_names: [NameMsg::default(); MAX_DOF],
+            lower: [0.0; MAX_DOF],
+            upper: [0.0; MAX_DOF],
+            velocity: [0.0; MAX_DOF],
+            start: [0.0; MAX_DOF],
+            chains: [ChainInfo::default(); MAX_CHAINS],
+        }
+    }
+}
+
+/// Loop statistics since the service started.
+#[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
+#[type_name("cik.LoopStats.v1")]
+#[repr(C)]
+pub struct LoopStats {
+    /// Cycles run.
+    pub cycles: u64,
+    /// Solves run.
+    pub solves: u64,
+    /// Cycles that overran their period (fixed-rate mode).
+    pub overruns: u64,
+    /// Goal samples received.
+    pub goals_received: u64,
+    /// Goals answered by a solution (rejected ones included, flagged).
+    pub goals_answered: u64,
+    /// Goals replaced by a newer one before they were solved (latest wins).
+    pub goals_superseded: u64,
+    /// Goals rejected as malformed (also counted as answered).
+    pub goals_rejected: u64,
+    /// Obstacle pose updates applied.
+    pub poses_applied: u64,
+    /// Obstacle pose updates refused (unknown id, not finite).
+    pub poses_refused: u64,
+    /// Shape commands applied.
+    pub shapes_applied: u64,
+    /// Shape commands refused (bad kind, degenerate cloud, duplicate or unknown id, full).
+    pub shapes_refused: u64,
+    /// Sequence number of the last refused shape command.
+    pub last_refused_shape_seq: u64,
+    /// Solutions published.
+    pub solutions_published: u64,
+    /// Cycle period in fixed-rate mode (ns); 0 when solving on every goal.
+    pub period_ns: u64,
+    /// Measured cycle rate over the last status interval (Hz).
+    pub rate_hz: f64,
+    /// Solve time percentiles over the whole run (ns): p50, p90, p99, p99.9, max.
+    pub solve_ns: [u64; 5],
+    /// Solve-time histogram: bucket `i` counts solves in `[2^(i/4), 2^((i+1)/4))` ns.
+    pub histogram: [u64; HISTOGRAM_BUCKETS],
+    /// Obstacles in the scene.
+    pub obstacles: u32,
+    /// 1 when the solver thread runs SCHED_FIFO, 0 otherwise.
+    pub realtime: u32,
+}
+
+impl Default for LoopStats {
+    fn default() -> Self {
+        Self {
+            cycles: 0,
+            solves: 0,
+            overruns: 0,
+            goals_received: 0,
+            goals_answered: 0,
+            goals_superseded: 0,
+            goals_rejected: 0,
+            poses_applied: 0,
+            poses_refused: 0,
+            shapes_applied: 0,
+            shapes_refused: 0,
+            last_refused_shape_seq: 0,
+            solutions_published: 0,
+            period_ns: 0,
+            rate_hz: 0.0,
+            solve_ns: [0; 5],
+            histogram: [0; HISTOGRAM_BUCKETS],
+            obstacles: 0,
+            realtime: 0,
+        }
+    }
+}
+
+/// Robot description plus loop statistics.
+#[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
+#[type_name("cik.Status.v1")]
+#[repr(C)]
+pub struct Status {
+    /// [`SCHEMA_VERSION`](crate::SCHEMA_VERSION) of the service.
+    pub schema_version: u32,
+    /// Process id of the service.
+    pub pid: u32,
+    /// When the service started (ns, `CLOCK_MONOTONIC`).
+    pub started_ns: u64,
+    /// When this status was published (ns, `CLOCK_MONOTONIC`).
+    pub published_ns: u64,
+    /// The robot.
+    pub robot: RobotInfo,
+    /// The loop.
+    pub stats: LoopStats,
+}
+
+/// The one message whose layout never changes: the schema version, so that a client of any
+/// version can read it and refuse a service of another version by name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
+#[type_name("cik.SchemaVersion")]
+#[repr(C)]
+pub struct SchemaVersionMsg {
+    /// The service's [`SCHEMA_VERSION`](crate::SCHEMA_VERSION).
+    pub version: u32,
+    /// Process id of the service.
+    pub pid: u32,
+}
+
+const _: () = assert!(align_of::<Status>() == 8);
+const _: () = assert!(size_of::<SchemaVersionMsg>() == 8);
