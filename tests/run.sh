@@ -25,13 +25,17 @@ cargo clippy --workspace --all-targets -- -D warnings
 step "cargo doc"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 
+step "release binaries (the end-to-end tests run the real cik-service)"
+cargo build --release -p cik-bench -p cik-service
+export CIK_BENCH="$root/target/release/cik-bench"
+export CIK_SERVICE_BIN="$root/target/release/cik-service"
+
 step "cargo test"
 cargo test --workspace
 
-step "release binaries"
-cargo build --release -p cik-bench -p cik-service
-export CIK_BENCH="$root/target/release/cik-bench"
+step "benchmark smoke runs"
 "$CIK_BENCH" fk --robot ur5 --calls 20000 --json > /dev/null
+"$CIK_BENCH" solve --robot ur5 --scene spheres4 --period 400 --instants 400 --json > /dev/null
 
 step "python package (maturin, pip install ./client-py)"
 "$venv/bin/python" -m pip install --quiet ./client-py

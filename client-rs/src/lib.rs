@@ -1,9 +1,27 @@
-//! Client library of the CollisionIK service: builds and checks goal messages and names the
-//! service's topics. (The connection itself arrives with the service's iceoryx2 ports.)
+//! Client library of the CollisionIK service: connect to an instance, send goals and obstacles,
+//! receive solutions and statistics, over iceoryx2 shared memory.
+//!
+//! ```no_run
+//! use std::time::Duration;
+//! use cik_client::{ChainTarget, Client};
+//!
+//! let mut client = Client::connect("ur5")?;
+//! let seq = client.set_goal(ChainTarget::relative([0.05, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]))?;
+//! let solution = client.wait_for_goal(seq, Duration::from_millis(100))?;
+//! println!("q = {:?}", solution.q());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+mod client;
+mod error;
 mod goal;
 
-pub use cik_schemas::{MAX_CHAINS, SCHEMA_VERSION, ServiceKind, ServiceName, ServiceNameError};
+pub use cik_schemas::{
+    GoalFrame, MAX_CHAINS, MAX_OBSTACLE_POSES, ModeMsg, PoseMsg, SCHEMA_VERSION, ServiceKind,
+    ServiceName, ServiceNameError, Solution, SolutionFlags, Status,
+};
+pub use client::{ChainTarget, Client, GoalOptions, RobotDescription, monotonic_ns};
+pub use error::{ConnectError, GoalError, ObstacleError, WaitError};
 pub use goal::{GoalBuildError, GoalBuilder};

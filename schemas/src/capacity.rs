@@ -23,4 +23,4 @@ pub const TERM_COUNT: usize = 9;
 pub const MAX_CLOUD_POINTS: usize = 1 << 21;
 
 /// Buckets of the solve-time histogram in the status message.
-pub const HISTOGRAM_BUCKETS: usize = 64;
+pub const HISTOGRAM_BUCKETS: usize = 128;

@@ -87,15 +87,21 @@ pub struct LoopStats {
     pub shapes_refused: u64,
     /// Sequence number of the last refused shape command.
     pub last_refused_shape_seq: u64,
+    /// Time the worker took to build the last shape (hull included) (ns).
+    pub last_shape_build_ns: u64,
     /// Solutions published.
     pub solutions_published: u64,
     /// Cycle period in fixed-rate mode (ns); 0 when solving on every goal.
     pub period_ns: u64,
+    /// Largest wake-up lateness of a cycle past its deadline during the last status interval
+    /// (ns; fixed-rate mode).
+    pub max_lateness_ns: u64,
     /// Measured cycle rate over the last status interval (Hz).
     pub rate_hz: f64,
     /// Solve time percentiles over the whole run (ns): p50, p90, p99, p99.9, max.
     pub solve_ns: [u64; 5],
-    /// Solve-time histogram: bucket `i` counts solves in `[2^(i/4), 2^((i+1)/4))` ns.
+    /// Solve-time histogram: bucket `4k + f` (`f` in 0..4) counts solves in
+    /// `[(4 + f) 2^(k-2), (5 + f) 2^(k-2))` ns (quarter octaves).
     pub histogram: [u64; HISTOGRAM_BUCKETS],
     /// Obstacles in the scene.
     pub obstacles: u32,
@@ -118,8 +124,10 @@ impl Default for LoopStats {
             shapes_applied: 0,
             shapes_refused: 0,
             last_refused_shape_seq: 0,
+            last_shape_build_ns: 0,
             solutions_published: 0,
             period_ns: 0,
+            max_lateness_ns: 0,
             rate_hz: 0.0,
             solve_ns: [0; 5],
             histogram: [0; HISTOGRAM_BUCKETS],

@@ -1,21 +1,77 @@
-//! `cik-service`: the CollisionIK solver process. This first piece loads a robot and reports
-//! its model and the forward kinematics of its starting configuration.
+//! `cik-service`: the CollisionIK real-time solver process. Loads a robot, builds the solver,
+//! pins and prioritises its thread, and serves goals from iceoryx2 shared memory.
 
-use cik_engine::{Kinematics, Robot};
-use clap::Parser;
+mod convert;
+mod daemon;
+mod histogram;
+mod ports;
+mod rt;
+mod stats;
+mod worker;
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use anyhow::{Context, bail};
+use cik_engine::{Kinematics, Robot, Solver, SolverSettings};
+use cik_schemas::ServiceName;
+use clap::{Parser, ValueEnum};
+use iceoryx2::node::NodeWaitFailure;
+use iceoryx2::prelude::*;
+
+/// How the solver thread waits for work.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum WaitKind {
+    /// Sleep on iceoryx2 events (or the period's deadline); no CPU while idle.
+    Event,
+    /// Spin on the goal queue: lowest latency, one core at 100 %. SCHED_OTHER only.
+    BusyPoll,
+}
 
 /// The CollisionIK real-time solver process.
 #[derive(Debug, Parser)]
 #[command(name = "cik-service", version)]
 struct Args {
-    /// Robot name (searched in ./robots and the source tree) or path to a robot folder.
+    /// Robot name (searched in ./robots and the source tree), a robot folder, or a URDF file.
     #[arg(long, default_value = "ur5")]
     robot: String,
+    /// With a URDF file: base link of the chain (default: the URDF's root).
+    #[arg(long)]
+    base: Option<String>,
+    /// With a URDF file: tip link of the chain (default: its only leaf).
+    #[arg(long)]
+    tip: Option<String>,
+    /// Instance name: services are `cik/<instance>/...` (default: the robot name).
+    #[arg(long)]
+    instance: Option<String>,
+    /// Solve at this fixed rate with the latest goal.
+    #[arg(long, conflicts_with = "on_goal")]
+    rate_hz: Option<f64>,
+    /// Solve once for every new goal (the default).
+    #[arg(long)]
+    on_goal: bool,
+    /// Pin the solver thread to this CPU.
+    #[arg(long)]
+    cpu: Option<usize>,
+    /// Run the solver thread SCHED_FIFO at this priority (1-99).
+    #[arg(long)]
+    rt_priority: Option<i32>,
+    /// How to wait for work.
+    #[arg(long, value_enum, default_value_t = WaitKind::Event)]
+    wait: WaitKind,
+    /// Do not lock the process's memory.
+    #[arg(long)]
+    no_mlock: bool,
+    /// Iteration cap per solve.
+    #[arg(long)]
+    max_iterations: Option<usize>,
+    /// Print the robot model and the forward kinematics of its start, then exit.
+    #[arg(long)]
+    describe: bool,
 }
 
-fn main() -> anyhow::Result<()> {
-    let args = Args::parse();
-    let robot = Robot::load(&args.robot)?;
+fn describe(robot: &Robot) -> anyhow::Result<()> {
     let model = &robot.model;
     println!(
         "robot {} ({}): {} dof, {} links, {} chain(s), schema v{}",
@@ -42,8 +98,7 @@ fn main() -> anyhow::Result<()> {
     for chain in model.chains() {
         for &link in &chain.links {
             let pose = kin.link_pose(link);
-            let p = pose.translation;
-            let q = pose.quaternion();
+            let (p, q) = (pose.translation, pose.quaternion());
             println!(
                 "  {:<28} p = [{:>8.4} {:>8.4} {:>8.4}] m  q(xyzw) = [{:>7.4} {:>7.4} {:>7.4} {:>7.4}]",
                 model.links()[link].name,
@@ -57,5 +112,180 @@ fn main() -> anyhow::Result<()> {
             );
         }
     }
+    Ok(())
+}
+
+/// Removes what crashed processes left behind (nodes, their ports and segments).
+fn clean_stale_resources() -> usize {
+    let mut cleaned = 0;
+    let _ = Node::<ipc::Service>::list(Config::global_config(), |state| {
+        if let NodeState::Dead(view) = state
+            && view.try_remove_stale_resources().is_ok()
+        {
+            cleaned += 1;
+        }
+        CallbackProgression::Continue
+    });
+    cleaned
+}
+
+fn main() -> anyhow::Result<()> {
+    let args = Args::parse();
+    set_log_level(LogLevel::Error);
+    let robot = if args.robot.ends_with(".urdf") {
+        Robot::from_urdf(
+            std::path::Path::new(&args.robot),
+            args.base.as_deref(),
+            args.tip.as_deref(),
+        )?
+    } else {
+        Robot::load(&args.robot)?
+    };
+    if args.describe {
+        return describe(&robot);
+    }
+    if args.wait == WaitKind::BusyPoll && args.rt_priority.is_some() {
+        bail!(
+            "--wait busy-poll with --rt-priority is refused: on this kernel a SCHED_FIFO thread that \
+             spins is throttled by the RT scheduler and loses samples; busy-poll at SCHED_OTHER, or \
+             use --wait event with SCHED_FIFO"
+        );
+    }
+    if let Some(hz) = args.rate_hz
+        && !(hz.is_finite() && (1.0..=20_000.0).contains(&hz))
+    {
+        bail!("--rate-hz must be between 1 and 20000, got {hz}");
+    }
+    let instance = args
+        .instance
+        .clone()
+        .unwrap_or_else(|| robot.config.name.clone());
+    let name = ServiceName::new(&instance).context("invalid --instance")?;
+
+    let period_s = args.rate_hz.map(|hz| 1.0 / hz);
+    let mut settings = SolverSettings {
+        dt_s: period_s.unwrap_or(0.001),
+        ..SolverSettings::default()
+    };
+    if let Some(m) = args.max_iterations {
+        settings.max_iterations = m;
+    }
+    // The time cap leaves a fixed-rate cycle room to publish.
+    settings.max_time_s = Some(period_s.map_or(0.002, |p| 0.8 * p));
+    let solver = Solver::for_robot(&robot, settings).context("building the solver")?;
+
+    let cleaned = clean_stale_resources();
+    let node = NodeBuilder::new()
+        .name(&format!("cik-service-{instance}").as_str().try_into()?)
+        .create::<ipc::Service>()
+        .context("creating the iceoryx2 node")?;
+    let ports = ports::SolverPorts::create(&node, &name).with_context(|| {
+        format!("creating the services of instance `{instance}` (is another cik-service running with it?)")
+    })?;
+
+    let (results_tx, results_rx) = std::sync::mpsc::sync_channel(256);
+    let (garbage_tx, garbage_rx) = std::sync::mpsc::sync_channel(256);
+    let stop = Arc::new(AtomicBool::new(false));
+    let worker = {
+        let (name, stop, cpu) = (name.clone(), stop.clone(), args.cpu);
+        std::thread::Builder::new()
+            .name("cik-shapes".into())
+            .spawn(move || worker::run(name, results_tx, garbage_rx, stop, cpu))?
+    };
+
+    let grant = rt::setup(args.cpu, args.rt_priority, !args.no_mlock);
+    let mut daemon = daemon::Daemon::new(
+        &robot, solver, ports, results_rx, garbage_tx, period_s, grant.fifo,
+    )?;
+    // Installs iceoryx2's SIGINT/SIGTERM handlers (they are installed on the first wait).
+    let _ = node.wait(Duration::ZERO);
+    daemon.maybe_publish_status(true);
+    println!(
+        "cik-service: ready: robot {} ({} dof), instance {instance}, {}, wait {:?}, pinned {}, SCHED_FIFO {}, mlock {}, stale nodes cleaned {cleaned}",
+        robot.config.name,
+        robot.model.dof(),
+        args.rate_hz
+            .map_or("on every goal".to_string(), |hz| format!("{hz} Hz")),
+        args.wait,
+        grant.pinned,
+        grant.fifo,
+        grant.locked,
+    );
+    use std::io::Write;
+    let _ = std::io::stdout().flush();
+
+    let terminate = |node: &Node<ipc::Service>| {
+        matches!(
+            node.wait(Duration::ZERO),
+            Err(NodeWaitFailure::TerminationRequest)
+        )
+    };
+    match (period_s, args.wait) {
+        (Some(period), _) => {
+            let period_ns = (period * 1e9) as u64;
+            let mut next = rt::monotonic_ns() + period_ns;
+            loop {
+                if args.wait == WaitKind::BusyPoll {
+                    while rt::monotonic_ns() < next {
+                        std::hint::spin_loop();
+                    }
+                } else {
+                    rt::sleep_until(next);
+                }
+                daemon
+                    .stats
+                    .record_lateness(rt::monotonic_ns().saturating_sub(next));
+                if terminate(&node) {
+                    break;
+                }
+                daemon.drain_wake();
+                daemon.refresh_connections();
+                daemon.cycle(true);
+                let now = rt::monotonic_ns();
+                if now > next + period_ns {
+                    daemon.stats.wire.overruns += 1;
+                    next = now + period_ns;
+                } else {
+                    next += period_ns;
+                }
+                daemon.maybe_publish_status(false);
+            }
+        }
+        (None, WaitKind::Event) => loop {
+            let woke = daemon.wait_for_wake(Duration::from_millis(20));
+            if terminate(&node) || (!woke && terminate(&node)) {
+                break;
+            }
+            daemon.refresh_connections();
+            // Solve once per wake-up for the newest goal; run again while goals keep coming.
+            while daemon.cycle(false) {}
+            daemon.maybe_publish_status(false);
+        },
+        (None, WaitKind::BusyPoll) => {
+            let mut spins = 0u32;
+            loop {
+                if daemon.has_goal() {
+                    daemon.cycle(false);
+                }
+                spins = spins.wrapping_add(1);
+                if spins.is_multiple_of(4096) {
+                    daemon.drain_wake();
+                    daemon.refresh_connections();
+                    daemon.maybe_publish_status(false);
+                    if terminate(&node) {
+                        break;
+                    }
+                }
+                std::hint::spin_loop();
+            }
+        }
+    }
+    daemon.maybe_publish_status(true);
+    stop.store(true, Ordering::Relaxed);
+    let _ = worker.join();
+    println!(
+        "cik-service: stopped after {} cycles",
+        daemon.stats.wire.cycles
+    );
     Ok(())
 }

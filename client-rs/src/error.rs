@@ -1,0 +1,98 @@
+//! Errors of the client, one enum per operation.
+
+/// Why [`Client::connect`](crate::Client::connect) failed.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ConnectError {
+    /// The instance name is not valid.
+    #[error("invalid instance name `{0}`: 1 to 64 characters of A-Z, a-z, 0-9, '_' and '-'")]
+    InvalidInstance(String),
+    /// No service of that instance is running.
+    #[error("no CollisionIK service `{0}` is running (start it with `cik-service --instance {0}`)")]
+    ServiceAbsent(String),
+    /// The service speaks another schema version.
+    #[error(
+        "schema version mismatch: this client speaks version {client}, service `{instance}` speaks version {service}"
+    )]
+    SchemaMismatch {
+        /// The instance.
+        instance: String,
+        /// Our [`SCHEMA_VERSION`](cik_schemas::SCHEMA_VERSION).
+        client: u32,
+        /// The service's.
+        service: u32,
+    },
+    /// The service exists but did not publish its description in time.
+    #[error("service `{0}` did not answer in time")]
+    Timeout(String),
+    /// iceoryx2 refused a port (wrong types, capacity exhausted, ...).
+    #[error("cannot open `{service}`: {reason}")]
+    Port {
+        /// The service name.
+        service: String,
+        /// iceoryx2's error.
+        reason: String,
+    },
+}
+
+/// Why a goal could not be sent.
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+pub enum GoalError {
+    /// The goal has the wrong number of chains.
+    #[error("the robot has {expected} chain(s), the goal has {found}")]
+    ChainCount {
+        /// Chains of the robot.
+        expected: usize,
+        /// Chains given.
+        found: usize,
+    },
+    /// A chain goal is malformed.
+    #[error(transparent)]
+    Invalid(#[from] crate::GoalBuildError),
+    /// A weight is negative or not finite.
+    #[error("weight {index} is negative or not finite")]
+    Weight {
+        /// The term index.
+        index: usize,
+    },
+    /// The service went away; the client reconnects on the next call.
+    #[error("the service is gone")]
+    Disconnected,
+}
+
+/// Why an obstacle command could not be sent.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ObstacleError {
+    /// A size, pose or point is not finite, or a size not positive.
+    #[error("obstacle {id}: {reason}")]
+    Invalid {
+        /// The obstacle.
+        id: u32,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// More poses in one call than a sample holds, or too many points.
+    #[error("{found} items exceed the capacity of {capacity}")]
+    Capacity {
+        /// Items given.
+        found: usize,
+        /// The capacity.
+        capacity: usize,
+    },
+    /// The id was never added by this client (for moves and removals).
+    #[error("obstacle {0} is not known to this client")]
+    UnknownId(u32),
+    /// The service went away; the client reconnects on the next call.
+    #[error("the service is gone")]
+    Disconnected,
+}
+
+/// Why waiting for a solution failed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum WaitError {
+    /// Nothing arrived in time.
+    #[error("no solution within the timeout")]
+    Timeout,
+    /// The service went away; the client reconnects on the next call.
+    #[error("the service is gone")]
+    Disconnected,
+}

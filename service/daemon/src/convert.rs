@@ -1,0 +1,217 @@
+//! Conversions between the wire messages of cik-schemas and the engine's types, with every
+//! value checked: nothing read from shared memory reaches the solver unvalidated.
+
+use cik_engine::glam::{DQuat, DVec3};
+use cik_engine::{EeGoal, GoalFrame, Mode, Obstacle, ObstacleShape, Pose, Robot, Term, Weights};
+use cik_schemas::{
+    ChainInfo, Goal, GoalFrame as WireFrame, MAX_CHAINS, MAX_DOF, ModeMsg, NameMsg, PoseMsg,
+    RobotInfo, ShapeCommand, ShapeKind, TERM_COUNT,
+};
+
+/// Why a goal sample was rejected.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GoalReject {
+    /// `chain_count` differs from the robot's.
+    ChainCount,
+    /// A frame value is unknown.
+    Frame,
+    /// The mode value is unknown.
+    Mode,
+    /// A position or quaternion is not finite, or a quaternion is near zero.
+    Pose,
+    /// A weight is negative or not finite.
+    Weights,
+}
+
+/// A goal read from the wire.
+#[derive(Debug, Clone, Copy)]
+pub struct GoalRequest {
+    /// Mode to switch to, if any.
+    pub mode: Option<Mode>,
+    /// Weights to switch to, if any.
+    pub weights: Option<Weights>,
+}
+
+/// Reads `goal` into `out` (one entry per robot chain). On error `out` may be partly written;
+/// the caller keeps its previous goals in a separate buffer.
+pub fn read_goal(goal: &Goal, out: &mut [EeGoal]) -> Result<GoalRequest, GoalReject> {
+    if goal.chain_count as usize != out.len() || out.len() > MAX_CHAINS {
+        return Err(GoalReject::ChainCount);
+    }
+    for (slot, c) in out.iter_mut().zip(goal.chains()) {
+        let frame = match WireFrame::from_wire(c.frame) {
+            Some(WireFrame::Base) => GoalFrame::Base,
+            Some(WireFrame::RelativeToStart) => GoalFrame::RelativeToStart,
+            None => return Err(GoalReject::Frame),
+        };
+        let p = DVec3::from_array(c.pose.position_m);
+        let [x, y, z, w] = c.pose.quaternion_xyzw;
+        let q = DQuat::from_xyzw(x, y, z, w);
+        if !p.is_finite() || !q.is_finite() || q.length() < 1e-6 {
+            return Err(GoalReject::Pose);
+        }
+        *slot = EeGoal {
+            position_m: p,
+            rotation: q.normalize(),
+            frame,
+        };
+    }
+    let mode = match ModeMsg::from_wire(goal.mode) {
+        Some(ModeMsg::Keep) => None,
+        Some(ModeMsg::Cik) => Some(Mode::Cik),
+        Some(ModeMsg::Cik3) => Some(Mode::Cik3),
+        Some(ModeMsg::CikA) => Some(Mode::CikA),
+        Some(ModeMsg::Rik) => Some(Mode::Rik),
+        None => return Err(GoalReject::Mode),
+    };
+    let weights = if goal.has_weights != 0 {
+        let mut w = Weights([0.0; Term::COUNT]);
+        w.0[..TERM_COUNT.min(Term::COUNT)]
+            .copy_from_slice(&goal.weights[..TERM_COUNT.min(Term::COUNT)]);
+        if !w.is_valid() {
+            return Err(GoalReject::Weights);
+        }
+        Some(w)
+    } else {
+        None
+    };
+    Ok(GoalRequest { mode, weights })
+}
+
+/// A wire pose as an engine pose; `None` if not finite or the quaternion is near zero.
+#[must_use]
+pub fn read_pose(p: &PoseMsg) -> Option<Pose> {
+    let t = DVec3::from_array(p.position_m);
+    let [x, y, z, w] = p.quaternion_xyzw;
+    let q = DQuat::from_xyzw(x, y, z, w);
+    (t.is_finite() && q.is_finite() && q.length() > 1e-6).then(|| Pose::from_quat(q.normalize(), t))
+}
+
+/// Why a shape command was refused.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ShapeReject {
+    /// Unknown kind or op.
+    Kind,
+    /// A size is not finite or not positive.
+    Size,
+    /// The pose is not finite.
+    Pose,
+    /// The cloud has no hull.
+    Cloud(cik_engine::HullBuildError),
+}
+
+/// Builds the obstacle of an add/replace command (hulls for clouds). Allocates and may take
+/// milliseconds: the worker thread calls it, never the solver thread.
+pub fn build_obstacle(
+    cmd: &ShapeCommand,
+    points: &[[f64; 3]],
+    hull: &cik_engine::HullSettings,
+) -> Result<Obstacle, ShapeReject> {
+    let pose = read_pose(&cmd.pose).ok_or(ShapeReject::Pose)?;
+    let s = cmd.size;
+    let shape = match ShapeKind::from_wire(cmd.kind).ok_or(ShapeReject::Kind)? {
+        ShapeKind::Sphere => ObstacleShape::Sphere { radius_m: s[0] },
+        ShapeKind::Box => ObstacleShape::Box {
+            half_extents_m: DVec3::new(s[0], s[1], s[2]),
+        },
+        ShapeKind::Capsule => ObstacleShape::Capsule {
+            half_length_m: s[0],
+            radius_m: s[1],
+        },
+        ShapeKind::PointCloud => {
+            let pts: Vec<DVec3> = points.iter().map(|p| DVec3::from_array(*p)).collect();
+            ObstacleShape::hull(
+                cik_engine::ConvexHull::build(&pts, hull).map_err(ShapeReject::Cloud)?,
+            )
+        }
+    };
+    if !shape.is_valid() {
+        return Err(ShapeReject::Size);
+    }
+    Ok(Obstacle {
+        id: cmd.id,
+        shape,
+        pose,
+    })
+}
+
+/// The robot description for the status message.
+#[must_use]
+pub fn robot_info(robot: &Robot) -> RobotInfo {
+    let model = &robot.model;
+    let mut info = RobotInfo {
+        name: NameMsg::new(&robot.config.name),
+        dof: model.dof().min(MAX_DOF) as u32,
+        chain_count: model.chains().len().min(MAX_CHAINS) as u32,
+        ..RobotInfo::default()
+    };
+    for (i, j) in model.joints().iter().take(MAX_DOF).enumerate() {
+        info.joint_names[i] = NameMsg::new(&j.name);
+        info.lower[i] = j.lower;
+        info.upper[i] = j.upper;
+        info.velocity[i] = j.velocity_limit;
+        info.start[i] = robot.config.start[i];
+    }
+    for (i, c) in model.chains().iter().take(MAX_CHAINS).enumerate() {
+        info.chains[i] = ChainInfo {
+            base: NameMsg::new(&model.links()[c.base].name),
+            tip: NameMsg::new(&model.links()[c.tip].name),
+        };
+    }
+    info
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cik_schemas::ChainGoal;
+
+    fn goal(position: [f64; 3], q: [f64; 4]) -> Goal {
+        let mut g = Goal {
+            chain_count: 1,
+            seq: 1,
+            ..Goal::default()
+        };
+        g.chains[0] = ChainGoal {
+            pose: PoseMsg {
+                position_m: position,
+                quaternion_xyzw: q,
+            },
+            frame: 0,
+            reserved: 0,
+        };
+        g
+    }
+
+    #[test]
+    fn malformed_goals_are_rejected_with_a_reason() {
+        let mut out = [EeGoal::HOLD_START];
+        assert!(read_goal(&goal([0.1, 0.2, 0.3], [0.0, 0.0, 0.0, 2.0]), &mut out).is_ok());
+        assert!((out[0].rotation.length() - 1.0).abs() < 1e-12);
+        assert_eq!(
+            read_goal(&goal([f64::NAN, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]), &mut out).unwrap_err(),
+            GoalReject::Pose
+        );
+        assert_eq!(
+            read_goal(&goal([0.0; 3], [0.0; 4]), &mut out).unwrap_err(),
+            GoalReject::Pose
+        );
+        assert_eq!(
+            read_goal(&goal([0.0; 3], [f64::INFINITY, 0.0, 0.0, 1.0]), &mut out).unwrap_err(),
+            GoalReject::Pose
+        );
+        let mut g = goal([0.0; 3], [0.0, 0.0, 0.0, 1.0]);
+        g.chain_count = 99;
+        assert_eq!(read_goal(&g, &mut out).unwrap_err(), GoalReject::ChainCount);
+        let mut g = goal([0.0; 3], [0.0, 0.0, 0.0, 1.0]);
+        g.chains[0].frame = 7;
+        assert_eq!(read_goal(&g, &mut out).unwrap_err(), GoalReject::Frame);
+        let mut g = goal([0.0; 3], [0.0, 0.0, 0.0, 1.0]);
+        g.mode = 42;
+        assert_eq!(read_goal(&g, &mut out).unwrap_err(), GoalReject::Mode);
+        let mut g = goal([0.0; 3], [0.0, 0.0, 0.0, 1.0]);
+        g.has_weights = 1;
+        g.weights[0] = -1.0;
+        assert_eq!(read_goal(&g, &mut out).unwrap_err(), GoalReject::Weights);
+    }
+}

@@ -1,0 +1,324 @@
+//! The solver loop: one cycle takes in scene changes, obstacle poses and the latest goal,
+//! solves, publishes the solution, and accounts for every goal. Nothing in a cycle allocates,
+//! locks (beyond iceoryx2's own uncontended port state) or logs.
+
+use std::sync::mpsc::{Receiver, SyncSender};
+
+use cik_engine::{EeGoal, Obstacle, Robot, Solver, Termination};
+use cik_schemas::{
+    Goal, MAX_DOF, SCHEMA_VERSION, SchemaVersionMsg, Solution, SolutionFlags, Status,
+};
+use iceoryx2::identifiers::UniquePublisherId;
+use iceoryx2::port::update_connections::UpdateConnections;
+use iceoryx2::prelude::*;
+
+use crate::convert::{read_goal, read_pose, robot_info};
+use crate::ports::{MAX_CLIENTS, SolverPorts};
+use crate::rt::monotonic_ns;
+use crate::stats::Stats;
+use crate::worker::{SceneChange, ShapeResult};
+
+/// A link within this distance of an obstacle sets the near-collision flag (m).
+const NEAR_COLLISION_M: f64 = 0.05;
+
+/// Solver state between cycles.
+pub struct Daemon {
+    pub solver: Solver,
+    ports: SolverPorts,
+    results: Receiver<ShapeResult>,
+    garbage: SyncSender<Obstacle>,
+    goals: Vec<EeGoal>,
+    scratch: Vec<EeGoal>,
+    q: Vec<f64>,
+    answered_seq: u64,
+    goal_read_ns: u64,
+    last_solve_ns: u64,
+    /// Last goal sequence number seen per publisher, to count samples lost in the buffer.
+    last_seq: [Option<(UniquePublisherId, u64)>; MAX_CLIENTS],
+    pub stats: Stats,
+    status: Status,
+    cycle: u64,
+    /// Fixed time step (s), or `None` to use the time since the last solve (event mode).
+    fixed_dt_s: Option<f64>,
+}
+
+impl std::fmt::Debug for Daemon {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Daemon")
+            .field("cycle", &self.cycle)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Daemon {
+    /// Everything the loop needs, allocated once.
+    pub fn new(
+        robot: &Robot,
+        solver: Solver,
+        ports: SolverPorts,
+        results: Receiver<ShapeResult>,
+        garbage: SyncSender<Obstacle>,
+        fixed_dt_s: Option<f64>,
+        realtime: bool,
+    ) -> anyhow::Result<Self> {
+        let chains = solver.model().chains().len();
+        let dof = solver.model().dof();
+        anyhow::ensure!(
+            dof <= MAX_DOF,
+            "the robot has {dof} joints; the wire format holds {MAX_DOF}"
+        );
+        let status = Status {
+            schema_version: SCHEMA_VERSION,
+            pid: std::process::id(),
+            started_ns: monotonic_ns(),
+            robot: robot_info(robot),
+            ..Status::default()
+        };
+        let mut stats = Stats::default();
+        stats.wire.realtime = u32::from(realtime);
+        stats.wire.period_ns = fixed_dt_s.map_or(0, |dt| (dt * 1e9) as u64);
+        let daemon = Self {
+            q: solver.current().to_vec(),
+            solver,
+            ports,
+            results,
+            garbage,
+            goals: vec![EeGoal::HOLD_START; chains],
+            scratch: vec![EeGoal::HOLD_START; chains],
+            answered_seq: 0,
+            goal_read_ns: 0,
+            last_solve_ns: 0,
+            last_seq: [None; MAX_CLIENTS],
+            stats,
+            status,
+            cycle: 0,
+            fixed_dt_s,
+        };
+        daemon.ports.version.send_copy(SchemaVersionMsg {
+            version: SCHEMA_VERSION,
+            pid: std::process::id(),
+        })?;
+        Ok(daemon)
+    }
+
+    /// Applies the shape worker's finished changes.
+    fn apply_scene_changes(&mut self) {
+        while let Ok(result) = self.results.try_recv() {
+            let w = &mut self.stats.wire;
+            w.last_shape_build_ns = result.build_ns;
+            let scene = self.solver.scene_mut();
+            let ok = match result.change {
+                Ok(SceneChange::Add(o)) => scene.add(o).is_ok(),
+                Ok(SceneChange::Replace(o)) => {
+                    if let Ok(old) = scene.remove(o.id) {
+                        let _ = self.garbage.try_send(old);
+                    }
+                    scene.add(o).is_ok()
+                }
+                Ok(SceneChange::Remove(id)) => match scene.remove(id) {
+                    Ok(old) => {
+                        let _ = self.garbage.try_send(old);
+                        true
+                    }
+                    Err(_) => false,
+                },
+                Err(_) => false,
+            };
+            if ok {
+                w.shapes_applied += 1;
+            } else {
+                w.shapes_refused += 1;
+                w.last_refused_shape_seq = result.seq;
+            }
+        }
+    }
+
+    fn apply_transforms(&mut self) {
+        while let Ok(Some(sample)) = self.ports.transforms.receive() {
+            for p in sample.poses() {
+                let ok = match read_pose(&p.pose) {
+                    Some(pose) => self.solver.scene_mut().set_pose(p.id, pose).is_ok(),
+                    None => false,
+                };
+                if ok {
+                    self.stats.wire.poses_applied += 1;
+                } else {
+                    self.stats.wire.poses_refused += 1;
+                }
+            }
+        }
+    }
+
+    /// Counts sequence numbers skipped by a publisher (samples overwritten in the buffer).
+    fn account_gap(&mut self, publisher: UniquePublisherId, seq: u64) {
+        let w = &mut self.stats.wire;
+        for slot in &mut self.last_seq {
+            match slot {
+                Some((id, last)) if *id == publisher => {
+                    if seq > *last + 1 {
+                        let lost = seq - *last - 1;
+                        w.goals_received += lost;
+                        w.goals_superseded += lost;
+                    }
+                    *last = (*last).max(seq);
+                    return;
+                }
+                _ => {}
+            }
+        }
+        if let Some(free) = self.last_seq.iter_mut().find(|s| s.is_none()) {
+            *free = Some((publisher, seq));
+        } else {
+            // More publishers than slots: start over with this one.
+            self.last_seq[0] = Some((publisher, seq));
+        }
+    }
+
+    /// Takes the newest goal sample, if any, counting the ones it supersedes.
+    fn latest_goal(&mut self) -> Option<Goal> {
+        let mut latest: Option<Goal> = None;
+        while let Ok(Some(sample)) = self.ports.goal.receive() {
+            let publisher = sample.header().publisher_id();
+            let goal = *sample;
+            drop(sample);
+            self.stats.wire.goals_received += 1;
+            self.account_gap(publisher, goal.seq);
+            if latest.is_some() {
+                self.stats.wire.goals_superseded += 1;
+            }
+            latest = Some(goal);
+        }
+        latest
+    }
+
+    /// One cycle. `solve_without_goal`: solve (and publish) even if no new goal came.
+    /// Returns whether a solution was published.
+    pub fn cycle(&mut self, solve_without_goal: bool) -> bool {
+        self.cycle += 1;
+        self.stats.wire.cycles += 1;
+        self.apply_scene_changes();
+        self.apply_transforms();
+        let mut flags = 0u32;
+        let new_goal = self.latest_goal();
+        if let Some(goal) = &new_goal {
+            self.goal_read_ns = monotonic_ns();
+            match read_goal(goal, &mut self.scratch) {
+                Ok(req) => {
+                    self.goals.copy_from_slice(&self.scratch);
+                    if let Some(m) = req.mode {
+                        self.solver.set_mode(m);
+                    }
+                    if let Some(w) = req.weights {
+                        let _ = self.solver.set_weights(w);
+                    }
+                }
+                Err(_) => {
+                    flags |= SolutionFlags::GOAL_REJECTED;
+                    self.stats.wire.goals_rejected += 1;
+                }
+            }
+            self.answered_seq = goal.seq;
+            self.stats.wire.goals_answered += 1;
+        } else if !solve_without_goal {
+            return false;
+        } else {
+            flags |= SolutionFlags::STALE_GOAL;
+        }
+
+        let now = monotonic_ns();
+        let dt = match self.fixed_dt_s {
+            Some(dt) => dt,
+            None if self.last_solve_ns == 0 => 0.001,
+            None => ((now - self.last_solve_ns) as f64 * 1e-9).clamp(1e-4, 0.1),
+        };
+        self.last_solve_ns = now;
+        let _ = self.solver.set_dt(dt);
+        let started = monotonic_ns();
+        let result = self.solver.solve(&self.goals, &mut self.q);
+        let solve_ns = monotonic_ns() - started;
+        self.stats.record_solve(solve_ns);
+        let mut solution = Solution {
+            goal_seq: self.answered_seq,
+            cycle: self.cycle,
+            goal_read_ns: self.goal_read_ns,
+            solve_time_ns: solve_ns,
+            dof: self.q.len() as u32,
+            ..Solution::default()
+        };
+        match result {
+            Ok(status) => {
+                flags |= match status.termination {
+                    Termination::Converged => SolutionFlags::CONVERGED,
+                    Termination::IterationCap => SolutionFlags::ITERATION_CAP,
+                    Termination::TimeCap => SolutionFlags::TIME_CAP,
+                };
+                if status.out_of_reach {
+                    flags |= SolutionFlags::OUT_OF_REACH;
+                }
+                if status.fell_back {
+                    flags |= SolutionFlags::FELL_BACK;
+                }
+                if status.min_distance_m < NEAR_COLLISION_M {
+                    flags |= SolutionFlags::NEAR_COLLISION;
+                }
+                solution.min_distance_m = status.min_distance_m;
+                solution.position_error_m = status.position_error_m;
+                solution.rotation_error_rad = status.rotation_error_rad;
+                solution.iterations = status.iterations as u32;
+            }
+            Err(_) => {
+                // The goals were validated, so this means an internal mismatch: keep the
+                // previous configuration.
+                self.q.copy_from_slice(self.solver.current());
+                flags |= SolutionFlags::FELL_BACK;
+            }
+        }
+        solution.flags = SolutionFlags(flags);
+        solution.q[..self.q.len()].copy_from_slice(&self.q);
+        solution.published_ns = monotonic_ns();
+        if self.ports.solution.send_copy(solution).is_ok() {
+            self.stats.wire.solutions_published += 1;
+        }
+        let _ = self
+            .ports
+            .solution_ready
+            .notify_with_custom_event_id(EventId::new(1));
+        true
+    }
+
+    /// Publishes the status if one is due (about once a second).
+    pub fn maybe_publish_status(&mut self, force: bool) {
+        let now = monotonic_ns();
+        if !force && !self.stats.status_due(now, 1_000_000_000) {
+            return;
+        }
+        self.status.stats = self.stats.snapshot(now);
+        self.status.stats.obstacles = self.solver.scene().len() as u32;
+        self.status.published_ns = now;
+        let _ = self.ports.status.send_copy(self.status);
+    }
+
+    /// Connects publishers to subscribers that appeared since the last call, handing them the
+    /// history (version, status, last solution) they are waiting for. Cheap when nothing
+    /// changed: one atomic comparison per port.
+    pub fn refresh_connections(&self) {
+        let _ = self.ports.version.update_connections();
+        let _ = self.ports.status.update_connections();
+        let _ = self.ports.solution.update_connections();
+    }
+
+    /// Drains the wake listener without blocking.
+    pub fn drain_wake(&self) {
+        let _ = self.ports.wake.try_wait(|_| {});
+    }
+
+    /// Blocks until a client event or `timeout`; `false` on a signal.
+    pub fn wait_for_wake(&self, timeout: std::time::Duration) -> bool {
+        self.ports.wake.timed_wait(|_| {}, timeout).is_ok()
+    }
+
+    /// Whether a goal sample is waiting (for busy polling).
+    pub fn has_goal(&self) -> bool {
+        self.ports.goal.has_samples().unwrap_or(false)
+    }
+}

@@ -1,0 +1,145 @@
+//! Real-time set-up of the solver thread: core pinning, SCHED_FIFO, locked memory, and an
+//! absolute-deadline sleep. The only unsafe code of the project lives here.
+
+/// What the OS granted.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct RtGrant {
+    /// The thread is pinned to the requested core.
+    pub pinned: bool,
+    /// The thread runs SCHED_FIFO.
+    pub fifo: bool,
+    /// The process's memory is locked.
+    pub locked: bool,
+}
+
+fn errno() -> std::io::Error {
+    std::io::Error::last_os_error()
+}
+
+/// Pins the calling thread to `cpu`.
+///
+/// # Errors
+/// The OS error when the affinity cannot be set (no such core, not permitted).
+pub fn pin_to_cpu(cpu: usize) -> std::io::Result<()> {
+    // SAFETY: `cpu_set_t` is plain data for which all-zero is the empty set; CPU_SET only
+    // writes inside it (cpu is bounds-checked against CPU_SETSIZE first); the call reads the
+    // set we own and affects only the calling thread (pid 0).
+    unsafe {
+        let mut set: libc::cpu_set_t = std::mem::zeroed();
+        if cpu >= libc::CPU_SETSIZE as usize {
+            return Err(std::io::Error::from_raw_os_error(libc::EINVAL));
+        }
+        libc::CPU_SET(cpu, &mut set);
+        if libc::sched_setaffinity(0, size_of::<libc::cpu_set_t>(), &set) != 0 {
+            return Err(errno());
+        }
+    }
+    Ok(())
+}
+
+/// Keeps the calling thread off `cpu` (on every other online core), so that its long kernel
+/// calls (mapping and locking large segments) cannot delay the solver thread pinned there: the
+/// kernel here is not preemptible.
+///
+/// # Errors
+/// The OS error when the affinity cannot be set, or when `cpu` is the only core.
+pub fn avoid_cpu(cpu: usize) -> std::io::Result<()> {
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    if cores < 2 {
+        return Err(std::io::Error::from_raw_os_error(libc::EINVAL));
+    }
+    // SAFETY: as in `pin_to_cpu`: a zeroed cpu_set_t is the empty set, CPU_SET writes inside
+    // it for indices below CPU_SETSIZE, and the call affects only the calling thread.
+    unsafe {
+        let mut set: libc::cpu_set_t = std::mem::zeroed();
+        for c in (0..cores.min(libc::CPU_SETSIZE as usize)).filter(|c| *c != cpu) {
+            libc::CPU_SET(c, &mut set);
+        }
+        if libc::sched_setaffinity(0, size_of::<libc::cpu_set_t>(), &set) != 0 {
+            return Err(errno());
+        }
+    }
+    Ok(())
+}
+
+/// Switches the calling thread to SCHED_FIFO at `priority` (1-99).
+///
+/// # Errors
+/// The OS error when refused (not root, RLIMIT_RTPRIO, container policy).
+pub fn set_fifo(priority: i32) -> std::io::Result<()> {
+    let param = libc::sched_param {
+        sched_priority: priority,
+    };
+    // SAFETY: `param` is a valid, initialised sched_param that outlives the call; pid 0 is
+    // the calling thread.
+    let rc = unsafe { libc::sched_setscheduler(0, libc::SCHED_FIFO, &param) };
+    if rc != 0 { Err(errno()) } else { Ok(()) }
+}
+
+/// Locks every current and future page of the process into RAM.
+///
+/// # Errors
+/// The OS error when refused (RLIMIT_MEMLOCK).
+pub fn lock_memory() -> std::io::Result<()> {
+    // SAFETY: mlockall takes flags only and touches no memory of ours.
+    let rc = unsafe { libc::mlockall(libc::MCL_CURRENT | libc::MCL_FUTURE) };
+    if rc != 0 { Err(errno()) } else { Ok(()) }
+}
+
+/// Nanoseconds of `CLOCK_MONOTONIC`.
+#[must_use]
+pub fn monotonic_ns() -> u64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid timespec we own; CLOCK_MONOTONIC always exists on Linux.
+    unsafe { libc::clock_gettime(libc::CLOCK_MONOTONIC, &mut ts) };
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+/// Sleeps until the absolute `CLOCK_MONOTONIC` time `deadline_ns` (no drift across cycles).
+/// Returns early on a signal; the caller checks for shutdown and sleeps again if needed.
+pub fn sleep_until(deadline_ns: u64) {
+    let ts = libc::timespec {
+        tv_sec: (deadline_ns / 1_000_000_000) as libc::time_t,
+        tv_nsec: (deadline_ns % 1_000_000_000) as libc::c_long,
+    };
+    // SAFETY: `ts` is a valid timespec; a null remainder is allowed with TIMER_ABSTIME.
+    unsafe {
+        libc::clock_nanosleep(
+            libc::CLOCK_MONOTONIC,
+            libc::TIMER_ABSTIME,
+            &ts,
+            std::ptr::null_mut(),
+        );
+    }
+}
+
+/// Applies the requested set-up, logging what the OS refused; never fails.
+pub fn setup(cpu: Option<usize>, priority: Option<i32>, lock: bool) -> RtGrant {
+    let mut grant = RtGrant::default();
+    if let Some(cpu) = cpu {
+        match pin_to_cpu(cpu) {
+            Ok(()) => grant.pinned = true,
+            Err(e) => eprintln!(
+                "cik-service: cannot pin the solver thread to CPU {cpu} ({e}); running unpinned"
+            ),
+        }
+    }
+    if lock {
+        match lock_memory() {
+            Ok(()) => grant.locked = true,
+            Err(e) => eprintln!("cik-service: mlockall refused ({e}); memory may be paged"),
+        }
+    }
+    if let Some(p) = priority {
+        match set_fifo(p) {
+            Ok(()) => grant.fifo = true,
+            Err(e) => {
+                eprintln!("cik-service: SCHED_FIFO priority {p} refused ({e}); running SCHED_OTHER")
+            }
+        }
+    }
+    grant
+}

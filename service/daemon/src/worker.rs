@@ -1,0 +1,90 @@
+//! The shape worker: receives obstacle shape commands, builds hulls off the solver thread, and
+//! hands finished scene changes to it through a bounded channel.
+
+use std::sync::mpsc::{Receiver, SyncSender};
+use std::time::Duration;
+
+use cik_engine::{HullSettings, Obstacle, ObstacleId};
+use cik_schemas::{ServiceName, ShapeOp};
+use iceoryx2::prelude::*;
+
+use crate::convert::{ShapeReject, build_obstacle};
+use crate::ports::WorkerPorts;
+
+/// A scene change ready to apply between two cycles.
+#[derive(Debug)]
+pub enum SceneChange {
+    /// Add an obstacle (its id must be free).
+    Add(Obstacle),
+    /// Replace an obstacle (or add it).
+    Replace(Obstacle),
+    /// Remove an obstacle.
+    Remove(ObstacleId),
+}
+
+/// The worker's answer to one shape command.
+#[derive(Debug)]
+pub struct ShapeResult {
+    /// The command's sequence number.
+    pub seq: u64,
+    /// What to do, or why not.
+    pub change: Result<SceneChange, ShapeReject>,
+    /// Time spent building (ns).
+    pub build_ns: u64,
+}
+
+/// Runs the worker until `stop` is set or the solver side hangs up. `garbage` receives
+/// obstacles the solver thread took out of its scene, so that their memory is freed here and
+/// not on the solver thread.
+pub fn run(
+    name: ServiceName,
+    results: SyncSender<ShapeResult>,
+    garbage: Receiver<Obstacle>,
+    stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
+    solver_cpu: Option<usize>,
+) -> anyhow::Result<()> {
+    if let Some(cpu) = solver_cpu
+        && let Err(e) = crate::rt::avoid_cpu(cpu)
+    {
+        eprintln!("cik-service: cannot keep the shape worker off CPU {cpu} ({e})");
+    }
+    let node = NodeBuilder::new()
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<ipc::Service>()?;
+    let ports = WorkerPorts::create(&node, &name)?;
+    let hull = HullSettings::default();
+    while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+        // Woken by any client event; the timeout bounds the reaction to `stop`.
+        let _ = ports.wake.timed_wait(|_| {}, Duration::from_millis(20));
+        while let Ok(old) = garbage.try_recv() {
+            drop(old);
+        }
+        while let Ok(Some(sample)) = ports.shapes.receive() {
+            let cmd = *sample.user_header();
+            let started = std::time::Instant::now();
+            let change = match ShapeOp::from_wire(cmd.op) {
+                Some(ShapeOp::Remove) => Ok(SceneChange::Remove(cmd.id)),
+                Some(ShapeOp::Add) => {
+                    build_obstacle(&cmd, sample.payload(), &hull).map(SceneChange::Add)
+                }
+                Some(ShapeOp::Replace) => {
+                    build_obstacle(&cmd, sample.payload(), &hull).map(SceneChange::Replace)
+                }
+                None => Err(ShapeReject::Kind),
+            };
+            drop(sample);
+            let build_ns = u64::try_from(started.elapsed().as_nanos()).unwrap_or(u64::MAX);
+            if results
+                .send(ShapeResult {
+                    seq: cmd.seq,
+                    change,
+                    build_ns,
+                })
+                .is_err()
+            {
+                return Ok(());
+            }
+        }
+    }
+    Ok(())
+}

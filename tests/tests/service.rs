@@ -1,0 +1,247 @@
+//! End-to-end tests of the real `cik-service` process: goals answered and reached, obstacles
+//! avoided when moved into the arm's way, point clouds added and removed at 1 kHz, SIGTERM.
+
+use std::collections::BTreeSet;
+use std::time::{Duration, Instant};
+
+use cik_client::{ChainTarget, Client, ConnectError, PoseMsg, SolutionFlags};
+use cik_tests::{ServiceProcess, check_solution, wait_stats, with_timeout};
+
+const IDENTITY: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
+
+fn at(p: [f64; 3]) -> PoseMsg {
+    PoseMsg {
+        position_m: p,
+        quaternion_xyzw: IDENTITY,
+    }
+}
+
+#[test]
+fn goals_are_answered_in_sequence_and_reached() {
+    with_timeout(Duration::from_secs(60), || {
+        let service = ServiceProcess::start("goal", &["--robot", "ur5"]);
+        let mut c = Client::connect(&service.instance).expect("connect");
+        let robot = c.robot_info().clone();
+        assert_eq!(robot.dof(), 6);
+        assert_eq!(robot.joint_names[0], "shoulder_pan_joint");
+        assert_eq!(
+            robot.chains,
+            vec![("base_link".to_string(), "ee_link".to_string())]
+        );
+        let target = ChainTarget::relative([0.05, -0.04, 0.03], IDENTITY);
+        let mut prev = None;
+        let mut last = None;
+        // 300 goals at about 200 Hz: the arm has time to get there within its velocity limits.
+        for _ in 0..300 {
+            let seq = c.set_goal(target).unwrap();
+            let s = c
+                .wait_for_goal(seq, Duration::from_secs(2))
+                .expect("a solution answering the goal");
+            assert_eq!(
+                s.goal_seq, seq,
+                "the solution must answer the goal just sent"
+            );
+            check_solution(&robot, prev.as_ref(), &s, 0.1);
+            prev = Some(s);
+            last = Some(s);
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        let s = last.unwrap();
+        assert!(
+            s.position_error_m < 1e-3,
+            "goal not reached: {} m",
+            s.position_error_m
+        );
+        assert!(
+            s.flags.contains(SolutionFlags::CONVERGED)
+                || s.flags.contains(SolutionFlags::ITERATION_CAP)
+        );
+        let stats = wait_stats(&mut c, Duration::from_secs(3), |s| s.goals_answered >= 300);
+        assert_eq!(
+            stats.goals_received,
+            stats.goals_answered + stats.goals_superseded
+        );
+    });
+}
+
+#[test]
+fn a_sphere_moved_into_the_arm_is_avoided() {
+    with_timeout(Duration::from_secs(60), || {
+        let service = ServiceProcess::start("move", &["--robot", "ur5", "--rate-hz", "500"]);
+        let mut c = Client::connect(&service.instance).expect("connect");
+        let robot = c.robot_info().clone();
+        // The forearm of the UR5 at its start passes near (0.35, -0.02, 0.48).
+        let target = [0.35, -0.02, 0.48];
+        let from = [target[0], target[1] - 0.6, target[2]];
+        c.add_sphere(1, 0.06, at(from)).unwrap();
+        c.set_goal(ChainTarget::relative([0.0; 3], IDENTITY))
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(200));
+        let mut prev: Option<cik_client::Solution> = None;
+        let mut closest = f64::INFINITY;
+        let started = Instant::now();
+        // 0.5 m/s into the arm and through where the forearm was.
+        while started.elapsed() < Duration::from_secs(2) {
+            let t = started.elapsed().as_secs_f64();
+            let y = from[1] + (0.5 * t).min(0.8);
+            c.move_obstacle(1, at([target[0], y, target[2]])).unwrap();
+            let s = c.wait_solution(Duration::from_secs(1)).unwrap();
+            check_solution(&robot, prev.as_ref(), &s, 1.0 / 500.0);
+            if s.min_distance_m.is_finite() {
+                closest = closest.min(s.min_distance_m);
+            }
+            assert!(
+                s.min_distance_m >= 0.0,
+                "penetration of {} m",
+                s.min_distance_m
+            );
+            prev = Some(s);
+        }
+        assert!(
+            closest < 0.15,
+            "the sphere never came near the arm ({closest} m): the test proves nothing"
+        );
+        let stats = wait_stats(&mut c, Duration::from_secs(3), |s| s.poses_applied > 100);
+        assert_eq!(stats.poses_refused, 0);
+    });
+}
+
+fn blob(n: usize) -> Vec<[f64; 3]> {
+    (0..n)
+        .map(|i| {
+            let t = i as f64;
+            let (a, b) = (
+                t * 0.618_033_988_7 * std::f64::consts::TAU,
+                (t * 0.414_213_562_3).fract(),
+            );
+            let r = 0.1 * (1.0 - 0.5 * b);
+            [
+                r * a.cos() * (1.0 - b * b).sqrt() * 1.2,
+                r * a.sin() * (1.0 - b * b).sqrt(),
+                r * (2.0 * b - 1.0),
+            ]
+        })
+        .collect()
+}
+
+#[test]
+fn point_clouds_are_added_and_removed_at_1khz_without_missed_cycles() {
+    with_timeout(Duration::from_secs(90), || {
+        let service = ServiceProcess::start(
+            "cloud",
+            &[
+                "--robot",
+                "ur5",
+                "--rate-hz",
+                "1000",
+                "--cpu",
+                "1",
+                "--rt-priority",
+                "20",
+            ],
+        );
+        let mut c = Client::connect(&service.instance).expect("connect");
+        c.set_goal(ChainTarget::relative([0.0; 3], IDENTITY))
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(300));
+        let before = wait_stats(&mut c, Duration::from_secs(3), |s| s.cycles > 0);
+        // A big cloud, so that building its hull on the solver thread could not hide: it takes
+        // several periods.
+        let cloud = blob(1_000_000);
+        let mut worst_lateness_ns = 0u64;
+        let mut build_ns = u64::MAX;
+        let mut windows = BTreeSet::new();
+        for round in 0..4u32 {
+            c.add_point_cloud(10 + round, &cloud, at([0.6, 0.5, 0.3]))
+                .unwrap();
+            let deadline = Instant::now() + Duration::from_secs(10);
+            loop {
+                let s = c.stats().unwrap();
+                if windows.insert(s.published_ns) {
+                    worst_lateness_ns = worst_lateness_ns.max(s.stats.max_lateness_ns);
+                }
+                if s.stats.obstacles == 1 {
+                    build_ns = build_ns.min(s.stats.last_shape_build_ns);
+                    break;
+                }
+                assert!(
+                    Instant::now() < deadline,
+                    "the cloud never arrived: {:?}",
+                    s.stats
+                );
+                std::thread::sleep(Duration::from_millis(5));
+            }
+            c.remove_obstacle(10 + round).unwrap();
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        // Every status window that covered a build, and the one after.
+        let after = wait_stats(&mut c, Duration::from_secs(3), |s| {
+            s.shapes_applied >= 8 + before.shapes_applied
+        });
+        let end = Instant::now() + Duration::from_millis(1100);
+        while Instant::now() < end {
+            let s = c.stats().unwrap();
+            if windows.insert(s.published_ns) {
+                worst_lateness_ns = worst_lateness_ns.max(s.stats.max_lateness_ns);
+            }
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        assert_eq!(after.shapes_refused, 0);
+        assert!(
+            build_ns > 3_000_000,
+            "a 1M-point hull should take milliseconds, took {build_ns} ns"
+        );
+        assert!(
+            (after.rate_hz - 1000.0).abs() < 50.0,
+            "loop rate {} Hz",
+            after.rate_hz
+        );
+        // Had a hull been built on the solver thread, a cycle would have woken at least the
+        // build time late.
+        assert!(
+            worst_lateness_ns < build_ns / 2,
+            "a cycle woke {worst_lateness_ns} ns late while hulls of {build_ns} ns were built"
+        );
+        eprintln!(
+            "hull build {build_ns} ns, worst cycle lateness {worst_lateness_ns} ns, realtime {}, overruns {} -> {}",
+            after.realtime, before.overruns, after.overruns
+        );
+    });
+}
+
+#[test]
+fn sigterm_stops_the_service_within_a_second() {
+    with_timeout(Duration::from_secs(60), || {
+        for args in [
+            vec!["--robot", "ur5"],
+            vec!["--robot", "ur5", "--rate-hz", "1000"],
+        ] {
+            let mut service = ServiceProcess::start("term", &args);
+            let mut c = Client::connect(&service.instance).unwrap();
+            c.set_goal(ChainTarget::relative([0.0; 3], IDENTITY))
+                .unwrap();
+            std::thread::sleep(Duration::from_millis(100));
+            let took = service.terminate(Duration::from_secs(1));
+            assert!(took < Duration::from_secs(1), "{took:?}");
+            assert!(
+                service.child.wait().unwrap().success(),
+                "non-zero exit after SIGTERM"
+            );
+        }
+    });
+}
+
+#[test]
+fn connecting_to_an_absent_service_is_a_typed_error() {
+    with_timeout(Duration::from_secs(20), || {
+        let e = Client::connect("no-such-instance-here").unwrap_err();
+        assert_eq!(
+            e,
+            ConnectError::ServiceAbsent("no-such-instance-here".into())
+        );
+        assert!(matches!(
+            Client::connect("bad/name").unwrap_err(),
+            ConnectError::InvalidInstance(_)
+        ));
+    });
+}
