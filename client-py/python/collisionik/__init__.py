@@ -1,5 +1,49 @@
-"""Python client of the CollisionIK real-time inverse-kinematics service."""
+"""Python client of the CollisionIK real-time inverse-kinematics service.
 
-from collisionik._native import MAX_CHAINS, SCHEMA_VERSION, topic
+Connect to a running ``cik-service`` instance over iceoryx2 shared memory, send end-effector
+goals and obstacles, and receive collision-free joint solutions::
 
-__all__ = ["MAX_CHAINS", "SCHEMA_VERSION", "topic"]
+    import collisionik
+
+    with collisionik.Client("ur5") as c:
+        seq = c.set_goal([0.05, 0.0, 0.0], relative=True)
+        sol = c.wait_for_goal(seq, timeout=0.1)
+        print(sol.q, sol.min_distance_m)
+
+Units are SI (metres, radians, seconds), quaternions are (x, y, z, w), poses are in the
+robot's base frame, joints in the order of ``Client.robot_info().joint_names``.
+"""
+
+from collisionik._native import (
+    MAX_CHAINS,
+    SCHEMA_VERSION,
+    CikError,
+    Client,
+    ConnectError,
+    DisconnectedError,
+    GoalError,
+    ObstacleError,
+    RobotInfo,
+    SchemaMismatchError,
+    ServiceAbsentError,
+    Solution,
+    WaitTimeoutError,
+    topic,
+)
+
+__all__ = [
+    "MAX_CHAINS",
+    "SCHEMA_VERSION",
+    "CikError",
+    "Client",
+    "ConnectError",
+    "DisconnectedError",
+    "GoalError",
+    "ObstacleError",
+    "RobotInfo",
+    "SchemaMismatchError",
+    "ServiceAbsentError",
+    "Solution",
+    "WaitTimeoutError",
+    "topic",
+]

@@ -1,6 +1,27 @@
-"""Type stubs of the native module of `collisionik`."""
+"""Type stubs of the native module of ``collisionik``."""
 
-__all__ = ["MAX_CHAINS", "SCHEMA_VERSION", "topic"]
+from types import TracebackType
+from typing import Any, Optional, Sequence, final
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    "SCHEMA_VERSION",
+    "MAX_CHAINS",
+    "topic",
+    "Client",
+    "Solution",
+    "RobotInfo",
+    "CikError",
+    "ConnectError",
+    "ServiceAbsentError",
+    "SchemaMismatchError",
+    "GoalError",
+    "ObstacleError",
+    "WaitTimeoutError",
+    "DisconnectedError",
+]
 
 SCHEMA_VERSION: int
 """Version of the message layouts; a service with another version is refused."""
@@ -9,7 +30,167 @@ MAX_CHAINS: int
 """Most end-effector chains a goal can carry."""
 
 def topic(instance: str, kind: str) -> str:
-    """Full service name of one topic of a service instance, e.g. ``cik/ur5/goal``.
+    """Full service name of one topic of a service instance, e.g. ``cik/ur5/goal``."""
 
-    Raises ValueError for an invalid instance name or an unknown kind.
-    """
+class CikError(Exception):
+    """Base class of every CollisionIK client error."""
+
+class ConnectError(CikError):
+    """The service could not be connected to."""
+
+class ServiceAbsentError(ConnectError):
+    """No service of that instance is running."""
+
+class SchemaMismatchError(ConnectError):
+    """The service speaks another schema version."""
+
+class GoalError(CikError):
+    """A goal was malformed."""
+
+class ObstacleError(CikError):
+    """An obstacle command was malformed or named an unknown obstacle."""
+
+class WaitTimeoutError(CikError):
+    """No solution arrived within the timeout."""
+
+class DisconnectedError(CikError):
+    """The service went away (the client reconnects on the next call)."""
+
+@final
+class Solution:
+    """One solution of the service: joint positions answering a goal."""
+
+    @property
+    def q(self) -> npt.NDArray[np.float64]:
+        """Joint positions (rad or m) in the robot's joint order."""
+    @property
+    def goal_seq(self) -> int:
+        """Sequence number of the goal this answers."""
+    @property
+    def cycle(self) -> int:
+        """Solver cycle that produced it."""
+    @property
+    def solve_time_s(self) -> float:
+        """Time spent in the solver (s)."""
+    @property
+    def flags(self) -> int:
+        """Status bits."""
+    @property
+    def min_distance_m(self) -> float:
+        """Smallest link-obstacle distance within the 1 m margin (m); inf if none."""
+    @property
+    def position_error_m(self) -> float:
+        """Largest tip position error (m)."""
+    @property
+    def rotation_error_rad(self) -> float:
+        """Largest tip rotation error (rad)."""
+    @property
+    def iterations(self) -> int:
+        """Optimizer iterations."""
+    @property
+    def converged(self) -> bool:
+        """The optimizer met its tolerance."""
+    @property
+    def goal_rejected(self) -> bool:
+        """The goal was rejected and the previous goal kept."""
+    @property
+    def near_collision(self) -> bool:
+        """A link is within 5 cm of an obstacle."""
+    @property
+    def stale_goal(self) -> bool:
+        """No new goal arrived since the previous solution."""
+    @property
+    def out_of_reach(self) -> bool:
+        """The goal is out of reach (best effort)."""
+
+@final
+class RobotInfo:
+    """The robot a service solves for."""
+
+    @property
+    def name(self) -> str:
+        """Robot name."""
+    @property
+    def joint_names(self) -> list[str]:
+        """Joint names in configuration order."""
+    @property
+    def chains(self) -> list[tuple[str, str]]:
+        """Chains as (base link, tip link)."""
+    @property
+    def dof(self) -> int:
+        """Degrees of freedom."""
+    @property
+    def lower(self) -> npt.NDArray[np.float64]:
+        """Lower joint limits (rad or m)."""
+    @property
+    def upper(self) -> npt.NDArray[np.float64]:
+        """Upper joint limits (rad or m)."""
+    @property
+    def velocity(self) -> npt.NDArray[np.float64]:
+        """Velocity limits (rad/s or m/s)."""
+    @property
+    def start(self) -> npt.NDArray[np.float64]:
+        """Starting configuration."""
+
+@final
+class Client:
+    """A connection to a CollisionIK service instance (a context manager)."""
+
+    def __new__(cls, instance: str, timeout: float = 1.0) -> "Client":
+        """Connects to ``instance``, waiting up to ``timeout`` seconds."""
+    def __enter__(self) -> "Client":
+        """Returns the client."""
+    def __exit__(self, *_args: Any) -> bool:
+        """Closes the client."""
+    def close(self) -> None:
+        """Closes the connection."""
+    @property
+    def is_open(self) -> bool:
+        """Whether the client is open."""
+    def robot_info(self) -> RobotInfo:
+        """The robot: joint names, limits, chains, starting configuration."""
+    def set_goal(
+        self,
+        position: Sequence[float],
+        quaternion: Sequence[float] = ...,
+        relative: bool = False,
+        mode: Optional[str] = None,
+        weights: Optional[Sequence[float]] = None,
+    ) -> int:
+        """Sends the goal of a single-chain robot; returns its sequence number."""
+    def set_goals(
+        self,
+        targets: Sequence[tuple[Sequence[float], Sequence[float]]],
+        relative: bool = False,
+        mode: Optional[str] = None,
+        weights: Optional[Sequence[float]] = None,
+    ) -> int:
+        """Sends one goal per chain; returns the sequence number."""
+    def wait_for_goal(self, seq: int, timeout: float = 1.0) -> Solution:
+        """Waits for the solution answering goal ``seq``."""
+    def wait_solution(self, timeout: float = 1.0) -> Solution:
+        """Waits for the next solution."""
+    def latest_solution(self) -> Optional[Solution]:
+        """The newest solution received, or None."""
+    def add_sphere(self, id: int, radius: float, position: Sequence[float], quaternion: Sequence[float] = ...) -> int:
+        """Adds (or replaces) a sphere obstacle."""
+    def add_box(
+        self, id: int, half_extents: Sequence[float], position: Sequence[float], quaternion: Sequence[float] = ...
+    ) -> int:
+        """Adds (or replaces) a box obstacle."""
+    def add_capsule(
+        self, id: int, half_length: float, radius: float, position: Sequence[float], quaternion: Sequence[float] = ...
+    ) -> int:
+        """Adds (or replaces) a capsule obstacle along its local z axis."""
+    def add_point_cloud(
+        self, id: int, points: npt.ArrayLike, position: Sequence[float] = ..., quaternion: Sequence[float] = ...
+    ) -> int:
+        """Adds (or replaces) a point-cloud obstacle from an (N, 3) array."""
+    def move_obstacle(self, id: int, position: Sequence[float], quaternion: Sequence[float] = ...) -> None:
+        """Moves one obstacle."""
+    def move_obstacles(self, moves: Sequence[tuple[int, Sequence[float], Sequence[float]]]) -> None:
+        """Moves many obstacles in one sample."""
+    def remove_obstacle(self, id: int) -> int:
+        """Removes an obstacle this client added."""
+    def stats(self) -> dict[str, Any]:
+        """The service's latest statistics."""

@@ -1,0 +1,141 @@
+"""The Python client against the real service: connect, robot info, goals, obstacles,
+point clouds from numpy, typed errors, context-manager cleanup."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import pytest
+
+import collisionik
+from conftest import Service
+
+
+def check(info: collisionik.RobotInfo, sol: collisionik.Solution) -> None:
+    """Output invariants: finite and inside the joint limits."""
+    q = sol.q
+    assert q.dtype == np.float64 and q.shape == (info.dof,)
+    assert np.all(np.isfinite(q))
+    assert np.all(q >= info.lower - 1e-12) and np.all(q <= info.upper + 1e-12)
+
+
+def test_connect_and_robot_info(service: Service) -> None:
+    with collisionik.Client(service.instance) as c:
+        info = c.robot_info()
+        assert info.name == "ur5"
+        assert info.dof == 6
+        assert info.joint_names[0] == "shoulder_pan_joint"
+        assert info.chains == [("base_link", "ee_link")]
+        assert info.start.shape == (6,)
+        assert np.allclose(info.start, [3.14, -0.38, -1.2, -1.57, -1.57, -1.57])
+        assert np.all(info.velocity > 0)
+
+
+def test_goal_is_reached_within_tolerance(service: Service) -> None:
+    with collisionik.Client(service.instance) as c:
+        info = c.robot_info()
+        sol = None
+        for _ in range(300):
+            seq = c.set_goal([0.05, -0.03, 0.04], [0.0, 0.0, 0.0, 1.0], relative=True)
+            sol = c.wait_for_goal(seq, timeout=2.0)
+            assert sol.goal_seq == seq
+            check(info, sol)
+            time.sleep(0.005)
+        assert sol is not None
+        assert sol.position_error_m < 1e-3, sol
+        assert sol.rotation_error_rad < 1e-2, sol
+        assert sol.solve_time_s > 0
+
+
+def test_sphere_added_moved_removed_and_avoided(service_1khz: Service) -> None:
+    with collisionik.Client(service_1khz.instance) as c:
+        info = c.robot_info()
+        c.set_goal([0.0, 0.0, 0.0], relative=True)
+        target = np.array([0.35, -0.02, 0.48])  # near the forearm at the start
+        c.add_sphere(5, 0.06, (target - [0.0, 0.6, 0.0]).tolist())
+        time.sleep(0.2)
+        closest = math.inf
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < 1.5:
+            y = min(0.5 * (time.monotonic() - t0), 0.8)
+            c.move_obstacle(5, (target + [0.0, y - 0.6, 0.0]).tolist())
+            sol = c.wait_solution(timeout=1.0)
+            check(info, sol)
+            assert sol.min_distance_m >= 0.0, sol
+            closest = min(closest, sol.min_distance_m)
+        assert closest < 0.15, f"the sphere never came close ({closest})"
+        c.remove_obstacle(5)
+        deadline = time.monotonic() + 3
+        while c.stats()["obstacles"] != 0:
+            assert time.monotonic() < deadline, c.stats()
+            time.sleep(0.02)
+        with pytest.raises(collisionik.ObstacleError):
+            c.remove_obstacle(5)  # already gone
+
+
+def test_point_cloud_from_numpy(service_1khz: Service) -> None:
+    rng = np.random.default_rng(3)
+    cloud = rng.normal(size=(5000, 3)) * 0.05
+    with collisionik.Client(service_1khz.instance) as c:
+        c.set_goal([0.0, 0.0, 0.0], relative=True)
+        c.add_point_cloud(9, cloud, [0.6, 0.3, 0.4])
+        deadline = time.monotonic() + 5
+        while c.stats()["obstacles"] != 1:
+            assert time.monotonic() < deadline, c.stats()
+            time.sleep(0.02)
+        stats = c.stats()
+        assert stats["shapes_refused"] == 0
+        assert stats["last_shape_build_ns"] > 0
+        sol = c.wait_solution(timeout=1.0)
+        assert math.isfinite(sol.min_distance_m) and sol.min_distance_m > 0.0
+        # A degenerate (coplanar) cloud is refused by the service and counted.
+        flat = np.c_[rng.random((100, 2)), np.zeros(100)]
+        c.add_point_cloud(10, flat, [0.6, -0.3, 0.4])
+        while c.stats()["shapes_refused"] != 1:
+            assert time.monotonic() < deadline + 5, c.stats()
+            time.sleep(0.02)
+        with pytest.raises(collisionik.ObstacleError):
+            c.add_point_cloud(11, np.zeros((10, 2)))
+        with pytest.raises(collisionik.ObstacleError):
+            c.add_point_cloud(11, np.array([[0.0, 0.0, math.nan]] * 10))
+
+
+def test_missing_service_raises_service_absent() -> None:
+    with pytest.raises(collisionik.ServiceAbsentError, match="no CollisionIK service"):
+        collisionik.Client("nobody-runs-this")
+    assert issubclass(collisionik.ServiceAbsentError, collisionik.ConnectError)
+    assert issubclass(collisionik.ConnectError, collisionik.CikError)
+    with pytest.raises(collisionik.ConnectError):
+        collisionik.Client("bad/name")
+
+
+def test_bad_arguments_raise_the_right_exception(service: Service) -> None:
+    with collisionik.Client(service.instance) as c:
+        with pytest.raises(collisionik.GoalError):
+            c.set_goal([0.1, 0.2])  # 2 values
+        with pytest.raises(collisionik.GoalError):
+            c.set_goal([math.nan, 0.0, 0.0])
+        with pytest.raises(collisionik.GoalError):
+            c.set_goal([0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0])
+        with pytest.raises(collisionik.GoalError):
+            c.set_goal([0.0, 0.0, 0.0], mode="fastest")
+        with pytest.raises(collisionik.GoalError):
+            c.set_goals([([0.0] * 3, [0.0, 0.0, 0.0, 1.0])] * 2)  # two chains on a one-chain robot
+        with pytest.raises(collisionik.ObstacleError):
+            c.add_sphere(1, -0.1, [0.0, 0.0, 0.0])
+        with pytest.raises(collisionik.ObstacleError):
+            c.move_obstacle(77, [0.0, 0.0, 0.0])  # never added
+        with pytest.raises(collisionik.WaitTimeoutError):
+            c.wait_for_goal(10**9, timeout=0.05)
+        with pytest.raises(ValueError):
+            c.wait_solution(timeout=-1.0)
+
+
+def test_context_manager_closes_the_client(service: Service) -> None:
+    with collisionik.Client(service.instance) as c:
+        assert c.is_open
+    assert not c.is_open
+    with pytest.raises(collisionik.DisconnectedError):
+        c.set_goal([0.0, 0.0, 0.0], relative=True)
