@@ -3,6 +3,7 @@
 
 mod convert;
 mod daemon;
+mod demo;
 mod histogram;
 mod ports;
 mod rt;
@@ -31,8 +32,10 @@ enum WaitKind {
 
 /// The CollisionIK real-time solver process.
 #[derive(Debug, Parser)]
-#[command(name = "cik-service", version)]
+#[command(name = "cik-service", version, args_conflicts_with_subcommands = true)]
 struct Args {
+    #[command(subcommand)]
+    command: Option<Cmd>,
     /// Robot name (searched in ./robots and the source tree), a robot folder, or a URDF file.
     #[arg(long, default_value = "ur5")]
     robot: String,
@@ -69,6 +72,13 @@ struct Args {
     /// Print the robot model and the forward kinematics of its start, then exit.
     #[arg(long)]
     describe: bool,
+}
+
+#[derive(Debug, clap::Subcommand)]
+enum Cmd {
+    /// Live demo: the service on a robot at 1 kHz and a client driving it past a moving
+    /// sphere, with a line of figures until Ctrl-C.
+    Demo(demo::DemoArgs),
 }
 
 fn describe(robot: &Robot) -> anyhow::Result<()> {
@@ -132,6 +142,9 @@ fn clean_stale_resources() -> usize {
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
     set_log_level(LogLevel::Error);
+    if let Some(Cmd::Demo(demo)) = &args.command {
+        return demo::run(demo);
+    }
     let robot = if args.robot.ends_with(".urdf") {
         Robot::from_urdf(
             std::path::Path::new(&args.robot),

@@ -143,3 +143,32 @@ pub fn setup(cpu: Option<usize>, priority: Option<i32>, lock: bool) -> RtGrant {
     }
     grant
 }
+
+/// Set by [`on_interrupt`]'s handler when SIGINT or SIGTERM arrives.
+pub static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+extern "C" fn mark_interrupted(_: libc::c_int) {
+    INTERRUPTED.store(true, std::sync::atomic::Ordering::SeqCst);
+}
+
+/// Installs a SIGINT/SIGTERM handler that only sets [`INTERRUPTED`] (for the demo, which
+/// runs no iceoryx2 wait of its own).
+pub fn on_interrupt() {
+    for sig in [libc::SIGINT, libc::SIGTERM] {
+        // SAFETY: the handler is async-signal-safe (one atomic store) and lives for the whole
+        // program; `signal` only registers it.
+        unsafe {
+            libc::signal(sig, mark_interrupted as *const () as libc::sighandler_t);
+        }
+    }
+}
+
+/// Sends SIGTERM to process `pid` (the demo's service child).
+pub fn terminate(pid: u32) {
+    if let Ok(pid) = libc::pid_t::try_from(pid) {
+        // SAFETY: kill() takes plain integers and touches no memory of ours.
+        unsafe {
+            libc::kill(pid, libc::SIGTERM);
+        }
+    }
+}
