@@ -41,5 +41,8 @@ step "python package (maturin, pip install ./client-py)"
 "$venv/bin/python" -m pip install --quiet ./client-py
 "$venv/bin/python" -m mypy.stubtest collisionik
 
-step "pytest"
-"$venv/bin/python" -m pytest -q tests/python client-py/tests
+step "pytest: forward kinematics against pinocchio"
+"$venv/bin/python" -m pytest -q tests/python
+
+step "pytest: the Python client against the real service"
+"$venv/bin/python" -m pytest -q client-py/tests
