@@ -143,6 +143,7 @@ pub struct Client {
     known_ids: BTreeSet<u32>,
     shapes: Vec<(ShapeCommand, Vec<[f64; 3]>)>,
     timeout: Duration,
+    spin: Duration,
 }
 
 impl std::fmt::Debug for Client {
@@ -321,7 +322,15 @@ impl Client {
             known_ids: BTreeSet::new(),
             shapes: Vec::new(),
             timeout,
+            spin: Duration::ZERO,
         })
+    }
+
+    /// How long waits poll before sleeping on the solution-ready event (default zero: always
+    /// sleep). Polling saves the event wake-up (tens of microseconds) at the price of a busy
+    /// core while waiting.
+    pub fn set_spin(&mut self, spin: Duration) {
+        self.spin = spin;
     }
 
     /// The instance name.
@@ -477,7 +486,8 @@ impl Client {
         timeout: Duration,
         done: impl Fn(&Solution) -> bool,
     ) -> Result<Solution, WaitError> {
-        let deadline = Instant::now() + timeout;
+        let started = Instant::now();
+        let deadline = started + timeout;
         loop {
             while let Ok(Some(s)) = self.ports.solution.receive() {
                 let s = *s;
@@ -493,6 +503,12 @@ impl Client {
                 } else {
                     WaitError::Disconnected
                 });
+            }
+            // Poll for the first `spin` of the wait (lowest latency, one core busy), then sleep
+            // on the solution-ready event.
+            if now - started < self.spin {
+                std::hint::spin_loop();
+                continue;
             }
             let slice = (deadline - now).min(Duration::from_millis(50));
             let _ = self.ports.ready.timed_wait(|_| {}, slice);

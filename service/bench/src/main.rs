@@ -3,6 +3,7 @@
 mod cloud;
 mod fk;
 mod hull;
+mod ipc;
 mod panoc;
 mod path;
 mod scene;
@@ -28,6 +29,8 @@ enum Command {
     Fk(fk::FkArgs),
     /// Build and simplify the convex hull of a point cloud.
     Hull(hull::HullArgs),
+    /// End-to-end latency through the real service over iceoryx2.
+    Ipc(ipc::IpcArgs),
     /// Broad-phase cost as the obstacle count grows.
     Scene(scene::SceneArgs),
     /// Solve along a goal path: time per solve and motion quality.
@@ -40,5 +43,6 @@ fn main() -> anyhow::Result<()> {
         Command::Solve(args) => solve::run(&args),
         Command::Hull(args) => hull::run(&args),
         Command::Scene(args) => scene::run(&args),
+        Command::Ipc(args) => ipc::run(&args),
     }
 }

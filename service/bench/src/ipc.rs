@@ -1,0 +1,164 @@
+//! `cik-bench ipc`: spawns the real service and measures end-to-end latency from publishing a
+//! goal through cik-client to receiving the solution that answers it, in this other process.
+
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, bail};
+use cik_client::{ChainTarget, Client};
+use serde_json::json;
+
+use crate::stats::{Summary, cpu_model};
+
+/// Arguments of `cik-bench ipc`.
+#[derive(Debug, clap::Args)]
+pub struct IpcArgs {
+    /// Robot the service loads.
+    #[arg(long, default_value = "ur5")]
+    robot: String,
+    /// Goals per second sent by the client.
+    #[arg(long, default_value_t = 1000.0)]
+    rate_hz: f64,
+    /// Length of the run (s).
+    #[arg(long, default_value_t = 10.0)]
+    seconds: f64,
+    /// How service and client wait: event (sleep on iceoryx2 events) or busy-poll (both spin).
+    #[arg(long, default_value = "event")]
+    wait: String,
+    /// The cik-service binary (default: next to this one).
+    #[arg(long)]
+    service: Option<std::path::PathBuf>,
+    /// Print JSON (the only format).
+    #[arg(long)]
+    json: bool,
+}
+
+fn pct(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
+}
+
+pub fn run(args: &IpcArgs) -> anyhow::Result<()> {
+    let busy = match args.wait.as_str() {
+        "event" => false,
+        "busy-poll" => true,
+        other => bail!("--wait is event or busy-poll, not `{other}`"),
+    };
+    let exe = match &args.service {
+        Some(p) => p.clone(),
+        None => std::env::current_exe()?.with_file_name("cik-service"),
+    };
+    let instance = format!("bench-ipc-{}", std::process::id());
+    let mut cmd = Command::new(&exe);
+    cmd.args([
+        "--robot",
+        &args.robot,
+        "--instance",
+        &instance,
+        "--wait",
+        &args.wait,
+        "--cpu",
+        "1",
+    ]);
+    if !busy {
+        // SCHED_FIFO for the event-driven loop; busy polling stays SCHED_OTHER (the service
+        // refuses a spinning SCHED_FIFO thread).
+        cmd.args(["--rt-priority", "20"]);
+    }
+    let mut child = cmd
+        .stdout(Stdio::null())
+        .spawn()
+        .with_context(|| format!("starting {}", exe.display()))?;
+    let result = measure(args, &instance, busy);
+    let _ = rustix::process::kill_process(
+        rustix::process::Pid::from_child(&child),
+        rustix::process::Signal::TERM,
+    );
+    let _ = child.wait();
+    let out = result?;
+    println!("{}", serde_json::to_string_pretty(&out)?);
+    Ok(())
+}
+
+fn measure(args: &IpcArgs, instance: &str, busy: bool) -> anyhow::Result<serde_json::Value> {
+    let started = Instant::now();
+    let mut client = loop {
+        match Client::connect(instance) {
+            Ok(c) => break c,
+            Err(_) if started.elapsed() < Duration::from_secs(20) => {
+                std::thread::sleep(Duration::from_millis(50))
+            }
+            Err(e) => bail!("the service did not come up: {e}"),
+        }
+    };
+    if busy {
+        client.set_spin(Duration::from_secs(1));
+    }
+    // Keep this process off the service's core.
+    let mut set = rustix::thread::CpuSet::new();
+    set.set(0);
+    let _ = rustix::thread::sched_setaffinity(None, &set);
+    let period = Duration::from_secs_f64(1.0 / args.rate_hz);
+    let warmup = 200usize;
+    let total = (args.seconds * args.rate_hz) as usize + warmup;
+    let mut e2e_us = Vec::with_capacity(total);
+    let mut solve_us = Vec::with_capacity(total);
+    let mut timeouts = 0usize;
+    let mut next = Instant::now();
+    for k in 0..total {
+        let x = 0.03 * (k as f64 * 0.005).sin();
+        let t0 = Instant::now();
+        let seq = client.set_goal(ChainTarget::relative([x, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]))?;
+        match client.wait_for_goal(seq, Duration::from_millis(100)) {
+            Ok(s) => {
+                if k >= warmup {
+                    e2e_us.push(t0.elapsed().as_secs_f64() * 1e6);
+                    solve_us.push(s.solve_time_ns as f64 * 1e-3);
+                }
+            }
+            Err(_) => timeouts += 1,
+        }
+        next += period;
+        let now = Instant::now();
+        if next > now {
+            if busy {
+                while Instant::now() < next {
+                    std::hint::spin_loop();
+                }
+            } else {
+                std::thread::sleep(next - now);
+            }
+        } else {
+            next = now;
+        }
+    }
+    std::thread::sleep(Duration::from_millis(1100));
+    let status = client.stats().context("no status")?.stats;
+    let sent = total as u64;
+    e2e_us.sort_by(f64::total_cmp);
+    solve_us.sort_by(f64::total_cmp);
+    let e2e = Summary::of(&mut e2e_us.clone());
+    Ok(json!({
+        "robot": args.robot,
+        "wait": args.wait,
+        "rate_hz": args.rate_hz,
+        "seconds": args.seconds,
+        "goals_sent": sent,
+        "round_trips_measured": e2e_us.len(),
+        "end_to_end_us": {"p50": e2e.median, "p99": pct(&e2e_us, 0.99), "p999": pct(&e2e_us, 0.999), "max": e2e.max, "mean": e2e.mean},
+        "solve_us": {"p50": pct(&solve_us, 0.5), "p99": pct(&solve_us, 0.99), "p999": pct(&solve_us, 0.999), "max": solve_us.last().copied().unwrap_or(0.0)},
+        "timeouts": timeouts,
+        "service": {
+            "goals_received": status.goals_received,
+            "goals_answered": status.goals_answered,
+            "goals_superseded": status.goals_superseded,
+            "lost_goals": sent.saturating_sub(status.goals_answered + status.goals_superseded),
+            "overruns": status.overruns,
+            "realtime": status.realtime != 0,
+            "solve_ns_p50_p90_p99_p999_max": status.solve_ns,
+        },
+        "cpu": cpu_model(),
+    }))
+}
