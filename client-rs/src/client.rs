@@ -144,7 +144,11 @@ pub struct Client {
     shapes: Vec<(ShapeCommand, Vec<[f64; 3]>)>,
     timeout: Duration,
     spin: Duration,
+    last_liveness: Instant,
 }
+
+/// How often the client checks that its service still exists.
+const LIVENESS_PERIOD: Duration = Duration::from_millis(100);
 
 impl std::fmt::Debug for Client {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -323,6 +327,7 @@ impl Client {
             shapes: Vec::new(),
             timeout,
             spin: Duration::ZERO,
+            last_liveness: Instant::now(),
         })
     }
 
@@ -355,6 +360,12 @@ impl Client {
                 restarted = true;
             }
         }
+        // Asking whether the service still exists reads its files: do it at most every
+        // `LIVENESS_PERIOD` (a restart is seen at once through the version topic).
+        if !restarted && self.last_liveness.elapsed() < LIVENESS_PERIOD {
+            return true;
+        }
+        self.last_liveness = Instant::now();
         let name = match service_name(&self.name, ServiceKind::Version) {
             Ok(n) => n,
             Err(_) => return false,
