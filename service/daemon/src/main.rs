@@ -275,8 +275,12 @@ fn main() -> anyhow::Result<()> {
             daemon.maybe_publish_status(false);
         },
         (None, WaitKind::BusyPoll) => {
+            // `node.wait` sleeps (even for zero time), which gives the core away whenever
+            // another task is runnable: a spinning loop must not call it. Our own handler
+            // turns SIGINT/SIGTERM into a flag read with one atomic load instead.
+            rt::on_interrupt();
             let mut spins = 0u32;
-            loop {
+            while !rt::INTERRUPTED.load(Ordering::Relaxed) {
                 if daemon.has_goal() {
                     daemon.cycle(false);
                 }
@@ -285,9 +289,6 @@ fn main() -> anyhow::Result<()> {
                     daemon.drain_wake();
                     daemon.refresh_connections();
                     daemon.maybe_publish_status(false);
-                    if terminate(&node) {
-                        break;
-                    }
                 }
                 std::hint::spin_loop();
             }

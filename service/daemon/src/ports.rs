@@ -115,7 +115,7 @@ impl SolverPorts {
             .service_builder(&service_name(name, ServiceKind::Wake)?)
             .event()
             .max_notifiers(4 * n)
-            .max_listeners(4)
+            .max_listeners(2)
             .max_nodes(4 * n)
             .open_or_create()
             .context("wake event")?
@@ -148,11 +148,10 @@ impl SolverPorts {
 /// Ports of the shape worker thread (its own node: iceoryx2 ports stay on their thread).
 pub struct WorkerPorts {
     pub shapes: iceoryx2::port::subscriber::Subscriber<ipc::Service, [[f64; 3]], ShapeCommand>,
-    pub wake: iceoryx2::port::listener::Listener<ipc::Service>,
 }
 
 impl WorkerPorts {
-    /// Opens (or creates) the shape service and a listener on the wake event.
+    /// Opens (or creates) the shape service.
     pub fn create(node: &Node<ipc::Service>, name: &ServiceName) -> anyhow::Result<Self> {
         let n = MAX_CLIENTS + 4;
         let shapes = node
@@ -168,17 +167,6 @@ impl WorkerPorts {
             .subscriber_builder()
             .create()
             .context("obstacle-shapes subscriber")?;
-        let wake = node
-            .service_builder(&service_name(name, ServiceKind::Wake)?)
-            .event()
-            .max_notifiers(4 * n)
-            .max_listeners(4)
-            .max_nodes(4 * n)
-            .open_or_create()
-            .context("wake event (worker)")?
-            .listener_builder()
-            .create()
-            .context("wake listener (worker)")?;
-        Ok(Self { shapes, wake })
+        Ok(Self { shapes })
     }
 }

@@ -11,6 +11,9 @@ use iceoryx2::prelude::*;
 use crate::convert::{ShapeReject, build_obstacle};
 use crate::ports::WorkerPorts;
 
+/// How often the worker looks for shape commands.
+const POLL: Duration = Duration::from_millis(5);
+
 /// A scene change ready to apply between two cycles.
 #[derive(Debug)]
 pub enum SceneChange {
@@ -54,8 +57,11 @@ pub fn run(
     let ports = WorkerPorts::create(&node, &name)?;
     let hull = HullSettings::default();
     while !stop.load(std::sync::atomic::Ordering::Relaxed) {
-        // Woken by any client event; the timeout bounds the reaction to `stop`.
-        let _ = ports.wake.timed_wait(|_| {}, Duration::from_millis(20));
+        // Polled every few milliseconds rather than woken by the clients' events: those come
+        // with every goal, and waking this thread for each one would preempt whatever runs on
+        // its core (a spinning client, in busy-poll set-ups) for nothing. A hull takes
+        // milliseconds to build anyway.
+        std::thread::sleep(POLL);
         while let Ok(old) = garbage.try_recv() {
             drop(old);
         }
