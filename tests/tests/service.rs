@@ -245,3 +245,37 @@ fn connecting_to_an_absent_service_is_a_typed_error() {
         ));
     });
 }
+
+#[test]
+fn clients_reconnect_by_themselves_when_the_service_restarts() {
+    with_timeout(Duration::from_secs(90), || {
+        let instance = cik_tests::unique_instance("restart");
+        let mut first = ServiceProcess::start_as(&instance, &["--robot", "ur5"]);
+        let mut c = Client::connect(&instance).expect("connect");
+        c.add_sphere(3, 0.05, at([0.6, 0.4, 0.3])).unwrap();
+        let seq = c
+            .set_goal(ChainTarget::relative([0.0; 3], IDENTITY))
+            .unwrap();
+        c.wait_for_goal(seq, Duration::from_secs(2)).unwrap();
+        first.kill(); // SIGKILL: no cleanup at all
+        let _second = ServiceProcess::start_as(&instance, &["--robot", "ur5"]);
+        // The same client object resumes: goals are answered again, and the obstacle it had
+        // added is back in the new service's scene.
+        let deadline = Instant::now() + Duration::from_secs(20);
+        let answered = loop {
+            if let Ok(seq) = c.set_goal(ChainTarget::relative([0.01, 0.0, 0.0], IDENTITY))
+                && let Ok(s) = c.wait_for_goal(seq, Duration::from_millis(300))
+            {
+                break s;
+            }
+            assert!(
+                Instant::now() < deadline,
+                "the client never got an answer from the restarted service"
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        };
+        assert!(answered.q().iter().all(|v| v.is_finite()));
+        let stats = wait_stats(&mut c, Duration::from_secs(5), |s| s.obstacles == 1);
+        assert_eq!(stats.shapes_refused, 0);
+    });
+}

@@ -331,3 +331,21 @@ fn config_broken_urdf_is_reported_with_its_path() {
         "{e}"
     );
 }
+
+#[test]
+fn bare_urdf_loads_with_its_only_chain_or_names_the_ambiguity() {
+    let dir = std::env::temp_dir().join(format!("cik-bare-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("arm.urdf");
+    // Two leaves below the base (tip and side): ambiguous without a tip.
+    std::fs::write(&path, arm("fixed", "0 0 1")).unwrap();
+    let e = Robot::from_urdf(&path, None, None).unwrap_err();
+    assert!(
+        matches!(e, RobotLoadError::AmbiguousChain { ref reason, .. } if reason.contains("tip") && reason.contains("side")),
+        "{e}"
+    );
+    let robot = Robot::from_urdf(&path, None, Some("tip")).unwrap();
+    assert_eq!(robot.model.dof(), 3);
+    assert_eq!(robot.config.start, vec![0.0, 0.0, 0.0]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
