@@ -149,7 +149,8 @@ impl Daemon {
         }
     }
 
-    /// Counts sequence numbers skipped by a publisher (samples overwritten in the buffer).
+    /// Counts sequence numbers skipped by a publisher (samples overwritten in the buffer before
+    /// they were read), so that every goal is either answered or reported superseded.
     fn account_gap(&mut self, publisher: UniquePublisherId, seq: u64) {
         let w = &mut self.stats.wire;
         for slot in &mut self.last_seq {
@@ -165,6 +166,12 @@ impl Daemon {
                 }
                 _ => {}
             }
+        }
+        // A publisher numbers its goals 1, 2, 3, ...: goals before the first one seen were
+        // overwritten in the buffer before this loop read them.
+        if seq > 1 {
+            w.goals_received += seq - 1;
+            w.goals_superseded += seq - 1;
         }
         if let Some(free) = self.last_seq.iter_mut().find(|s| s.is_none()) {
             *free = Some((publisher, seq));
