@@ -44,70 +44,71 @@ fn service_name(
         .with_context(|| format!("service name {topic}"))
 }
 
+/// Quality of service of one publish-subscribe service, fixed by the service (its creator);
+/// clients open it with whatever it says.
+#[derive(Debug, Clone, Copy)]
+struct Qos {
+    history: usize,
+    buffer: usize,
+    publishers: usize,
+    subscribers: usize,
+}
+
+/// Opens or creates the publish-subscribe service of `kind` with `qos`.
+fn pubsub<T: std::fmt::Debug + ZeroCopySend>(
+    node: &Node<ipc::Service>,
+    name: &ServiceName,
+    kind: ServiceKind,
+    qos: Qos,
+) -> anyhow::Result<
+    iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, T, ()>,
+> {
+    node.service_builder(&service_name(name, kind)?)
+        .publish_subscribe::<T>()
+        .history_size(qos.history)
+        .subscriber_max_buffer_size(qos.buffer)
+        .max_publishers(qos.publishers)
+        .max_subscribers(qos.subscribers)
+        .max_nodes(4 * (MAX_CLIENTS + 4))
+        .open_or_create()
+        .with_context(|| format!("{} service", kind.suffix()))
+}
+
 impl SolverPorts {
     /// Creates (or re-opens, after a restart) every service of the instance.
     pub fn create(node: &Node<ipc::Service>, name: &ServiceName) -> anyhow::Result<Self> {
         let n = MAX_CLIENTS + 4;
-        let version = node
-            .service_builder(&service_name(name, ServiceKind::Version)?)
-            .publish_subscribe::<SchemaVersionMsg>()
-            .history_size(1)
-            .subscriber_max_buffer_size(1)
-            .max_publishers(1)
-            .max_subscribers(4 * n)
-            .max_nodes(4 * n)
-            .open_or_create()
-            .context("version service")?
+        let many = 4 * n;
+        let outgoing = |history, buffer| Qos {
+            history,
+            buffer,
+            publishers: 1,
+            subscribers: many,
+        };
+        let incoming = Qos {
+            history: 0,
+            buffer: GOAL_BUFFER,
+            publishers: MAX_CLIENTS,
+            subscribers: 2,
+        };
+        let version = pubsub::<SchemaVersionMsg>(node, name, ServiceKind::Version, outgoing(1, 1))?
             .publisher_builder()
             .create()
             .context("version publisher")?;
-        let goal = node
-            .service_builder(&service_name(name, ServiceKind::Goal)?)
-            .publish_subscribe::<Goal>()
-            .subscriber_max_buffer_size(GOAL_BUFFER)
-            .max_publishers(MAX_CLIENTS)
-            .max_subscribers(2)
-            .max_nodes(4 * n)
-            .open_or_create()
-            .context("goal service")?
+        let goal = pubsub::<Goal>(node, name, ServiceKind::Goal, incoming)?
             .subscriber_builder()
             .create()
             .context("goal subscriber")?;
-        let transforms = node
-            .service_builder(&service_name(name, ServiceKind::ObstacleTransforms)?)
-            .publish_subscribe::<ObstacleTransforms>()
-            .subscriber_max_buffer_size(GOAL_BUFFER)
-            .max_publishers(MAX_CLIENTS)
-            .max_subscribers(2)
-            .max_nodes(4 * n)
-            .open_or_create()
-            .context("obstacle-transforms service")?
-            .subscriber_builder()
-            .create()
-            .context("obstacle-transforms subscriber")?;
-        let solution = node
-            .service_builder(&service_name(name, ServiceKind::Solution)?)
-            .publish_subscribe::<Solution>()
-            .history_size(1)
-            .subscriber_max_buffer_size(16)
-            .max_publishers(1)
-            .max_subscribers(4 * n)
-            .max_nodes(4 * n)
-            .open_or_create()
-            .context("solution service")?
+        let transforms =
+            pubsub::<ObstacleTransforms>(node, name, ServiceKind::ObstacleTransforms, incoming)?
+                .subscriber_builder()
+                .create()
+                .context("obstacle-transforms subscriber")?;
+        let solution = pubsub::<Solution>(node, name, ServiceKind::Solution, outgoing(1, 16))?
             .publisher_builder()
             .create()
             .context("solution publisher")?;
-        let status = node
-            .service_builder(&service_name(name, ServiceKind::Status)?)
-            .publish_subscribe::<Status>()
-            .history_size(1)
-            .subscriber_max_buffer_size(2)
-            .max_publishers(1)
-            .max_subscribers(4 * n)
-            .max_nodes(4 * n)
-            .open_or_create()
-            .context("status service")?
+        let status = pubsub::<Status>(node, name, ServiceKind::Status, outgoing(1, 2))?
             .publisher_builder()
             .create()
             .context("status publisher")?;
