@@ -103,6 +103,10 @@ pub struct LoopStats {
     /// Solve-time histogram: bucket `4k + f` (`f` in 0..4) counts solves in
     /// `[(4 + f) 2^(k-2), (5 + f) 2^(k-2))` ns (quarter octaves).
     pub histogram: [u64; HISTOGRAM_BUCKETS],
+    /// Heap allocations the solver thread made inside its loop since start-up (applying a
+    /// new obstacle excepted). The solver and our loop make none; iceoryx2's publish path
+    /// currently makes about two per published sample, which this counter shows.
+    pub loop_allocations: u64,
     /// Obstacles in the scene.
     pub obstacles: u32,
     /// 1 when the solver thread runs SCHED_FIFO, 0 otherwise.
@@ -131,6 +135,7 @@ impl Default for LoopStats {
             rate_hz: 0.0,
             solve_ns: [0; 5],
             histogram: [0; HISTOGRAM_BUCKETS],
+            loop_allocations: 0,
             obstacles: 0,
             realtime: 0,
         }

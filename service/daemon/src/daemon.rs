@@ -101,9 +101,11 @@ impl Daemon {
         Ok(daemon)
     }
 
-    /// Applies the shape worker's finished changes.
+    /// Applies the shape worker's finished changes. Inserting an obstacle grows the scene's
+    /// tree, so this is the one step of a cycle whose allocations are not counted.
     fn apply_scene_changes(&mut self) {
         while let Ok(result) = self.results.try_recv() {
+            crate::alloc_count::set_counting(false);
             let w = &mut self.stats.wire;
             w.last_shape_build_ns = result.build_ns;
             let scene = self.solver.scene_mut();
@@ -124,6 +126,7 @@ impl Daemon {
                 },
                 Err(_) => false,
             };
+            crate::alloc_count::set_counting(true);
             if ok {
                 w.shapes_applied += 1;
             } else {
@@ -301,6 +304,7 @@ impl Daemon {
         }
         self.status.stats = self.stats.snapshot(now);
         self.status.stats.obstacles = self.solver.scene().len() as u32;
+        self.status.stats.loop_allocations = crate::alloc_count::loop_allocations();
         self.status.published_ns = now;
         let _ = self.ports.status.send_copy(self.status);
     }

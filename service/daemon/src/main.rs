@@ -1,6 +1,7 @@
 //! `cik-service`: the CollisionIK real-time solver process. Loads a robot, builds the solver,
 //! pins and prioritises its thread, and serves goals from iceoryx2 shared memory.
 
+mod alloc_count;
 mod convert;
 mod daemon;
 mod demo;
@@ -20,6 +21,9 @@ use cik_schemas::ServiceName;
 use clap::{Parser, ValueEnum};
 use iceoryx2::node::NodeWaitFailure;
 use iceoryx2::prelude::*;
+
+#[global_allocator]
+static ALLOCATOR: alloc_count::Counting = alloc_count::Counting;
 
 /// How the solver thread waits for work.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -227,6 +231,8 @@ fn main() -> anyhow::Result<()> {
     use std::io::Write;
     let _ = std::io::stdout().flush();
 
+    // From here on every allocation of this (the solver) thread is counted and published.
+    alloc_count::set_counting(true);
     let terminate = |node: &Node<ipc::Service>| {
         matches!(
             node.wait(Duration::ZERO),
@@ -294,6 +300,7 @@ fn main() -> anyhow::Result<()> {
             }
         }
     }
+    alloc_count::set_counting(false);
     daemon.maybe_publish_status(true);
     stop.store(true, Ordering::Relaxed);
     let _ = worker.join();
