@@ -5,7 +5,7 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-/// Forwards to the system allocator, counting calls made while [`enter_loop`] is in force.
+/// Forwards to the system allocator, counting calls made on a thread while [`set_counting`] is on.
 #[derive(Debug)]
 pub struct Counting;
 
