@@ -1,0 +1,95 @@
+//! Faults around the real service: a client killed mid-stream, and a subscriber that never
+//! reads.
+
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use cik_client::{ChainTarget, Client};
+use cik_tests::{ServiceProcess, wait_stats, with_timeout};
+
+const IDENTITY: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
+
+/// The `roundtrip` example of cik-client, built beside this test binary by `cargo test`.
+fn roundtrip_example() -> std::path::PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let profile_dir = exe.parent().and_then(|d| d.parent()).unwrap();
+    let p = profile_dir.join("examples").join("roundtrip");
+    assert!(
+        p.is_file(),
+        "{} is missing (cargo test builds the examples)",
+        p.display()
+    );
+    p
+}
+
+#[test]
+fn a_client_killed_mid_stream_leaves_the_service_serving_others() {
+    with_timeout(Duration::from_secs(60), || {
+        let service = ServiceProcess::start("killc", &["--robot", "ur5"]);
+        let mut victim = Command::new(roundtrip_example())
+            .args([service.instance.as_str(), "100000000"])
+            .stdout(Stdio::null())
+            .spawn()
+            .unwrap();
+        let mut c = Client::connect(&service.instance).unwrap();
+        let before = wait_stats(&mut c, Duration::from_secs(5), |s| s.goals_answered > 200);
+        victim.kill().unwrap(); // SIGKILL, mid-stream
+        victim.wait().unwrap();
+        // Only this client publishes now; its own sequence numbers restart at 1, below the
+        // dead client's, so wait for the solution that names exactly our goal.
+        for _ in 0..50 {
+            let seq = c
+                .set_goal(ChainTarget::relative([0.01, 0.0, 0.0], IDENTITY))
+                .unwrap();
+            let deadline = Instant::now() + Duration::from_secs(1);
+            loop {
+                let s = c
+                    .wait_solution(Duration::from_secs(1))
+                    .expect("the service still answers");
+                if s.goal_seq == seq {
+                    break;
+                }
+                assert!(Instant::now() < deadline, "goal {seq} never answered");
+            }
+        }
+        let after = wait_stats(&mut c, Duration::from_secs(3), |s| {
+            s.goals_answered >= before.goals_answered + 50
+        });
+        assert_eq!(
+            after.goals_received,
+            after.goals_answered + after.goals_superseded
+        );
+        // A new client can connect after the dead one (its resources are cleaned).
+        let mut d = Client::connect(&service.instance).unwrap();
+        let seq = d
+            .set_goal(ChainTarget::relative([0.0; 3], IDENTITY))
+            .unwrap();
+        d.wait_for_goal(seq, Duration::from_secs(1)).unwrap();
+    });
+}
+
+#[test]
+fn a_stalled_subscriber_never_blocks_the_service() {
+    with_timeout(Duration::from_secs(60), || {
+        let service = ServiceProcess::start("stall", &["--robot", "ur5", "--rate-hz", "1000"]);
+        // Connects, then never reads a sample: its buffers fill within milliseconds.
+        let _stalled = Client::connect(&service.instance).unwrap();
+        let mut c = Client::connect(&service.instance).unwrap();
+        c.set_goal(ChainTarget::relative([0.0; 3], IDENTITY))
+            .unwrap();
+        let started = Instant::now();
+        let mut received = 0;
+        while started.elapsed() < Duration::from_secs(2) {
+            c.wait_solution(Duration::from_millis(200))
+                .expect("solutions keep coming");
+            received += 1;
+        }
+        assert!(received > 1000, "only {received} solutions in 2 s at 1 kHz");
+        let stats = wait_stats(&mut c, Duration::from_secs(3), |s| s.cycles > 2000);
+        assert!(
+            stats.rate_hz > 900.0,
+            "loop rate {} Hz with a stalled subscriber",
+            stats.rate_hz
+        );
+    });
+}
