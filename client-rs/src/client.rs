@@ -145,7 +145,12 @@ pub struct Client {
     timeout: Duration,
     spin: Duration,
     last_liveness: Instant,
+    client_id: u64,
+    sent_ns: [(u64, u64); SENT_RING],
 }
+
+/// Send times remembered for `wait_for_goal` (the last this many goals).
+const SENT_RING: usize = 64;
 
 /// How often the client checks that its service still exists.
 const LIVENESS_PERIOD: Duration = Duration::from_millis(100);
@@ -328,6 +333,8 @@ impl Client {
             timeout,
             spin: Duration::ZERO,
             last_liveness: Instant::now(),
+            client_id: new_client_id(),
+            sent_ns: [(0, 0); SENT_RING],
         })
     }
 
@@ -336,6 +343,12 @@ impl Client {
     /// core while waiting.
     pub fn set_spin(&mut self, spin: Duration) {
         self.spin = spin;
+    }
+
+    /// This client's identifier, repeated in the solutions answering its goals.
+    #[must_use]
+    pub fn client_id(&self) -> u64 {
+        self.client_id
     }
 
     /// The instance name.
@@ -431,7 +444,9 @@ impl Client {
             b = b.chain_pose(i, t.position_m, t.quaternion_xyzw, t.frame)?;
         }
         let seq = self.next_seq;
-        let mut goal = b.build(seq, monotonic_ns());
+        let sent_ns = monotonic_ns();
+        let mut goal = b.build(seq, sent_ns);
+        goal.client_id = self.client_id;
         goal.mode = options.mode as u32;
         if let Some(w) = options.weights {
             if let Some(index) = w.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
@@ -451,6 +466,7 @@ impl Client {
             .ports
             .wake
             .notify_with_custom_event_id(EventId::new(wake::GOAL));
+        self.sent_ns[(seq % SENT_RING as u64) as usize] = (seq, sent_ns);
         self.next_seq += 1;
         Ok(seq)
     }
@@ -488,8 +504,21 @@ impl Client {
     ///
     /// # Errors
     /// [`WaitError::Timeout`] or [`WaitError::Disconnected`].
+    ///
+    /// With several clients sharing the service, the newest goal wins: when another client's
+    /// goal, read after ours was sent, supersedes ours before it is solved, the solution
+    /// answering that newer goal is returned instead (its `goal_client_id` tells).
     pub fn wait_for_goal(&mut self, seq: u64, timeout: Duration) -> Result<Solution, WaitError> {
-        self.wait_until(timeout, |s| s.goal_seq >= seq && s.goal_seq < u64::MAX)
+        let me = self.client_id;
+        let slot = self.sent_ns[(seq % SENT_RING as u64) as usize];
+        let sent_ns = if slot.0 == seq { Some(slot.1) } else { None };
+        self.wait_until(timeout, |s| {
+            if s.goal_client_id == me {
+                s.goal_seq >= seq
+            } else {
+                sent_ns.is_some_and(|t| s.goal_read_ns >= t)
+            }
+        })
     }
 
     fn wait_until(
@@ -773,6 +802,15 @@ impl Client {
         }
         Ok(())
     }
+}
+
+/// An identifier unique among the clients of a host: process id, a per-process counter and
+/// the connect time.
+fn new_client_id() -> u64 {
+    use std::sync::atomic::{AtomicU64, Ordering};
+    static N: AtomicU64 = AtomicU64::new(0);
+    let n = N.fetch_add(1, Ordering::Relaxed);
+    (u64::from(std::process::id()) << 40) ^ (n << 32) ^ (monotonic_ns() & 0xFFFF_FFFF) | 1
 }
 
 fn pose_ok(p: &PoseMsg) -> bool {

@@ -2,7 +2,7 @@
 
 /// Version of this set of message layouts. Bumped on any change of a message's layout or
 /// meaning; a client refuses a service whose version differs, naming both.
-pub const SCHEMA_VERSION: u32 = 1;
+pub const SCHEMA_VERSION: u32 = 2;
 
 /// Most degrees of freedom a robot may have.
 pub const MAX_DOF: usize = 16;

@@ -77,13 +77,16 @@ pub struct ChainGoal {
 
 /// A goal for every chain, sampled at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("cik.Goal.v1")]
+#[type_name("cik.Goal.v2")]
 #[repr(C)]
 pub struct Goal {
     /// Sequence number chosen by the client, increasing; the solution answering it repeats it.
     pub seq: u64,
     /// When the goal was sampled (ns, `CLOCK_MONOTONIC`).
     pub stamp_ns: u64,
+    /// Identifier the client chose for itself (unique per client); the answering solution
+    /// repeats it, so that clients sharing a service can tell their answers apart.
+    pub client_id: u64,
     /// Number of valid entries in `chains`; must equal the robot's chain count.
     pub chain_count: u32,
     /// Requested mode, a [`ModeMsg`] as `u32`.
@@ -110,7 +113,7 @@ impl Goal {
 }
 
 const _: () = assert!(size_of::<ChainGoal>() == 64);
-const _: () = assert!(size_of::<Goal>() == 32 + 8 * TERM_COUNT + 64 * MAX_CHAINS);
+const _: () = assert!(size_of::<Goal>() == 40 + 8 * TERM_COUNT + 64 * MAX_CHAINS);
 const _: () = assert!(align_of::<Goal>() == 8);
 
 #[cfg(test)]
@@ -139,6 +142,6 @@ mod tests {
         // SAFETY: `type_name` is unsafe only for implementors, who promise a unique name;
         // calling it has no precondition.
         let name = unsafe { <Goal as ZeroCopySend>::type_name() };
-        assert_eq!(name, "cik.Goal.v1");
+        assert_eq!(name, "cik.Goal.v2");
     }
 }

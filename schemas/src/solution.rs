@@ -38,11 +38,13 @@ impl SolutionFlags {
 
 /// Joint positions answering one goal.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
-#[type_name("cik.Solution.v1")]
+#[type_name("cik.Solution.v2")]
 #[repr(C)]
 pub struct Solution {
     /// Sequence number of the goal this answers (0 before any goal).
     pub goal_seq: u64,
+    /// `client_id` of the goal this answers.
+    pub goal_client_id: u64,
     /// Solver cycle that produced it.
     pub cycle: u64,
     /// When the goal was read (ns, `CLOCK_MONOTONIC`).
@@ -74,6 +76,7 @@ impl Default for Solution {
     fn default() -> Self {
         Self {
             goal_seq: 0,
+            goal_client_id: 0,
             cycle: 0,
             goal_read_ns: 0,
             published_ns: 0,
@@ -98,5 +101,5 @@ impl Solution {
     }
 }
 
-const _: () = assert!(size_of::<Solution>() == 64 + 16 + 8 * MAX_DOF);
+const _: () = assert!(size_of::<Solution>() == 72 + 16 + 8 * MAX_DOF);
 const _: () = assert!(align_of::<Solution>() == 8);

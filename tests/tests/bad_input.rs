@@ -129,9 +129,17 @@ fn malformed_goals_are_flagged_and_the_previous_goal_kept() {
             r.wake
                 .notify_with_custom_event_id(EventId::new(wake::GOAL))
                 .unwrap();
-            let s = c
-                .wait_for_goal(g.seq, Duration::from_secs(2))
-                .expect("the service answers a bad goal too");
+            // The raw goals carry client id 0: wait for the solution naming that goal.
+            let deadline = Instant::now() + Duration::from_secs(2);
+            let s = loop {
+                let s = c
+                    .wait_solution(Duration::from_secs(2))
+                    .expect("the service answers a bad goal too");
+                if s.goal_client_id == 0 && s.goal_seq == g.seq {
+                    break s;
+                }
+                assert!(Instant::now() < deadline, "bad goal {k} was never answered");
+            };
             assert_eq!(s.goal_seq, g.seq);
             assert!(
                 s.flags.contains(SolutionFlags::GOAL_REJECTED),

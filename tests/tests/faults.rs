@@ -93,3 +93,51 @@ fn a_stalled_subscriber_never_blocks_the_service() {
         );
     });
 }
+
+#[test]
+fn two_clients_publishing_goals_latest_wins_and_every_goal_is_counted() {
+    with_timeout(Duration::from_secs(60), || {
+        let service = ServiceProcess::start("two", &["--robot", "ur5"]);
+        let mut a = Client::connect(&service.instance).unwrap();
+        let mut b = Client::connect(&service.instance).unwrap();
+        assert_ne!(a.client_id(), b.client_id());
+        let ids = [a.client_id(), b.client_id()];
+        let (mut own_a, mut own_b) = (0, 0);
+        for k in 0..200 {
+            let x = 0.01 * (k as f64 * 0.1).sin();
+            let sa = a
+                .set_goal(ChainTarget::relative([x, 0.0, 0.0], IDENTITY))
+                .unwrap();
+            let sb = b
+                .set_goal(ChainTarget::relative([0.0, x, 0.0], IDENTITY))
+                .unwrap();
+            for (c, seq, own) in [(&mut a, sa, &mut own_a), (&mut b, sb, &mut own_b)] {
+                let id = c.client_id();
+                let r = c.wait_for_goal(seq, Duration::from_secs(1)).unwrap();
+                // Either the answer to this very goal, or to the other client's newer goal that
+                // superseded it.
+                if r.goal_client_id == id {
+                    assert_eq!(r.goal_seq, seq);
+                    *own += 1;
+                } else {
+                    assert!(
+                        ids.contains(&r.goal_client_id),
+                        "answer to an unknown client"
+                    );
+                }
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        assert!(
+            own_a > 0 && own_b > 0,
+            "answers of their own goals: a {own_a}, b {own_b}"
+        );
+        let stats = wait_stats(&mut a, Duration::from_secs(3), |s| s.goals_received >= 400);
+        assert_eq!(stats.goals_received, 400);
+        assert_eq!(
+            stats.goals_received,
+            stats.goals_answered + stats.goals_superseded,
+            "{stats:?}"
+        );
+    });
+}

@@ -31,6 +31,7 @@ pub struct Daemon {
     scratch: Vec<EeGoal>,
     q: Vec<f64>,
     answered_seq: u64,
+    answered_client: u64,
     goal_read_ns: u64,
     last_solve_ns: u64,
     /// Last goal sequence number seen per publisher, to count samples lost in the buffer.
@@ -86,6 +87,7 @@ impl Daemon {
             goals: vec![EeGoal::HOLD_START; chains],
             scratch: vec![EeGoal::HOLD_START; chains],
             answered_seq: 0,
+            answered_client: 0,
             goal_read_ns: 0,
             last_solve_ns: 0,
             last_seq: [None; MAX_CLIENTS],
@@ -228,6 +230,7 @@ impl Daemon {
                 }
             }
             self.answered_seq = goal.seq;
+            self.answered_client = goal.client_id;
             self.stats.wire.goals_answered += 1;
         } else if !solve_without_goal {
             return false;
@@ -249,6 +252,7 @@ impl Daemon {
         self.stats.record_solve(solve_ns);
         let mut solution = Solution {
             goal_seq: self.answered_seq,
+            goal_client_id: self.answered_client,
             cycle: self.cycle,
             goal_read_ns: self.goal_read_ns,
             solve_time_ns: solve_ns,
