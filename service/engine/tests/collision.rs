@@ -8,7 +8,7 @@ use cik_engine::{
     CollisionScene, ConvexHull, EeGoal, HullSettings, Kinematics, Objective, Obstacle,
     ObstacleShape, Pose, SceneSettings, Solver, SolverSettings, Term, Weights, fit_link_capsules,
 };
-use common::{ROBOTS, random_q, robot};
+use common::{ROBOTS, error_and_scale, fourth_order_gradient, random_q, robot};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -120,13 +120,7 @@ fn env_term_gradient_matches_differences_of_the_exact_distances() {
                     - exact_env_term(model, &mut scene, &qm))
                     / (2.0 * h);
             }
-            let diff = grad
-                .iter()
-                .zip(&fd)
-                .map(|(a, b)| (a - b).powi(2))
-                .sum::<f64>()
-                .sqrt();
-            let scale = fd.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let (diff, scale) = error_and_scale(&grad, &fd);
             assert!(
                 diff <= 1e-5 * scale.max(1e-6),
                 "{name}: relative error {:e}\n{grad:?}\n{fd:?}",
@@ -167,24 +161,10 @@ fn self_collision_gradient_matches_central_differences() {
             // Fourth-order central differences (the closest points of two segments switch
             // between their interiors and ends, where the distance is only once
             // differentiable; the wider stencil keeps its error well below the tolerance).
-            let h = 1e-5;
-            let fd: Vec<f64> = (0..model.dof())
-                .map(|i| {
-                    let mut at = |dx: f64| {
-                        let mut qd = q.clone();
-                        qd[i] += dx;
-                        obj.evaluate_terms(model, &qd, &mut scratch, &[Term::SelfCollision])
-                    };
-                    (-at(2.0 * h) + 8.0 * at(h) - 8.0 * at(-h) + at(-2.0 * h)) / (12.0 * h)
-                })
-                .collect();
-            let diff = grad
-                .iter()
-                .zip(&fd)
-                .map(|(a, b)| (a - b).powi(2))
-                .sum::<f64>()
-                .sqrt();
-            let scale = fd.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let fd = fourth_order_gradient(&q, 1e-5, |qd| {
+                obj.evaluate_terms(model, qd, &mut scratch, &[Term::SelfCollision])
+            });
+            let (diff, scale) = error_and_scale(&grad, &fd);
             assert!(
                 diff <= 1e-5 * scale.max(1e-3),
                 "{name}: relative error {:e} at value {v}\n{grad:?}\n{fd:?}",

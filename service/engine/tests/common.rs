@@ -24,3 +24,29 @@ pub fn random_q(model: &RobotModel, rng: &mut ChaCha8Rng) -> Vec<f64> {
         .map(|j| rng.random_range(j.lower.max(-3.1)..=j.upper.min(3.1)))
         .collect()
 }
+
+/// Gradient of `f` at `q` by fourth-order central differences with step `h`.
+pub fn fourth_order_gradient(q: &[f64], h: f64, mut f: impl FnMut(&[f64]) -> f64) -> Vec<f64> {
+    (0..q.len())
+        .map(|i| {
+            let mut at = |dx: f64| {
+                let mut qd = q.to_vec();
+                qd[i] += dx;
+                f(&qd)
+            };
+            (-at(2.0 * h) + 8.0 * at(h) - 8.0 * at(-h) + at(-2.0 * h)) / (12.0 * h)
+        })
+        .collect()
+}
+
+/// `(|analytic - reference|, |reference|)`: the pieces of a relative gradient error.
+pub fn error_and_scale(analytic: &[f64], reference: &[f64]) -> (f64, f64) {
+    let diff = analytic
+        .iter()
+        .zip(reference)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let scale = reference.iter().map(|v| v * v).sum::<f64>().sqrt();
+    (diff, scale)
+}

@@ -4,7 +4,7 @@ mod common;
 
 use cik_engine::glam::{DMat3, DQuat, DVec3, EulerRot};
 use cik_engine::{Objective, Term, Weights};
-use common::{ROBOTS, random_q, robot};
+use common::{ROBOTS, error_and_scale, fourth_order_gradient, random_q, robot};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -81,26 +81,13 @@ fn every_term_gradient_matches_central_differences_on_every_robot() {
                 let mut grad = vec![0.0; n];
                 let value = obj.evaluate_terms(&model, &q, &mut grad, &[term]);
                 assert!(value.is_finite());
-                let mut fd = vec![0.0; n];
                 let mut scratch = vec![0.0; n];
                 // Fourth-order central differences: near a singularity the terms curve
                 // sharply and the two-point formula's h^2 error would dominate.
-                let h = 1e-5;
-                for i in 0..n {
-                    let mut at = |dx: f64| {
-                        let mut qd = q.clone();
-                        qd[i] += dx;
-                        obj.evaluate_terms(&model, &qd, &mut scratch, &[term])
-                    };
-                    fd[i] = (-at(2.0 * h) + 8.0 * at(h) - 8.0 * at(-h) + at(-2.0 * h)) / (12.0 * h);
-                }
-                let diff = grad
-                    .iter()
-                    .zip(&fd)
-                    .map(|(a, b)| (a - b).powi(2))
-                    .sum::<f64>()
-                    .sqrt();
-                let scale = fd.iter().map(|v| v * v).sum::<f64>().sqrt();
+                let fd = fourth_order_gradient(&q, 1e-5, |qd| {
+                    obj.evaluate_terms(&model, qd, &mut scratch, &[term])
+                });
+                let (diff, scale) = error_and_scale(&grad, &fd);
                 let rel = diff / scale.max(1e-6);
                 assert!(
                     rel <= 1e-5,
