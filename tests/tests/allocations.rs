@@ -1,0 +1,81 @@
+//! The real service's solver loop never calls the system allocator after start-up: its own
+//! counter, published in the status, stays constant over 10 s at 1 kHz with goals and
+//! obstacle poses streaming in.
+
+use std::time::{Duration, Instant};
+
+use cik_client::{ChainTarget, Client, PoseMsg};
+use cik_tests::{ServiceProcess, check_solution, wait_stats, with_timeout};
+
+const IDENTITY: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
+
+fn at(p: [f64; 3]) -> PoseMsg {
+    PoseMsg {
+        position_m: p,
+        quaternion_xyzw: IDENTITY,
+    }
+}
+
+#[test]
+fn the_solver_loop_allocates_nothing_over_10_s_at_1_khz() {
+    with_timeout(Duration::from_secs(90), || {
+        let service = ServiceProcess::start("alloc", &["--robot", "ur5", "--rate-hz", "1000"]);
+        let mut c = Client::connect(&service.instance).unwrap();
+        let robot = c.robot_info().clone();
+        c.add_sphere(1, 0.05, at([0.6, 0.4, 0.3])).unwrap();
+        c.add_box(2, [0.05, 0.05, 0.05], at([-0.5, 0.4, 0.3]))
+            .unwrap();
+        let stream = |c: &mut Client, t_s: f64| {
+            let x = 0.05 * (t_s * 2.0).sin();
+            c.set_goal(ChainTarget::relative([x, 0.0, 0.02], IDENTITY))
+                .unwrap();
+            c.move_obstacle(1, at([0.6, 0.4 + x, 0.3])).unwrap();
+        };
+        // Warm-up: connections made, both obstacles in the scene, the allocator's cache filled.
+        let started = Instant::now();
+        while started.elapsed() < Duration::from_millis(1500) {
+            stream(&mut c, started.elapsed().as_secs_f64());
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        let before = wait_stats(&mut c, Duration::from_secs(3), |s| {
+            s.shapes_applied >= 2 && s.goals_answered > 500
+        });
+        // The counter is live: iceoryx2's first sample loan and the connections reached the
+        // heap before the cache was warm.
+        assert!(
+            before.loop_allocations > 0,
+            "the allocation counter never counted: it proves nothing"
+        );
+        let mut prev = None;
+        let measured = Instant::now();
+        let mut n = 0u64;
+        while measured.elapsed() < Duration::from_secs(10) {
+            stream(&mut c, started.elapsed().as_secs_f64());
+            n += 1;
+            if let Some(s) = c.latest_solution() {
+                check_solution(&robot, prev.as_ref(), &s, 0.1);
+                prev = Some(s);
+            }
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        let after = wait_stats(&mut c, Duration::from_secs(3), |s| {
+            s.goals_received >= before.goals_received + n
+        });
+        assert!(
+            after.cycles >= before.cycles + 9000,
+            "only {} cycles in 10 s at 1 kHz",
+            after.cycles - before.cycles
+        );
+        assert!(after.poses_applied >= before.poses_applied + n);
+        assert_eq!(
+            after.loop_allocations,
+            before.loop_allocations,
+            "the solver loop called the system allocator {} times in 10 s",
+            after.loop_allocations - before.loop_allocations
+        );
+        assert_eq!(
+            after.goals_received,
+            after.goals_answered + after.goals_superseded
+        );
+    });
+}
