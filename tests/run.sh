@@ -37,6 +37,18 @@ step "benchmark smoke runs"
 "$CIK_BENCH" fk --robot ur5 --calls 20000 --json > /dev/null
 "$CIK_BENCH" solve --robot ur5 --scene spheres4 --period 400 --instants 400 --json > /dev/null
 
+step "soak: 30 s at 1 kHz (fails on RSS growth > 1 MiB after warm-up or a lost goal)"
+mkdir -p target/soak
+"$CIK_BENCH" soak --robot ur5 --rate-hz 1000 --seconds 30 --json > target/soak/soak-30s.json
+"$venv/bin/python" - target/soak/soak-30s.json <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+print("RSS growth after warm-up:", d["rss_kib"]["growth_after_warmup"], "KiB;",
+      "goals sent/answered/superseded:", d["goals"]["sent"], d["goals"]["answered"],
+      d["goals"]["superseded"], "; overruns:", d["loop"]["overruns"],
+      "; latency p99:", round(d["latency_us"]["p99"]), "us")
+PY
+
 step "python package (maturin, pip install ./client-py)"
 "$venv/bin/python" -m pip install --quiet ./client-py
 "$venv/bin/python" -m mypy.stubtest collisionik

@@ -1,14 +1,14 @@
 //! `cik-bench ipc`: spawns the real service and measures end-to-end latency from publishing a
 //! goal through cik-client to receiving the solution that answers it, in this other process.
 
-use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
-use cik_client::{ChainTarget, Client};
+use cik_client::ChainTarget;
 use serde_json::json;
 
-use crate::stats::{Summary, cpu_model};
+use crate::spawn::{Service, pin_to};
+use crate::stats::{Summary, cpu_model, percentile as pct};
 
 /// Arguments of `cik-bench ipc`.
 #[derive(Debug, clap::Args)]
@@ -33,73 +33,32 @@ pub struct IpcArgs {
     json: bool,
 }
 
-fn pct(sorted: &[f64], p: f64) -> f64 {
-    if sorted.is_empty() {
-        return 0.0;
-    }
-    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
-}
-
 pub fn run(args: &IpcArgs) -> anyhow::Result<()> {
     let busy = match args.wait.as_str() {
         "event" => false,
         "busy-poll" => true,
         other => bail!("--wait is event or busy-poll, not `{other}`"),
     };
-    let exe = match &args.service {
-        Some(p) => p.clone(),
-        None => std::env::current_exe()?.with_file_name("cik-service"),
-    };
-    let instance = format!("bench-ipc-{}", std::process::id());
-    let mut cmd = Command::new(&exe);
-    cmd.args([
-        "--robot",
-        &args.robot,
-        "--instance",
-        &instance,
-        "--wait",
-        &args.wait,
-        "--cpu",
-        "1",
-    ]);
+    let mut service_args = vec!["--robot", &args.robot, "--wait", &args.wait, "--cpu", "1"];
     if !busy {
         // SCHED_FIFO for the event-driven loop; busy polling stays SCHED_OTHER (the service
         // refuses a spinning SCHED_FIFO thread).
-        cmd.args(["--rt-priority", "20"]);
+        service_args.extend(["--rt-priority", "20"]);
     }
-    let mut child = cmd
-        .stdout(Stdio::null())
-        .spawn()
-        .with_context(|| format!("starting {}", exe.display()))?;
-    let result = measure(args, &instance, busy);
-    let _ = rustix::process::kill_process(
-        rustix::process::Pid::from_child(&child),
-        rustix::process::Signal::TERM,
-    );
-    let _ = child.wait();
-    let out = result?;
+    let service = Service::start(args.service.as_ref(), "ipc", &service_args)?;
+    let out = measure(args, &service, busy)?;
+    drop(service);
     println!("{}", serde_json::to_string_pretty(&out)?);
     Ok(())
 }
 
-fn measure(args: &IpcArgs, instance: &str, busy: bool) -> anyhow::Result<serde_json::Value> {
-    let started = Instant::now();
-    let mut client = loop {
-        match Client::connect(instance) {
-            Ok(c) => break c,
-            Err(_) if started.elapsed() < Duration::from_secs(20) => {
-                std::thread::sleep(Duration::from_millis(50))
-            }
-            Err(e) => bail!("the service did not come up: {e}"),
-        }
-    };
+fn measure(args: &IpcArgs, service: &Service, busy: bool) -> anyhow::Result<serde_json::Value> {
+    let mut client = service.connect()?;
     if busy {
         client.set_spin(Duration::from_secs(1));
     }
     // Keep this process off the service's core.
-    let mut set = rustix::thread::CpuSet::new();
-    set.set(0);
-    let _ = rustix::thread::sched_setaffinity(None, &set);
+    pin_to(0);
     let period = Duration::from_secs_f64(1.0 / args.rate_hz);
     let warmup = 200usize;
     let total = (args.seconds * args.rate_hz) as usize + warmup;

@@ -7,7 +7,9 @@ mod ipc;
 mod panoc;
 mod path;
 mod scene;
+mod soak;
 mod solve;
+mod spawn;
 mod stats;
 
 use clap::{Parser, Subcommand};
@@ -33,6 +35,8 @@ enum Command {
     Ipc(ipc::IpcArgs),
     /// Broad-phase cost as the obstacle count grows.
     Scene(scene::SceneArgs),
+    /// A long run of the real service: memory, overruns, latency and goal accounting.
+    Soak(soak::SoakArgs),
     /// Solve along a goal path: time per solve and motion quality.
     Solve(solve::SolveArgs),
 }
@@ -44,5 +48,6 @@ fn main() -> anyhow::Result<()> {
         Command::Hull(args) => hull::run(&args),
         Command::Scene(args) => scene::run(&args),
         Command::Ipc(args) => ipc::run(&args),
+        Command::Soak(args) => soak::run(&args),
     }
 }

@@ -33,6 +33,14 @@ impl Summary {
     }
 }
 
+/// The `p` quantile (0..=1) of an ascending sample, nearest rank; 0 when empty.
+pub fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
+}
+
 /// The CPU model name from `/proc/cpuinfo`, for the record.
 pub fn cpu_model() -> String {
     std::fs::read_to_string("/proc/cpuinfo")

@@ -2,7 +2,9 @@
 //! value checked: nothing read from shared memory reaches the solver unvalidated.
 
 use cik_engine::glam::{DQuat, DVec3};
-use cik_engine::{EeGoal, GoalFrame, Mode, Obstacle, ObstacleShape, Pose, Robot, Term, Weights};
+use cik_engine::{
+    EeGoal, GoalFrame, MAX_COORDINATE_M, Mode, Obstacle, ObstacleShape, Pose, Robot, Term, Weights,
+};
 use cik_schemas::{
     ChainInfo, Goal, GoalFrame as WireFrame, MAX_CHAINS, MAX_DOF, ModeMsg, NameMsg, PoseMsg,
     RobotInfo, ShapeCommand, ShapeKind, TERM_COUNT,
@@ -17,7 +19,8 @@ pub enum GoalReject {
     Frame,
     /// The mode value is unknown.
     Mode,
-    /// A position or quaternion is not finite, or a quaternion is near zero.
+    /// A position or quaternion is not finite, a position is beyond 1e6 m, or a quaternion
+    /// is near zero.
     Pose,
     /// A weight is negative or not finite.
     Weights,
@@ -47,7 +50,11 @@ pub fn read_goal(goal: &Goal, out: &mut [EeGoal]) -> Result<GoalRequest, GoalRej
         let p = DVec3::from_array(c.pose.position_m);
         let [x, y, z, w] = c.pose.quaternion_xyzw;
         let q = DQuat::from_xyzw(x, y, z, w);
-        if !p.is_finite() || !q.is_finite() || q.length() < 1e-6 {
+        if !p.is_finite()
+            || p.abs().max_element() > MAX_COORDINATE_M
+            || !q.is_finite()
+            || q.length() < 1e-6
+        {
             return Err(GoalReject::Pose);
         }
         *slot = EeGoal {
@@ -78,13 +85,15 @@ pub fn read_goal(goal: &Goal, out: &mut [EeGoal]) -> Result<GoalRequest, GoalRej
     Ok(GoalRequest { mode, weights })
 }
 
-/// A wire pose as an engine pose; `None` if not finite or the quaternion is near zero.
+/// A wire pose as an engine pose; `None` if not finite, farther than
+/// [`MAX_COORDINATE_M`], or the quaternion is near zero.
 #[must_use]
 pub fn read_pose(p: &PoseMsg) -> Option<Pose> {
     let t = DVec3::from_array(p.position_m);
     let [x, y, z, w] = p.quaternion_xyzw;
     let q = DQuat::from_xyzw(x, y, z, w);
-    (t.is_finite() && q.is_finite() && q.length() > 1e-6).then(|| Pose::from_quat(q.normalize(), t))
+    let near = t.is_finite() && t.abs().max_element() <= MAX_COORDINATE_M;
+    (near && q.is_finite() && q.length() > 1e-6).then(|| Pose::from_quat(q.normalize(), t))
 }
 
 /// Why a shape command was refused.

@@ -5,6 +5,8 @@ mod alloc_count;
 mod convert;
 mod daemon;
 mod demo;
+#[cfg(test)]
+mod fuzz;
 mod histogram;
 mod ports;
 mod rt;

@@ -44,9 +44,10 @@ pub use robot::{
 };
 pub use scene::{
     CollisionScene, ConvexHull, DecomposeError, DecomposeSettings, EnvPair, HullBuildError,
-    HullSettings, LinkCapsule, Obstacle, ObstacleAddError, ObstacleId, ObstacleShape,
-    ObstacleUpdateError, Proximity, SceneSettings, capsule_obstacle, closest_between_segments,
-    closest_on_segment, decompose_mesh, fit_link_capsules, pair_cost, self_collision_pairs,
+    HullSettings, LinkCapsule, MAX_COORDINATE_M, MAX_OBSTACLE_EXTENT_M, Obstacle, ObstacleAddError,
+    ObstacleId, ObstacleShape, ObstacleUpdateError, Proximity, SceneSettings, capsule_obstacle,
+    closest_between_segments, closest_on_segment, decompose_mesh, fit_link_capsules, pair_cost,
+    self_collision_pairs,
 };
 pub use solver::{
     EeGoal, GoalFrame, Mode, ResetError, SettingsError, SolveError, SolveStatus, Solver,

@@ -54,8 +54,8 @@ pub enum ObstacleUpdateError {
     /// No obstacle has this id.
     #[error("no obstacle with id {0}")]
     UnknownId(ObstacleId),
-    /// The pose is not finite.
-    #[error("pose of obstacle {0} is not finite")]
+    /// The pose is not finite, or farther than 1e6 m.
+    #[error("pose of obstacle {0} is not finite or beyond 1e6 m")]
     NotFinite(ObstacleId),
 }
 
@@ -382,7 +382,9 @@ impl CollisionScene {
 }
 
 fn pose_is_finite(p: &Pose) -> bool {
-    p.translation.is_finite() && p.rotation.is_finite()
+    p.translation.is_finite()
+        && p.translation.abs().max_element() <= super::obstacle::MAX_COORDINATE_M
+        && p.rotation.is_finite()
 }
 
 fn to_parry(p: &Pose) -> PPose {

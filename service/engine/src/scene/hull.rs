@@ -31,6 +31,12 @@ pub enum HullBuildError {
         /// The first bad point.
         index: usize,
     },
+    /// A coordinate is beyond [`MAX_COORDINATE_M`](crate::MAX_COORDINATE_M).
+    #[error("point {index} is farther than 1e6 m from the origin")]
+    OutOfRange {
+        /// The first bad point.
+        index: usize,
+    },
     /// Every point is (nearly) the same.
     #[error("all points coincide")]
     Coincident,
@@ -97,6 +103,10 @@ impl ConvexHull {
         }
         if let Some(index) = points.iter().position(|p| !p.is_finite()) {
             return Err(HullBuildError::NotFinite { index });
+        }
+        let far = |p: &DVec3| p.abs().max_element() > super::obstacle::MAX_COORDINATE_M;
+        if let Some(index) = points.iter().position(far) {
+            return Err(HullBuildError::OutOfRange { index });
         }
         check_volume(points)?;
         let budget_planes = settings.max_vertices / 2 + 2;

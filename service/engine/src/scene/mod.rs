@@ -18,5 +18,5 @@ pub use collision_scene::{
 pub use decomposition::{DecomposeError, DecomposeSettings, decompose_mesh};
 pub use hull::{ConvexHull, HullBuildError, HullSettings};
 pub use narrow::{Proximity, capsule_obstacle};
-pub use obstacle::{Obstacle, ObstacleId, ObstacleShape};
+pub use obstacle::{MAX_COORDINATE_M, MAX_OBSTACLE_EXTENT_M, Obstacle, ObstacleId, ObstacleShape};
 pub use segment::{closest_between_segments, closest_on_segment};

@@ -7,6 +7,13 @@ use glam::DVec3;
 use super::hull::ConvexHull;
 use crate::robot::Pose;
 
+/// Largest accepted size of a primitive (radius, half extent, half length), m: anything
+/// bigger is a unit mistake or garbage, and would overflow distance arithmetic.
+pub const MAX_OBSTACLE_EXTENT_M: f64 = 1.0e4;
+
+/// Largest accepted coordinate of an obstacle position or a cloud point, m.
+pub const MAX_COORDINATE_M: f64 = 1.0e6;
+
 /// Stable identifier of an obstacle, chosen by the client.
 pub type ObstacleId = u32;
 
@@ -59,17 +66,21 @@ impl ObstacleShape {
         }
     }
 
-    /// Whether every size is finite and positive.
+    /// Whether every size is finite, positive and at most [`MAX_OBSTACLE_EXTENT_M`].
     #[must_use]
     pub fn is_valid(&self) -> bool {
-        let ok = |v: f64| v.is_finite() && v > 0.0;
+        let ok = |v: f64| v.is_finite() && v > 0.0 && v <= MAX_OBSTACLE_EXTENT_M;
         match self {
             Self::Sphere { radius_m } => ok(*radius_m),
             Self::Box { half_extents_m: h } => ok(h.x) && ok(h.y) && ok(h.z),
             Self::Capsule {
                 half_length_m,
                 radius_m,
-            } => half_length_m.is_finite() && *half_length_m >= 0.0 && ok(*radius_m),
+            } => {
+                half_length_m.is_finite()
+                    && (0.0..=MAX_OBSTACLE_EXTENT_M).contains(half_length_m)
+                    && ok(*radius_m)
+            }
             Self::Convex(parts) => !parts.is_empty(),
         }
     }

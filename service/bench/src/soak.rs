@@ -1,0 +1,226 @@
+//! `cik-bench soak`: a long run of the real service under streaming goals, moving obstacles
+//! and point clouds coming and going; records its RSS over time, overruns, latency and the
+//! goal accounting, and fails on memory growth or an unaccounted goal.
+
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, bail};
+use cik_client::{ChainTarget, PoseMsg};
+use rand::{Rng, SeedableRng};
+use serde_json::json;
+
+use crate::spawn::{Service, pin_to};
+use crate::stats::{cpu_model, percentile};
+
+/// Arguments of `cik-bench soak`.
+#[derive(Debug, clap::Args)]
+pub struct SoakArgs {
+    /// Robot the service loads.
+    #[arg(long, default_value = "ur5")]
+    robot: String,
+    /// The service's fixed loop rate, and the rate the client publishes goals at (Hz).
+    #[arg(long, default_value_t = 1000.0)]
+    rate_hz: f64,
+    /// Length of the run (s).
+    #[arg(long, default_value_t = 600.0)]
+    seconds: f64,
+    /// Time after which memory must stop growing (s).
+    #[arg(long, default_value_t = 5.0)]
+    warmup_s: f64,
+    /// Largest allowed RSS growth after warm-up (KiB); beyond it the command fails.
+    #[arg(long, default_value_t = 1024)]
+    max_rss_growth_kib: u64,
+    /// A point cloud is added or removed this often (s).
+    #[arg(long, default_value_t = 2.0)]
+    cloud_every_s: f64,
+    /// SCHED_FIFO priority asked of the service's solver thread (0: none).
+    #[arg(long, default_value_t = 20)]
+    rt_priority: u32,
+    /// The cik-service binary (default: next to this one).
+    #[arg(long)]
+    service: Option<std::path::PathBuf>,
+    /// Print JSON (the only format).
+    #[arg(long)]
+    json: bool,
+}
+
+/// Resident set size of `pid` in KiB, from `/proc/<pid>/status`.
+fn rss_kib(pid: u32) -> anyhow::Result<u64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status"))
+        .with_context(|| format!("reading /proc/{pid}/status"))?;
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .context("no VmRSS line")
+}
+
+fn at(p: [f64; 3]) -> PoseMsg {
+    PoseMsg {
+        position_m: p,
+        quaternion_xyzw: [0.0, 0.0, 0.0, 1.0],
+    }
+}
+
+pub fn run(args: &SoakArgs) -> anyhow::Result<()> {
+    if !(args.rate_hz > 0.0 && args.seconds > args.warmup_s && args.warmup_s >= 0.0) {
+        bail!("need --rate-hz > 0 and --seconds > --warmup-s >= 0");
+    }
+    let rate = format!("{}", args.rate_hz);
+    let priority = args.rt_priority.to_string();
+    let mut service_args = vec!["--robot", &args.robot, "--rate-hz", &rate, "--cpu", "1"];
+    if args.rt_priority > 0 {
+        service_args.extend(["--rt-priority", &priority]);
+    }
+    let service = Service::start(args.service.as_ref(), "soak", &service_args)?;
+    let mut c = service.connect()?;
+    pin_to(0);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    c.add_sphere(1, 0.05, at([0.6, 0.4, 0.3]))?;
+
+    let period = Duration::from_secs_f64(1.0 / args.rate_hz);
+    let mut rss: Vec<(f64, u64)> = Vec::new();
+    let mut latency_us: Vec<f64> = Vec::new();
+    let (mut sent, mut timeouts, mut clouds) = (0u64, 0u64, 0u64);
+    let mut cloud_present = false;
+    let mut warm: Option<(u64, u64)> = None; // (RSS KiB, loop allocations) at warm-up end
+    let started = Instant::now();
+    let mut next = started;
+    let mut next_rss_s = 0.0;
+    let mut next_cloud_s = args.cloud_every_s;
+    loop {
+        let t_s = started.elapsed().as_secs_f64();
+        if t_s >= args.seconds {
+            break;
+        }
+        let x = 0.05 * (t_s * 1.3).sin();
+        let t0 = Instant::now();
+        let seq = c.set_goal(ChainTarget::relative(
+            [x, 0.03 * (t_s * 0.7).cos(), 0.0],
+            [0.0, 0.0, 0.0, 1.0],
+        ))?;
+        sent += 1;
+        c.move_obstacle(1, at([0.6, 0.4 + x, 0.3]))?;
+        match c.wait_for_goal(seq, Duration::from_millis(100)) {
+            Ok(_) => latency_us.push(t0.elapsed().as_secs_f64() * 1e6),
+            Err(_) => timeouts += 1,
+        }
+        if t_s >= next_cloud_s {
+            next_cloud_s += args.cloud_every_s;
+            if cloud_present {
+                c.remove_obstacle(2)?;
+            } else {
+                let n = rng.random_range(500..3000);
+                let cloud: Vec<[f64; 3]> = (0..n)
+                    .map(|_| {
+                        [
+                            rng.random_range(-0.1..0.1),
+                            rng.random_range(-0.1..0.1),
+                            rng.random_range(-0.1..0.1),
+                        ]
+                    })
+                    .collect();
+                c.add_point_cloud(2, &cloud, at([-0.6, 0.4, 0.4]))?;
+                clouds += 1;
+            }
+            cloud_present = !cloud_present;
+        }
+        if t_s >= next_rss_s {
+            next_rss_s += 1.0;
+            rss.push((t_s, rss_kib(service.pid())?));
+            if warm.is_none()
+                && t_s >= args.warmup_s
+                && let Some(s) = c.stats()
+            {
+                warm = Some((rss.last().map_or(0, |r| r.1), s.stats.loop_allocations));
+            }
+        }
+        next += period;
+        let now = Instant::now();
+        if next > now {
+            std::thread::sleep(next - now);
+        } else {
+            next = now;
+        }
+    }
+    // Let the last goals' accounting reach the status (published about once a second).
+    let deadline = Instant::now() + Duration::from_secs(5);
+    let status = loop {
+        std::thread::sleep(Duration::from_millis(100));
+        let s = c.stats().context("no status")?.stats;
+        if s.goals_received >= sent || Instant::now() > deadline {
+            break s;
+        }
+    };
+    let final_rss = rss_kib(service.pid())?;
+    rss.push((started.elapsed().as_secs_f64(), final_rss));
+    drop(service);
+
+    let (warm_rss, warm_allocs) = warm.context("the run ended before its warm-up")?;
+    let peak_after = rss
+        .iter()
+        .filter(|(t, _)| *t >= args.warmup_s)
+        .map(|r| r.1)
+        .max()
+        .unwrap_or(warm_rss);
+    let growth_kib = peak_after.saturating_sub(warm_rss);
+    let accounted = status.goals_answered + status.goals_superseded;
+    let unaccounted = sent.saturating_sub(accounted) + status.goals_received.abs_diff(accounted);
+    latency_us.sort_by(f64::total_cmp);
+    let out = json!({
+        "robot": args.robot,
+        "rate_hz": args.rate_hz,
+        "seconds": args.seconds,
+        "warmup_s": args.warmup_s,
+        "rss_kib": {
+            "at_warmup": warm_rss,
+            "peak_after_warmup": peak_after,
+            "final": final_rss,
+            "growth_after_warmup": growth_kib,
+            "limit_growth": args.max_rss_growth_kib,
+            "samples_t_s_kib": rss,
+        },
+        "goals": {
+            "sent": sent,
+            "received": status.goals_received,
+            "answered": status.goals_answered,
+            "superseded": status.goals_superseded,
+            "rejected": status.goals_rejected,
+            "unaccounted": unaccounted,
+            "client_timeouts": timeouts,
+        },
+        "latency_us": {
+            "p50": percentile(&latency_us, 0.5),
+            "p99": percentile(&latency_us, 0.99),
+            "p999": percentile(&latency_us, 0.999),
+            "max": latency_us.last().copied().unwrap_or(0.0),
+        },
+        "loop": {
+            "cycles": status.cycles,
+            "overruns": status.overruns,
+            "max_lateness_us": status.max_lateness_ns as f64 * 1e-3,
+            "solve_ns_p50_p90_p99_p999_max": status.solve_ns,
+            "allocations_after_warmup": status.loop_allocations.saturating_sub(warm_allocs),
+            "realtime": status.realtime != 0,
+        },
+        "obstacles": {
+            "clouds_added": clouds,
+            "poses_applied": status.poses_applied,
+            "shapes_applied": status.shapes_applied,
+            "shapes_refused": status.shapes_refused,
+        },
+        "cpu": cpu_model(),
+    });
+    println!("{}", serde_json::to_string_pretty(&out)?);
+    if growth_kib > args.max_rss_growth_kib {
+        bail!(
+            "RSS grew by {growth_kib} KiB after warm-up (limit {} KiB)",
+            args.max_rss_growth_kib
+        );
+    }
+    if unaccounted > 0 {
+        bail!("{unaccounted} goals neither answered nor reported superseded");
+    }
+    Ok(())
+}

@@ -1,0 +1,69 @@
+//! Starting the real `cik-service` for a benchmark and connecting a client to it.
+
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, bail};
+use cik_client::Client;
+
+/// A running service, stopped by SIGTERM when dropped.
+#[derive(Debug)]
+pub struct Service {
+    pub child: Child,
+    pub instance: String,
+}
+
+impl Service {
+    /// Starts `exe` (default: `cik-service` next to this binary) on a fresh instance name.
+    pub fn start(exe: Option<&PathBuf>, tag: &str, args: &[&str]) -> anyhow::Result<Self> {
+        let exe = match exe {
+            Some(p) => p.clone(),
+            None => std::env::current_exe()?.with_file_name("cik-service"),
+        };
+        let instance = format!("bench-{tag}-{}", std::process::id());
+        let child = Command::new(&exe)
+            .args(["--instance", &instance])
+            .args(args)
+            .stdout(Stdio::null())
+            .spawn()
+            .with_context(|| format!("starting {}", exe.display()))?;
+        Ok(Self { child, instance })
+    }
+
+    /// Connects, retrying while the service comes up (at most 20 s).
+    pub fn connect(&self) -> anyhow::Result<Client> {
+        let started = Instant::now();
+        loop {
+            match Client::connect(&self.instance) {
+                Ok(c) => return Ok(c),
+                Err(_) if started.elapsed() < Duration::from_secs(20) => {
+                    std::thread::sleep(Duration::from_millis(50));
+                }
+                Err(e) => bail!("the service did not come up: {e}"),
+            }
+        }
+    }
+
+    /// The service's process id.
+    pub fn pid(&self) -> u32 {
+        self.child.id()
+    }
+}
+
+impl Drop for Service {
+    fn drop(&mut self) {
+        let _ = rustix::process::kill_process(
+            rustix::process::Pid::from_child(&self.child),
+            rustix::process::Signal::TERM,
+        );
+        let _ = self.child.wait();
+    }
+}
+
+/// Pins the calling thread to `cpu` (best effort).
+pub fn pin_to(cpu: usize) {
+    let mut set = rustix::thread::CpuSet::new();
+    set.set(cpu);
+    let _ = rustix::thread::sched_setaffinity(None, &set);
+}
