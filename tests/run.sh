@@ -49,6 +49,20 @@ print("RSS growth after warm-up:", d["rss_kib"]["growth_after_warmup"], "KiB;",
       "; latency p99:", round(d["latency_us"]["p99"]), "us")
 PY
 
+step "paper experiments, quick mode (one robot, one run per task and condition)"
+"$CIK_BENCH" paper --quick --out target/paper-quick
+"$venv/bin/python" - target/paper-quick <<'PY'
+import json, pathlib, sys
+bad = []
+for f in sorted(pathlib.Path(sys.argv[1], "exp1").glob("*.json")):
+    for r in json.loads(f.read_text())["runs"]:
+        m = r["measures"]
+        if r["condition"] == "CIK" and m["env_collisions"] + m["self_collisions"] + m["singularities"]:
+            bad.append((f.name, m["env_collisions"], m["self_collisions"], m["singularities"]))
+print("CIK collisions/singularities in the quick paper run:", bad or "none")
+sys.exit(1 if bad else 0)
+PY
+
 step "python package (maturin, pip install ./client-py)"
 "$venv/bin/python" -m pip install --quiet ./client-py
 "$venv/bin/python" -m mypy.stubtest collisionik

@@ -5,6 +5,7 @@ mod fk;
 mod hull;
 mod ipc;
 mod panoc;
+mod paper;
 mod path;
 mod scene;
 mod soak;
@@ -33,6 +34,8 @@ enum Command {
     Hull(hull::HullArgs),
     /// End-to-end latency through the real service over iceoryx2.
     Ipc(ipc::IpcArgs),
+    /// The paper's experiments: tasks, robots, conditions and baselines; JSON and a report.
+    Paper(paper::PaperArgs),
     /// Broad-phase cost as the obstacle count grows.
     Scene(scene::SceneArgs),
     /// A long run of the real service: memory, overruns, latency and goal accounting.
@@ -49,5 +52,6 @@ fn main() -> anyhow::Result<()> {
         Command::Scene(args) => scene::run(&args),
         Command::Ipc(args) => ipc::run(&args),
         Command::Soak(args) => soak::run(&args),
+        Command::Paper(args) => paper::run(&args),
     }
 }

@@ -30,52 +30,59 @@ pub enum SceneKind {
 pub struct SolveArgs {
     /// Robot name or folder.
     #[arg(long, default_value = "ur5")]
-    robot: String,
+    pub(crate) robot: String,
     /// Obstacle scene.
     #[arg(long, value_enum, default_value_t = SceneKind::Free)]
-    scene: SceneKind,
+    pub(crate) scene: SceneKind,
     /// Goal path.
     #[arg(long, value_enum, default_value_t = PathKind::Lissajous)]
-    path: PathKind,
+    pub(crate) path: PathKind,
     /// Solves per period of the path.
     #[arg(long, default_value_t = 400.0)]
-    period: f64,
+    pub(crate) period: f64,
     /// Number of solves.
     #[arg(long, default_value_t = 2000)]
-    instants: usize,
+    pub(crate) instants: usize,
     /// Objective mode: cik, cik3, cika, rik.
     #[arg(long, default_value = "cik")]
-    mode: String,
+    pub(crate) mode: String,
     /// Time between solves (s); bounds each joint step to v_max * dt.
     #[arg(long, default_value_t = 0.01)]
-    dt: f64,
+    pub(crate) dt: f64,
     /// Optimizer: lbfgs (ours, the default) or panoc (optimization_engine, the paper's).
     #[arg(long, default_value = "lbfgs")]
-    optimizer: String,
+    pub(crate) optimizer: String,
     /// Iteration cap per solve.
     #[arg(long)]
-    max_iterations: Option<usize>,
+    pub(crate) max_iterations: Option<usize>,
     /// Optimizer tolerance on the projected gradient.
     #[arg(long)]
-    gradient_tolerance: Option<f64>,
+    pub(crate) gradient_tolerance: Option<f64>,
     /// Override a term weight, e.g. `--weight singularity=0` (repeatable).
     #[arg(long = "weight", value_name = "TERM=W")]
-    weights: Vec<String>,
+    pub(crate) weights: Vec<String>,
     /// Point cloud for --scene bunnies100 (one x,y,z per line).
     #[arg(long)]
-    cloud: Option<std::path::PathBuf>,
+    pub(crate) cloud: Option<std::path::PathBuf>,
     /// Scale of the cloud.
     #[arg(long, default_value_t = 2.0)]
-    cloud_scale: f64,
+    pub(crate) cloud_scale: f64,
     /// Write one CSV line per solve (k, errors, iterations, q) to this file.
     #[arg(long)]
-    trace: Option<std::path::PathBuf>,
+    pub(crate) trace: Option<std::path::PathBuf>,
     /// Print JSON (the only format).
     #[arg(long)]
-    json: bool,
+    pub(crate) json: bool,
 }
 
 pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
+    let out = measure(args)?;
+    println!("{}", serde_json::to_string_pretty(&out)?);
+    Ok(())
+}
+
+/// Runs the benchmark and returns its JSON record.
+pub fn measure(args: &SolveArgs) -> anyhow::Result<serde_json::Value> {
     let robot = Robot::load(&args.robot)?;
     let Some(mode) = Mode::parse(&args.mode) else {
         bail!("unknown mode `{}` (cik, cik3, cika, rik)", args.mode);
@@ -126,7 +133,7 @@ fn drive<O: BoxOptimizer>(
     args: &SolveArgs,
     robot: &Robot,
     mut solver: Solver<O>,
-) -> anyhow::Result<()> {
+) -> anyhow::Result<serde_json::Value> {
     let mut weights = solver.settings().weights;
     for spec in &args.weights {
         let (name, value) = spec.split_once('=').context("--weight takes TERM=W")?;
@@ -276,8 +283,35 @@ fn drive<O: BoxOptimizer>(
         "hull_build_ms": if hull_build_ms.is_empty() { serde_json::Value::Null } else { json!(Summary::of(&mut hull_build_ms)) },
         "cpu": cpu_model(),
     });
-    println!("{}", serde_json::to_string_pretty(&out)?);
-    Ok(())
+    Ok(out)
+}
+
+impl SolveArgs {
+    /// The CIK solve benchmark of `robot` in `scene` along the fast lissajous path.
+    pub fn scalability(
+        robot: &str,
+        scene: SceneKind,
+        cloud: Option<std::path::PathBuf>,
+        instants: usize,
+    ) -> Self {
+        Self {
+            robot: robot.into(),
+            scene,
+            path: PathKind::Lissajous,
+            period: 400.0,
+            instants,
+            mode: "cik".into(),
+            dt: 0.01,
+            optimizer: "lbfgs".into(),
+            max_iterations: None,
+            gradient_tolerance: None,
+            weights: Vec::new(),
+            cloud,
+            cloud_scale: 2.0,
+            trace: None,
+            json: true,
+        }
+    }
 }
 
 /// 100 poses on three rings around the base: 10 at 1.25 m (some within the 1 m margin of the

@@ -116,6 +116,18 @@ impl Objective {
             .extend_from_slice(&pairs[..pairs.len().min(room)]);
     }
 
+    /// The link capsules of the collision terms.
+    #[must_use]
+    pub fn capsules(&self) -> &[LinkCapsule] {
+        &self.capsules
+    }
+
+    /// The capsule pairs (indices into [`Objective::capsules`]) the self-collision term checks.
+    #[must_use]
+    pub fn self_pairs(&self) -> &[(usize, usize)] {
+        &self.self_pairs
+    }
+
     /// Smallest distance (m) between two checked link capsules at the last evaluation.
     #[must_use]
     pub fn self_distance_m(&self) -> f64 {
