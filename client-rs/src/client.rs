@@ -16,6 +16,8 @@ use crate::goal::GoalBuilder;
 
 type S = ipc_threadsafe::Service;
 
+/// How long a shape command may wait for room in the service's queue.
+pub const SHAPE_SEND_TIMEOUT: Duration = Duration::from_secs(2);
 /// A chain goal: tip position (m) and quaternion `[x, y, z, w]`, in a frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ChainTarget {
@@ -144,16 +146,12 @@ pub struct Client {
     shapes: Vec<(ShapeCommand, Vec<[f64; 3]>)>,
     timeout: Duration,
     spin: Duration,
-    last_liveness: Instant,
     client_id: u64,
     sent_ns: [(u64, u64); SENT_RING],
 }
 
 /// Send times remembered for `wait_for_goal` (the last this many goals).
 const SENT_RING: usize = 64;
-
-/// How often the client checks that its service still exists.
-const LIVENESS_PERIOD: Duration = Duration::from_millis(100);
 
 impl std::fmt::Debug for Client {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -239,6 +237,16 @@ impl Ports {
             .publisher_builder()
             .initial_max_slice_len(4096)
             .allocation_strategy(AllocationStrategy::PowerOfTwo)
+            // The service's queue never overwrites a shape command: wait for room (the worker
+            // drains it every few milliseconds), and give up after SHAPE_SEND_TIMEOUT.
+            .set_backpressure_handler(|info: &iceoryx2::port::BackpressureInfo| {
+                if info.elapsed_time < SHAPE_SEND_TIMEOUT {
+                    std::thread::sleep(Duration::from_micros(200));
+                    iceoryx2::port::BackpressureAction::Retry
+                } else {
+                    iceoryx2::port::BackpressureAction::DiscardDataAndFail
+                }
+            })
             .create()
             .map_err(|e| port_err("obstacle-shapes")(format!("{e:?}")))?;
         let solution = open_pubsub!(ServiceKind::Solution, Solution)
@@ -332,7 +340,6 @@ impl Client {
             shapes: Vec::new(),
             timeout,
             spin: Duration::ZERO,
-            last_liveness: Instant::now(),
             client_id: new_client_id(),
             sent_ns: [(0, 0); SENT_RING],
         })
@@ -367,18 +374,45 @@ impl Client {
     /// restarted or vanished (re-sending every obstacle this client added). Returns whether
     /// the connection is usable.
     pub fn ensure_connected(&mut self) -> bool {
+        let restarted = self.service_restarted();
+        // On every call (every goal): one `kill(pid, 0)` system call, about a microsecond. The
+        // thorough check, which reads iceoryx2's files (hundreds of microseconds), runs only
+        // when a wait times out (`service_exists`).
+        if !restarted && self.service_process_alive() {
+            return true;
+        }
+        self.reconnect()
+    }
+
+    /// Whether a new service process announced itself on the version topic.
+    fn service_restarted(&mut self) -> bool {
         let mut restarted = false;
         while let Ok(Some(v)) = self.ports.version.receive() {
             if v.pid != self.ports.service_pid {
                 restarted = true;
             }
         }
-        // Asking whether the service still exists reads its files: do it at most every
-        // `LIVENESS_PERIOD` (a restart is seen at once through the version topic).
-        if !restarted && self.last_liveness.elapsed() < LIVENESS_PERIOD {
-            return true;
+        restarted
+    }
+
+    /// Whether the service's process exists (it may be a zombie: see `service_exists`).
+    fn service_process_alive(&self) -> bool {
+        let Some(pid) = i32::try_from(self.ports.service_pid)
+            .ok()
+            .and_then(rustix::process::Pid::from_raw)
+        else {
+            return false;
+        };
+        match rustix::process::test_kill_process(pid) {
+            Ok(()) => true,
+            // It exists but belongs to someone else.
+            Err(e) => e == rustix::io::Errno::PERM,
         }
-        self.last_liveness = Instant::now();
+    }
+
+    /// Whether the service still exists according to iceoryx2 (its node's liveness, which
+    /// also tells a killed but not yet reaped process); reconnects if not.
+    fn service_exists(&mut self) -> bool {
         let name = match service_name(&self.name, ServiceKind::Version) {
             Ok(n) => n,
             Err(_) => return false,
@@ -391,11 +425,7 @@ impl Client {
             ),
             Ok(true)
         );
-        let dead_service = !alive || restarted;
-        if !dead_service {
-            return true;
-        }
-        self.reconnect()
+        (alive && self.ensure_connected()) || self.reconnect()
     }
 
     fn reconnect(&mut self) -> bool {
@@ -455,9 +485,25 @@ impl Client {
             goal.weights = w;
             goal.has_weights = 1;
         }
-        if !self.ensure_connected() {
+        // A restart shows on the version topic (a receive, nanoseconds): reconnect before
+        // sending. Whether the process still lives costs a system call: ask once the goal is
+        // on its way, so that it is off the goal's critical path.
+        if self.service_restarted() && !self.reconnect() {
             return Err(GoalError::Disconnected);
         }
+        self.publish_goal(goal)?;
+        if !self.service_process_alive() {
+            if !self.reconnect() {
+                return Err(GoalError::Disconnected);
+            }
+            self.publish_goal(goal)?;
+        }
+        self.sent_ns[(seq % SENT_RING as u64) as usize] = (seq, sent_ns);
+        self.next_seq += 1;
+        Ok(seq)
+    }
+
+    fn publish_goal(&mut self, goal: cik_schemas::Goal) -> Result<(), GoalError> {
         self.ports
             .goal
             .send_copy(goal)
@@ -466,9 +512,7 @@ impl Client {
             .ports
             .wake
             .notify_with_custom_event_id(EventId::new(wake::GOAL));
-        self.sent_ns[(seq % SENT_RING as u64) as usize] = (seq, sent_ns);
-        self.next_seq += 1;
-        Ok(seq)
+        Ok(())
     }
 
     /// Sends the goal of a single-chain robot; returns its sequence number.
@@ -538,7 +582,7 @@ impl Client {
             }
             let now = Instant::now();
             if now >= deadline {
-                return Err(if self.ensure_connected() {
+                return Err(if self.service_exists() {
                     WaitError::Timeout
                 } else {
                     WaitError::Disconnected
@@ -571,7 +615,10 @@ impl Client {
             .map_err(|_| ObstacleError::Disconnected)?;
         let mut sample = sample.write_from_slice(points);
         *sample.user_header_mut() = cmd;
-        sample.send().map_err(|_| ObstacleError::Disconnected)?;
+        sample.send().map_err(|e| match e {
+            iceoryx2::port::SendError::UnableToDeliver => ObstacleError::Busy(SHAPE_SEND_TIMEOUT),
+            _ => ObstacleError::Disconnected,
+        })?;
         let _ = self
             .ports
             .wake

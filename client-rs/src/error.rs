@@ -81,6 +81,10 @@ pub enum ObstacleError {
     /// The id was never added by this client (for moves and removals).
     #[error("obstacle {0} is not known to this client")]
     UnknownId(u32),
+    /// The service's shape queue stayed full for the whole send timeout (it builds hulls
+    /// one after another); nothing was sent, try again.
+    #[error("the service did not take the shape command within {0:?}")]
+    Busy(std::time::Duration),
     /// The service went away; the client reconnects on the next call.
     #[error("the service is gone")]
     Disconnected,

@@ -22,6 +22,8 @@ pub use cik_schemas::{
     GoalFrame, MAX_CHAINS, MAX_OBSTACLE_POSES, ModeMsg, PoseMsg, SCHEMA_VERSION, ServiceKind,
     ServiceName, ServiceNameError, Solution, SolutionFlags, Status,
 };
-pub use client::{ChainTarget, Client, GoalOptions, RobotDescription, monotonic_ns};
+pub use client::{
+    ChainTarget, Client, GoalOptions, RobotDescription, SHAPE_SEND_TIMEOUT, monotonic_ns,
+};
 pub use error::{ConnectError, GoalError, ObstacleError, WaitError};
 pub use goal::{GoalBuildError, GoalBuilder};

@@ -270,3 +270,48 @@ pub fn wait_stats(
         std::thread::sleep(Duration::from_millis(20));
     }
 }
+
+/// A bare iceoryx2 node, for writing samples to the service directly (past the client's
+/// checks, as a buggy or hostile peer would).
+///
+/// # Panics
+/// If iceoryx2 cannot create a node.
+#[must_use]
+pub fn raw_node() -> iceoryx2::prelude::Node<iceoryx2::prelude::ipc::Service> {
+    use iceoryx2::prelude::*;
+    NodeBuilder::new()
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<ipc::Service>()
+        .expect("an iceoryx2 node")
+}
+
+/// The iceoryx2 service name of topic `kind` of `instance`.
+///
+/// # Panics
+/// If `instance` is not a valid instance name.
+#[must_use]
+pub fn topic(instance: &str, kind: cik_schemas::ServiceKind) -> iceoryx2::prelude::ServiceName {
+    let name = cik_schemas::ServiceName::new(instance).expect("a valid instance name");
+    name.topic(kind)
+        .as_str()
+        .try_into()
+        .expect("a valid service name")
+}
+
+/// A notifier on the service's wake event.
+///
+/// # Panics
+/// If the service's event does not exist.
+#[must_use]
+pub fn wake_notifier(
+    node: &iceoryx2::prelude::Node<iceoryx2::prelude::ipc::Service>,
+    instance: &str,
+) -> iceoryx2::port::notifier::Notifier<iceoryx2::prelude::ipc::Service> {
+    node.service_builder(&topic(instance, cik_schemas::ServiceKind::Wake))
+        .event()
+        .open()
+        .expect("the wake event")
+        .notifier_builder()
+        .create()
+        .expect("a wake notifier")
+}

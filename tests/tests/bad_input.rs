@@ -9,7 +9,10 @@ use cik_client::{ChainTarget, Client, SolutionFlags};
 use cik_schemas::{
     ChainGoal, Goal, ObstaclePose, ObstacleTransforms, PoseMsg, ServiceKind, ServiceName, wake,
 };
-use cik_tests::{ServiceProcess, check_solution, wait_stats, with_timeout};
+use cik_tests::{
+    ServiceProcess, check_solution, raw_node, topic, wait_stats, wake_notifier, with_timeout,
+};
+use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 
 const IDENTITY: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
@@ -22,16 +25,9 @@ struct Raw {
 }
 
 fn raw(instance: &str) -> Raw {
-    let name = ServiceName::new(instance).unwrap();
-    let node = NodeBuilder::new()
-        .signal_handling_mode(SignalHandlingMode::Disabled)
-        .create::<ipc::Service>()
-        .unwrap();
-    let svc = |k: ServiceKind| -> iceoryx2::prelude::ServiceName {
-        name.topic(k).as_str().try_into().unwrap()
-    };
+    let node = raw_node();
     let goal = node
-        .service_builder(&svc(ServiceKind::Goal))
+        .service_builder(&topic(instance, ServiceKind::Goal))
         .publish_subscribe::<Goal>()
         .open()
         .unwrap()
@@ -39,21 +35,14 @@ fn raw(instance: &str) -> Raw {
         .create()
         .unwrap();
     let transforms = node
-        .service_builder(&svc(ServiceKind::ObstacleTransforms))
+        .service_builder(&topic(instance, ServiceKind::ObstacleTransforms))
         .publish_subscribe::<ObstacleTransforms>()
         .open()
         .unwrap()
         .publisher_builder()
         .create()
         .unwrap();
-    let wake = node
-        .service_builder(&svc(ServiceKind::Wake))
-        .event()
-        .open()
-        .unwrap()
-        .notifier_builder()
-        .create()
-        .unwrap();
+    let wake = wake_notifier(&node, instance);
     Raw {
         _node: node,
         goal,
@@ -260,5 +249,148 @@ fn every_goal_of_a_fast_stream_is_answered_or_reported_superseded() {
             "{stats:?}"
         );
         assert!(stats.goals_answered > 0 && stats.goals_superseded > 0);
+    });
+}
+
+/// Publishes `g` raw and returns the solution that answers it.
+fn answer(r: &Raw, c: &mut Client, g: Goal) -> cik_client::Solution {
+    r.goal.send_copy(g).unwrap();
+    r.wake
+        .notify_with_custom_event_id(EventId::new(wake::GOAL))
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(2);
+    loop {
+        let s = c.wait_solution(Duration::from_secs(2)).expect("an answer");
+        if s.goal_client_id == 0 && s.goal_seq == g.seq {
+            return s;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "goal {} was never answered",
+            g.seq
+        );
+    }
+}
+
+#[test]
+fn non_unit_quaternions_are_normalised_and_far_goals_flagged() {
+    with_timeout(Duration::from_secs(60), || {
+        let service = ServiceProcess::start("normq", &["--robot", "ur5"]);
+        let mut c = Client::connect(&service.instance).unwrap();
+        let robot = c.robot_info().clone();
+        let r = raw(&service.instance);
+        // The identity scaled by 3 and by 1e-3: sound, normalised, accepted and reached.
+        let mut prev: Option<cik_client::Solution> = None;
+        let mut seq = 1;
+        for scale in [3.0, 1e-3] {
+            let mut last = None;
+            for _ in 0..100 {
+                let s = answer(
+                    &r,
+                    &mut c,
+                    goal(seq, [0.02, 0.0, 0.0], [0.0, 0.0, 0.0, scale]),
+                );
+                seq += 1;
+                assert!(
+                    !s.flags.contains(SolutionFlags::GOAL_REJECTED),
+                    "a quaternion of norm {scale} is sound"
+                );
+                check_solution(&robot, prev.as_ref(), &s, 0.1);
+                prev = Some(s);
+                last = Some(s);
+                std::thread::sleep(Duration::from_millis(2));
+            }
+            let s = last.unwrap();
+            assert!(
+                s.position_error_m < 1e-3,
+                "norm {scale}: {} m",
+                s.position_error_m
+            );
+            assert!(
+                s.rotation_error_rad < 1e-2,
+                "norm {scale}: {} rad",
+                s.rotation_error_rad
+            );
+        }
+        // 10 m away: best effort, flagged, within every limit.
+        let mut flagged = false;
+        for _ in 0..300 {
+            let s = answer(&r, &mut c, goal(seq, [10.0, 0.0, 0.0], IDENTITY));
+            seq += 1;
+            check_solution(&robot, prev.as_ref(), &s, 0.1);
+            flagged |= s.flags.contains(SolutionFlags::OUT_OF_REACH);
+            assert!(!s.flags.contains(SolutionFlags::GOAL_REJECTED));
+            prev = Some(s);
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        assert!(flagged, "a goal 10 m away was never flagged out of reach");
+    });
+}
+
+#[test]
+fn a_service_of_another_schema_version_is_refused_naming_both_versions() {
+    with_timeout(Duration::from_secs(30), || {
+        // A stand-in for a service built against the next schema version: it publishes only
+        // the version message, which is all a client reads before refusing.
+        let instance = cik_tests::unique_instance("schema");
+        let theirs = cik_schemas::SCHEMA_VERSION + 1;
+        let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let (ready_tx, ready_rx) = std::sync::mpsc::channel();
+        let fake = {
+            let (instance, stop) = (instance.clone(), stop.clone());
+            std::thread::spawn(move || {
+                let name = ServiceName::new(&instance).unwrap();
+                let node = NodeBuilder::new()
+                    .signal_handling_mode(SignalHandlingMode::Disabled)
+                    .create::<ipc::Service>()
+                    .unwrap();
+                let topic: iceoryx2::prelude::ServiceName = name
+                    .topic(ServiceKind::Version)
+                    .as_str()
+                    .try_into()
+                    .unwrap();
+                let publisher = node
+                    .service_builder(&topic)
+                    .publish_subscribe::<cik_schemas::SchemaVersionMsg>()
+                    .history_size(1)
+                    .subscriber_max_buffer_size(1)
+                    .create()
+                    .unwrap()
+                    .publisher_builder()
+                    .create()
+                    .unwrap();
+                publisher
+                    .send_copy(cik_schemas::SchemaVersionMsg {
+                        version: theirs,
+                        pid: std::process::id(),
+                    })
+                    .unwrap();
+                ready_tx.send(()).unwrap();
+                // Hands the history to subscribers as they connect, as the real service does.
+                while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+                    let _ = publisher.update_connections();
+                    std::thread::sleep(Duration::from_millis(1));
+                }
+            })
+        };
+        ready_rx.recv().unwrap();
+        let err = Client::connect(&instance).expect_err("another schema version must be refused");
+        assert_eq!(
+            err,
+            cik_client::ConnectError::SchemaMismatch {
+                instance: instance.clone(),
+                client: cik_schemas::SCHEMA_VERSION,
+                service: theirs,
+            }
+        );
+        let text = err.to_string();
+        let ours = format!("version {}", cik_schemas::SCHEMA_VERSION);
+        let other = format!("version {theirs}");
+        assert!(
+            text.contains(&ours) && text.contains(&other),
+            "the message must name both versions: {text}"
+        );
+        stop.store(true, std::sync::atomic::Ordering::Relaxed);
+        fake.join().unwrap();
     });
 }

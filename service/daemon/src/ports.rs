@@ -159,6 +159,9 @@ impl WorkerPorts {
             .service_builder(&service_name(name, ServiceKind::ObstacleShapes)?)
             .publish_subscribe::<[[f64; 3]]>()
             .user_header::<ShapeCommand>()
+            // Shape commands are state: a full queue makes publishers wait (see cik-client),
+            // it never overwrites one.
+            .enable_safe_overflow(false)
             .subscriber_max_buffer_size(16)
             .max_publishers(MAX_CLIENTS)
             .max_subscribers(2)

@@ -65,7 +65,17 @@ pub fn run(
         while let Ok(old) = garbage.try_recv() {
             drop(old);
         }
-        while let Ok(Some(sample)) = ports.shapes.receive() {
+        loop {
+            let sample = match ports.shapes.receive() {
+                Ok(Some(sample)) => sample,
+                Ok(None) => break,
+                Err(e) => {
+                    // E.g. the publisher's grown segment could not be mapped (memory locked
+                    // beyond the limit): say so, the command never reaches the scene.
+                    eprintln!("cik-service: a shape command could not be received: {e:?}");
+                    break;
+                }
+            };
             let cmd = *sample.user_header();
             let started = std::time::Instant::now();
             let change = match ShapeOp::from_wire(cmd.op) {
