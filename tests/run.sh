@@ -50,7 +50,15 @@ print("RSS growth after warm-up:", d["rss_kib"]["growth_after_warmup"], "KiB;",
 PY
 
 step "paper experiments, quick mode (one robot, one run per task and condition)"
-"$CIK_BENCH" paper --quick --out target/paper-quick
+# A small goal file in the reference format (t;x,y,z;qw,qx,qy,qz): 2 s of a 5 cm circle.
+"$venv/bin/python" - > target/circle.anim <<'PY'
+import math
+for k in range(200):
+    a = 2 * math.pi * k / 200
+    print(f"{k * 0.01:.2f};{0.05 * math.sin(a)},{0.05 * (1 - math.cos(a))},0.0;1.0,0.0,0.0,0.0")
+PY
+"$CIK_BENCH" paper --quick --out target/paper-quick --animation target/circle.anim
+test -s target/paper-quick/animation/animation-circle.anim.json
 "$venv/bin/python" - target/paper-quick <<'PY'
 import json, pathlib, sys
 bad = []

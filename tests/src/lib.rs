@@ -315,3 +315,12 @@ pub fn wake_notifier(
         .create()
         .expect("a wake notifier")
 }
+
+/// [`check_solution`] without a previous solution: finite and within the joint limits of the
+/// robot `client` is connected to.
+///
+/// # Panics
+/// On any violation.
+pub fn check(client: &cik_client::Client, s: &Solution) {
+    check_solution(client.robot_info(), None, s, 0.0);
+}

@@ -10,7 +10,7 @@ use cik_schemas::{
     ChainGoal, Goal, ObstaclePose, ObstacleTransforms, PoseMsg, ServiceKind, ServiceName, wake,
 };
 use cik_tests::{
-    ServiceProcess, check_solution, raw_node, topic, wait_stats, wake_notifier, with_timeout,
+    ServiceProcess, check, check_solution, raw_node, topic, wait_stats, wake_notifier, with_timeout,
 };
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
@@ -81,7 +81,9 @@ fn malformed_goals_are_flagged_and_the_previous_goal_kept() {
             let seq = c
                 .set_goal(ChainTarget::relative([0.03, 0.0, 0.0], IDENTITY))
                 .unwrap();
-            good = Some(c.wait_for_goal(seq, Duration::from_secs(2)).unwrap());
+            let s = c.wait_for_goal(seq, Duration::from_secs(2)).unwrap();
+            check_solution(&robot, good.as_ref(), &s, 0.1);
+            good = Some(s);
             std::thread::sleep(Duration::from_millis(2));
         }
         let good = good.unwrap();
@@ -149,6 +151,7 @@ fn malformed_goals_are_flagged_and_the_previous_goal_kept() {
             .set_goal(ChainTarget::relative([0.0, 0.03, 0.0], IDENTITY))
             .unwrap();
         let s = c.wait_for_goal(seq, Duration::from_secs(2)).unwrap();
+        check_solution(&robot, Some(&prev), &s, 0.1);
         assert!(!s.flags.contains(SolutionFlags::GOAL_REJECTED));
         let stats = wait_stats(&mut c, Duration::from_secs(3), |s| s.goals_rejected == 9);
         // The raw publisher numbered its goals from 1000: the service counts 1..999 as lost
@@ -217,7 +220,7 @@ fn obstacle_poses_with_unknown_ids_bad_values_or_huge_counts_are_refused() {
         assert_eq!(stats.obstacles, 1);
         // Still solving, at rate.
         let s = c.wait_solution(Duration::from_secs(1)).unwrap();
-        assert!(s.q().iter().all(|v| v.is_finite()));
+        check(&c, &s);
         let started = Instant::now();
         let _ = wait_stats(&mut c, Duration::from_secs(3), |s| s.rate_hz > 450.0);
         assert!(started.elapsed() < Duration::from_secs(3));

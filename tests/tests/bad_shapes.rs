@@ -8,7 +8,7 @@ use std::time::Duration;
 
 use cik_client::{Client, PoseMsg};
 use cik_schemas::{ServiceKind, ShapeCommand, ShapeKind, ShapeOp, wake};
-use cik_tests::{ServiceProcess, raw_node, topic, wait_stats, wake_notifier, with_timeout};
+use cik_tests::{ServiceProcess, check, raw_node, topic, wait_stats, wake_notifier, with_timeout};
 use iceoryx2::prelude::*;
 
 const IDENTITY: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
@@ -122,7 +122,7 @@ fn bad_shape_commands_are_refused_and_the_scene_kept() {
         let s = wait_stats(&mut c, Duration::from_secs(3), |s| s.rate_hz > 450.0);
         assert!(s.rate_hz < 550.0, "rate {}", s.rate_hz);
         let sol = c.wait_solution(Duration::from_secs(1)).unwrap();
-        assert!(sol.q().iter().all(|v| v.is_finite()));
+        check(&c, &sol);
     });
 }
 
@@ -162,6 +162,6 @@ fn more_obstacles_than_the_capacity_are_refused_and_none_is_lost() {
             .set_goal(cik_client::ChainTarget::relative([0.0; 3], IDENTITY))
             .unwrap();
         let sol = c.wait_for_goal(seq, Duration::from_secs(2)).unwrap();
-        assert!(sol.q().iter().all(|v| v.is_finite()));
+        check(&c, &sol);
     });
 }

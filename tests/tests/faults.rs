@@ -5,7 +5,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use cik_client::{ChainTarget, Client};
-use cik_tests::{ServiceProcess, wait_stats, with_timeout};
+use cik_tests::{ServiceProcess, check, wait_stats, with_timeout};
 
 const IDENTITY: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
 
@@ -46,6 +46,7 @@ fn a_client_killed_mid_stream_leaves_the_service_serving_others() {
                 let s = c
                     .wait_solution(Duration::from_secs(1))
                     .expect("the service still answers");
+                check(&c, &s);
                 if s.goal_seq == seq {
                     break;
                 }
@@ -64,7 +65,8 @@ fn a_client_killed_mid_stream_leaves_the_service_serving_others() {
         let seq = d
             .set_goal(ChainTarget::relative([0.0; 3], IDENTITY))
             .unwrap();
-        d.wait_for_goal(seq, Duration::from_secs(1)).unwrap();
+        let s = d.wait_for_goal(seq, Duration::from_secs(1)).unwrap();
+        check(&d, &s);
     });
 }
 
@@ -80,8 +82,10 @@ fn a_stalled_subscriber_never_blocks_the_service() {
         let started = Instant::now();
         let mut received = 0;
         while started.elapsed() < Duration::from_secs(2) {
-            c.wait_solution(Duration::from_millis(200))
+            let s = c
+                .wait_solution(Duration::from_millis(200))
                 .expect("solutions keep coming");
+            check(&c, &s);
             received += 1;
         }
         assert!(received > 1000, "only {received} solutions in 2 s at 1 kHz");
@@ -114,6 +118,7 @@ fn two_clients_publishing_goals_latest_wins_and_every_goal_is_counted() {
             for (c, seq, own) in [(&mut a, sa, &mut own_a), (&mut b, sb, &mut own_b)] {
                 let id = c.client_id();
                 let r = c.wait_for_goal(seq, Duration::from_secs(1)).unwrap();
+                check(c, &r);
                 // Either the answer to this very goal, or to the other client's newer goal that
                 // superseded it.
                 if r.goal_client_id == id {

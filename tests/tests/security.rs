@@ -46,7 +46,8 @@ fn shared_memory_and_service_files_are_owner_only() {
         let seq = c
             .set_goal(ChainTarget::relative([0.0; 3], [0.0, 0.0, 0.0, 1.0]))
             .unwrap();
-        c.wait_for_goal(seq, Duration::from_secs(2)).unwrap();
+        let s = c.wait_for_goal(seq, Duration::from_secs(2)).unwrap();
+        cik_tests::check(&c, &s);
 
         let mut files = Vec::new();
         recent_files(Path::new("/dev/shm"), "iox2_", since, &mut files);

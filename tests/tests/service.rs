@@ -256,7 +256,8 @@ fn clients_reconnect_by_themselves_when_the_service_restarts() {
         let seq = c
             .set_goal(ChainTarget::relative([0.0; 3], IDENTITY))
             .unwrap();
-        c.wait_for_goal(seq, Duration::from_secs(2)).unwrap();
+        let s = c.wait_for_goal(seq, Duration::from_secs(2)).unwrap();
+        cik_tests::check(&c, &s);
         first.kill(); // SIGKILL: no cleanup at all
         let _second = ServiceProcess::start_as(&instance, &["--robot", "ur5"]);
         // The same client object resumes: goals are answered again, and the obstacle it had
@@ -266,6 +267,7 @@ fn clients_reconnect_by_themselves_when_the_service_restarts() {
             if let Ok(seq) = c.set_goal(ChainTarget::relative([0.01, 0.0, 0.0], IDENTITY))
                 && let Ok(s) = c.wait_for_goal(seq, Duration::from_millis(300))
             {
+                cik_tests::check(&c, &s);
                 break s;
             }
             assert!(

@@ -348,7 +348,7 @@ pub fn write(out: &Path, i: &Inputs<'_>) -> anyhow::Result<()> {
     let _ = writeln!(md, "## Experiment 2: the table through the path's centre\n");
     let _ = writeln!(
         md,
-        "The Around Table path with the table centred on it: going around now means leaving the goal by at least the table's half-width first.\n"
+        "The Around Table path with the table centred on it: going around now means leaving the goal by at least the table's half-width (0.15 m along u, 0.20 m along v) first, and the goal never leaves the area below the table again (its last leg moves 0.15 m along v, still under it). No escape condition is reported: a restart in the null space cannot help (the tip itself is blocked, not the elbow), and a look-ahead over the goal's future sees it below the table to the end of the run; escaping needs a detour no per-instant objective rewards, i.e. a planner, which is what MCC is.\n"
     );
     let _ = writeln!(
         md,
@@ -500,6 +500,10 @@ pub fn write(out: &Path, i: &Inputs<'_>) -> anyhow::Result<()> {
     let _ = writeln!(md);
 
     let _ = writeln!(md, "## Agreement with the paper\n");
+    let _ = writeln!(
+        md,
+        "Caveats that hold for every table: the tasks are our parametrisation of the paper's descriptions (written above), not its files; MCC is our build of a MoveIt-style controller, not MoveIt; collision instants count touching as well as overlapping; and a run is deterministic for its seed (no wall-clock cap in the solver), so the standard deviations come only from the seeded obstacle offsets and timing.\n"
+    );
     if notes.is_empty() {
         let _ = writeln!(md, "Nothing measured here contradicts the paper's claims.");
     }
