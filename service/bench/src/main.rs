@@ -4,6 +4,7 @@ mod cloud;
 mod fk;
 mod hull;
 mod ipc;
+mod jitter;
 mod panoc;
 mod paper;
 mod path;
@@ -32,6 +33,8 @@ enum Command {
     Fk(fk::FkArgs),
     /// Build and simplify the convex hull of a point cloud.
     Hull(hull::HullArgs),
+    /// How much this machine interrupts a spinning thread: the floor under latency tails.
+    Jitter(jitter::JitterArgs),
     /// End-to-end latency through the real service over iceoryx2.
     Ipc(ipc::IpcArgs),
     /// The paper's experiments: tasks, robots, conditions and baselines; JSON and a report.
@@ -51,6 +54,7 @@ fn main() -> anyhow::Result<()> {
         Command::Hull(args) => hull::run(&args),
         Command::Scene(args) => scene::run(&args),
         Command::Ipc(args) => ipc::run(&args),
+        Command::Jitter(args) => jitter::run(&args),
         Command::Soak(args) => soak::run(&args),
         Command::Paper(args) => paper::run(&args),
     }

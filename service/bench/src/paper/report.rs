@@ -209,6 +209,14 @@ pub fn write(out: &Path, i: &Inputs<'_>) -> anyhow::Result<()> {
             }
             let cik_err = mean_sd(&values(&cik, |m| m.pos_err_m)).0;
             let rik_err = mean_sd(&values(&rik, |m| m.pos_err_m)).0;
+            let mcc_err = mean_sd(&values(&mcc, |m| m.pos_err_m)).0;
+            if mcc_err < cik_err {
+                notes.push(format!(
+                    "**Disagrees with the paper:** on {robot} / {task} MCC's mean position error ({} m) is lower than CIK's ({} m).",
+                    fmt(mcc_err),
+                    fmt(cik_err)
+                ));
+            }
             if task == "around-table" && cik_err > 0.08 {
                 notes.push(format!(
                     "**Disagrees with the paper:** on {robot} / around-table CIK stays above the table instead of going around its edge (mean position error {} m, RIK {} m): the per-instant optimum is the local minimum of Experiment 2 for this arm's tip geometry. It stays collision-free.",
