@@ -45,8 +45,11 @@ pub fn run(args: &IpcArgs) -> anyhow::Result<()> {
         // refuses a spinning SCHED_FIFO thread).
         service_args.extend(["--rt-priority", "20"]);
     }
+    // The machine's own gaps first, with nothing else running: the floor under the tail.
+    let jitter = crate::jitter::measure(&crate::jitter::JitterArgs::both_cores(2.0));
     let service = Service::start(args.service.as_ref(), "ipc", &service_args)?;
-    let out = measure(args, &service, busy)?;
+    let mut out = measure(args, &service, busy)?;
+    out["machine_jitter"] = jitter;
     drop(service);
     println!("{}", serde_json::to_string_pretty(&out)?);
     Ok(())

@@ -58,6 +58,26 @@ pub fn run(args: &JitterArgs) -> anyhow::Result<()> {
     if args.cpus.is_empty() || args.seconds.is_nan() || args.seconds <= 0.0 {
         bail!("need at least one --cpus entry and --seconds > 0");
     }
+    let out = measure(args);
+    println!("{}", serde_json::to_string_pretty(&out)?);
+    Ok(())
+}
+
+impl JitterArgs {
+    /// Both cores of a 2-core machine, `seconds` long, 25 us windows, 20 us gaps.
+    pub fn both_cores(seconds: f64) -> Self {
+        Self {
+            cpus: vec![0, 1],
+            seconds,
+            window_us: 25.0,
+            gap_us: 20.0,
+            json: true,
+        }
+    }
+}
+
+/// Measures and returns the JSON record.
+pub fn measure(args: &JitterArgs) -> serde_json::Value {
     let min_us = THRESHOLDS_US[0].min(args.gap_us);
     let per_core: Vec<Vec<(f64, f64)>> = std::thread::scope(|s| {
         let handles: Vec<_> = args
@@ -111,14 +131,12 @@ pub fn run(args: &JitterArgs) -> anyhow::Result<()> {
             json!({"cpu": cpu, "gaps": per_s, "max_gap_us": max})
         })
         .collect();
-    let out = json!({
+    json!({
         "seconds": args.seconds,
         "cores": cores,
         "window_us": args.window_us,
         "gap_us": args.gap_us,
         "windows_hit_fraction": (covered / args.seconds).min(1.0),
         "cpu": cpu_model(),
-    });
-    println!("{}", serde_json::to_string_pretty(&out)?);
-    Ok(())
+    })
 }

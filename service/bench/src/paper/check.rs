@@ -196,3 +196,77 @@ impl Checker {
         jjt.determinant().max(0.0).sqrt()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cik_engine::glam::DMat3;
+    use cik_engine::{Robot, Solver, SolverSettings};
+
+    fn ur5() -> Robot {
+        Robot::from_dir(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/ur5"))
+            .unwrap()
+    }
+
+    #[test]
+    fn a_sphere_on_a_link_is_a_collision_and_a_far_one_is_not() {
+        let robot = ur5();
+        let solver = Solver::for_robot(&robot, SolverSettings::default()).unwrap();
+        let mut c = Checker::new(
+            &robot.model,
+            solver.objective().capsules(),
+            solver.objective().self_pairs(),
+        );
+        c.set(&robot.model, &robot.config.start);
+        let tip = c.tip_pose().translation;
+        let sphere = |at: DVec3, r: f64| {
+            (
+                obstacle_shapes(&ObstacleShape::Sphere { radius_m: r }),
+                Pose::new(DMat3::IDENTITY, at),
+            )
+        };
+        let (d, hit) = c.env(&[sphere(tip, 0.02)]);
+        assert!(hit && d == 0.0, "a sphere at the tip: {d}");
+        let (d, hit) = c.env(&[sphere(DVec3::new(5.0, 5.0, 5.0), 0.1)]);
+        assert!(!hit && d > 4.0, "a far sphere: {d}");
+        // The exact geometry sits inside the solver's capsules: never closer than they say.
+        let near = tip + DVec3::new(0.0, 0.0, 0.25);
+        let (exact, _) = c.env(&[sphere(near, 0.05)]);
+        let mut kin = Kinematics::new(&robot.model);
+        kin.update(&robot.model, &robot.config.start).unwrap();
+        let capsule = solver
+            .objective()
+            .capsules()
+            .iter()
+            .map(|cap| {
+                let (a, b) = cap.world_segment(kin.link_pose(cap.link));
+                let (_, p) = cik_engine::closest_on_segment(a, b, near);
+                p.distance(near) - cap.radius_m - 0.05
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(exact + 1e-9 >= capsule, "exact {exact} < capsule {capsule}");
+        assert!(
+            exact - capsule < 0.05,
+            "exact {exact} far from capsule {capsule}"
+        );
+    }
+
+    #[test]
+    fn the_start_is_free_of_self_collision_and_folding_the_arm_is_not() {
+        let robot = ur5();
+        let solver = Solver::for_robot(&robot, SolverSettings::default()).unwrap();
+        let mut c = Checker::new(
+            &robot.model,
+            solver.objective().capsules(),
+            solver.objective().self_pairs(),
+        );
+        c.set(&robot.model, &robot.config.start);
+        assert!(!c.self_collision().1, "the start configuration is free");
+        assert!(c.manipulability(&robot.model) > 0.0);
+        // Elbow folded all the way back: the forearm lies on the upper arm.
+        let mut q = robot.config.start.clone();
+        q[2] = std::f64::consts::PI;
+        c.set(&robot.model, &q);
+        assert!(c.self_collision().1, "a folded elbow must collide");
+    }
+}
