@@ -203,14 +203,12 @@ mod tests {
     use cik_engine::glam::DMat3;
     use cik_engine::{Robot, Solver, SolverSettings};
 
-    fn ur5() -> Robot {
-        Robot::from_dir(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/ur5"))
-            .unwrap()
-    }
-
-    #[test]
-    fn a_sphere_on_a_link_is_a_collision_and_a_far_one_is_not() {
-        let robot = ur5();
+    /// The ur5, its solver (for the capsules) and a checker at the start configuration.
+    fn ur5() -> (Robot, Solver, Checker) {
+        let robot = Robot::from_dir(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/ur5"),
+        )
+        .unwrap();
         let solver = Solver::for_robot(&robot, SolverSettings::default()).unwrap();
         let mut c = Checker::new(
             &robot.model,
@@ -218,6 +216,12 @@ mod tests {
             solver.objective().self_pairs(),
         );
         c.set(&robot.model, &robot.config.start);
+        (robot, solver, c)
+    }
+
+    #[test]
+    fn a_sphere_on_a_link_is_a_collision_and_a_far_one_is_not() {
+        let (robot, solver, c) = ur5();
         let tip = c.tip_pose().translation;
         let sphere = |at: DVec3, r: f64| {
             (
@@ -253,14 +257,7 @@ mod tests {
 
     #[test]
     fn the_start_is_free_of_self_collision_and_folding_the_arm_is_not() {
-        let robot = ur5();
-        let solver = Solver::for_robot(&robot, SolverSettings::default()).unwrap();
-        let mut c = Checker::new(
-            &robot.model,
-            solver.objective().capsules(),
-            solver.objective().self_pairs(),
-        );
-        c.set(&robot.model, &robot.config.start);
+        let (robot, _solver, mut c) = ur5();
         assert!(!c.self_collision().1, "the start configuration is free");
         assert!(c.manipulability(&robot.model) > 0.0);
         // Elbow folded all the way back: the forearm lies on the upper arm.
