@@ -4,7 +4,7 @@
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
-use cik_client::ChainTarget;
+use cik_client::{ChainTarget, monotonic_ns};
 use serde_json::json;
 
 use crate::spawn::{Service, pin_to};
@@ -67,17 +67,30 @@ fn measure(args: &IpcArgs, service: &Service, busy: bool) -> anyhow::Result<serd
     let total = (args.seconds * args.rate_hz) as usize + warmup;
     let mut e2e_us = Vec::with_capacity(total);
     let mut solve_us = Vec::with_capacity(total);
+    // Where the time goes (CLOCK_MONOTONIC is one clock for every process on the host):
+    // client publish -> service reads the goal, reads -> publishes, publishes -> client has it.
+    let (mut to_service_us, mut in_service_us, mut to_client_us) = (
+        Vec::with_capacity(total),
+        Vec::with_capacity(total),
+        Vec::with_capacity(total),
+    );
     let mut timeouts = 0usize;
     let mut next = Instant::now();
     for k in 0..total {
         let x = 0.03 * (k as f64 * 0.005).sin();
         let t0 = Instant::now();
+        let sent_ns = monotonic_ns();
         let seq = client.set_goal(ChainTarget::relative([x, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]))?;
         match client.wait_for_goal(seq, Duration::from_millis(100)) {
             Ok(s) => {
+                let got_ns = monotonic_ns();
                 if k >= warmup {
                     e2e_us.push(t0.elapsed().as_secs_f64() * 1e6);
                     solve_us.push(s.solve_time_ns as f64 * 1e-3);
+                    let us = |a: u64, b: u64| b.saturating_sub(a) as f64 * 1e-3;
+                    to_service_us.push(us(sent_ns, s.goal_read_ns));
+                    in_service_us.push(us(s.goal_read_ns, s.published_ns));
+                    to_client_us.push(us(s.published_ns, got_ns));
                 }
             }
             Err(_) => timeouts += 1,
@@ -101,6 +114,10 @@ fn measure(args: &IpcArgs, service: &Service, busy: bool) -> anyhow::Result<serd
     let sent = total as u64;
     e2e_us.sort_by(f64::total_cmp);
     solve_us.sort_by(f64::total_cmp);
+    let parts = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        json!({"p50": pct(v, 0.5), "p99": pct(v, 0.99), "p999": pct(v, 0.999)})
+    };
     let e2e = Summary::of(&mut e2e_us.clone());
     Ok(json!({
         "robot": args.robot,
@@ -110,6 +127,11 @@ fn measure(args: &IpcArgs, service: &Service, busy: bool) -> anyhow::Result<serd
         "goals_sent": sent,
         "round_trips_measured": e2e_us.len(),
         "end_to_end_us": {"p50": e2e.median, "p99": pct(&e2e_us, 0.99), "p999": pct(&e2e_us, 0.999), "max": e2e.max, "mean": e2e.mean},
+        "breakdown_us": {
+            "client_publish_to_service_read": parts(&mut to_service_us),
+            "service_read_to_publish": parts(&mut in_service_us),
+            "service_publish_to_client_receive": parts(&mut to_client_us),
+        },
         "solve_us": {"p50": pct(&solve_us, 0.5), "p99": pct(&solve_us, 0.99), "p999": pct(&solve_us, 0.999), "max": solve_us.last().copied().unwrap_or(0.0)},
         "timeouts": timeouts,
         "service": {
