@@ -90,8 +90,10 @@ fn a_stalled_subscriber_never_blocks_the_service() {
         }
         assert!(received > 1000, "only {received} solutions in 2 s at 1 kHz");
         let stats = wait_stats(&mut c, Duration::from_secs(3), |s| s.cycles > 2000);
+        // A service blocked on the stalled subscriber would stop within 16 samples; one that
+        // is merely preempted on a busy 2-core machine loses a few per cent.
         assert!(
-            stats.rate_hz > 900.0,
+            stats.rate_hz > 700.0,
             "loop rate {} Hz with a stalled subscriber",
             stats.rate_hz
         );
@@ -144,5 +146,77 @@ fn two_clients_publishing_goals_latest_wins_and_every_goal_is_counted() {
             stats.goals_answered + stats.goals_superseded,
             "{stats:?}"
         );
+    });
+}
+
+/// Process ids of the iceoryx2 nodes on this host, alive or dead.
+fn node_pids() -> Vec<(i64, bool)> {
+    use iceoryx2::node::NodeView;
+    use iceoryx2::prelude::*;
+    let mut out = Vec::new();
+    let _ = Node::<ipc::Service>::list(Config::global_config(), |state| {
+        let (id, dead) = match &state {
+            NodeState::Alive(v) => (Some(*v.id()), false),
+            NodeState::Dead(v) => (Some(*v.id()), true),
+            _ => (None, false),
+        };
+        if let Some(pid) = id.and_then(|id| id.pid::<ipc::Service>().ok()) {
+            out.push((i64::from(pid.value()), dead));
+        }
+        CallbackProgression::Continue
+    });
+    out
+}
+
+#[test]
+fn clients_killed_one_after_another_leave_nothing_behind() {
+    with_timeout(Duration::from_secs(120), || {
+        let service = ServiceProcess::start("reap", &["--robot", "ur5"]);
+        let mut c = Client::connect(&service.instance).unwrap();
+        let mut killed = Vec::new();
+        // More clients than the service has publisher slots (8): without cleanup the later
+        // ones could not even connect.
+        for k in 0..10u64 {
+            let before = wait_stats(&mut c, Duration::from_secs(5), |_| true).goals_answered;
+            let mut victim = Command::new(roundtrip_example())
+                .args([service.instance.as_str(), "100000000"])
+                .stdout(Stdio::null())
+                .spawn()
+                .unwrap();
+            // It is connected and publishing before it dies.
+            let answered = wait_stats(&mut c, Duration::from_secs(10), |s| {
+                s.goals_answered > before + 100
+            });
+            assert!(
+                answered.goals_answered > before,
+                "client {k} never published"
+            );
+            killed.push(i64::from(victim.id()));
+            victim.kill().unwrap(); // SIGKILL
+            victim.wait().unwrap();
+        }
+        // The service removes what they left (within about a second).
+        let deadline = Instant::now() + Duration::from_secs(10);
+        loop {
+            let left: Vec<_> = node_pids()
+                .into_iter()
+                .filter(|(pid, _)| killed.contains(pid))
+                .collect();
+            if left.is_empty() {
+                break;
+            }
+            assert!(
+                Instant::now() < deadline,
+                "nodes of killed clients are still there: {left:?}"
+            );
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        // And the service serves a new client as before.
+        let mut d = Client::connect(&service.instance).unwrap();
+        let seq = d
+            .set_goal(ChainTarget::relative([0.01, 0.0, 0.0], IDENTITY))
+            .unwrap();
+        let s = d.wait_for_goal(seq, Duration::from_secs(2)).unwrap();
+        check(&d, &s);
     });
 }

@@ -131,20 +131,6 @@ fn describe(robot: &Robot) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Removes what crashed processes left behind (nodes, their ports and segments).
-fn clean_stale_resources() -> usize {
-    let mut cleaned = 0;
-    let _ = Node::<ipc::Service>::list(Config::global_config(), |state| {
-        if let NodeState::Dead(view) = state
-            && view.try_remove_stale_resources().is_ok()
-        {
-            cleaned += 1;
-        }
-        CallbackProgression::Continue
-    });
-    cleaned
-}
-
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
     set_log_level(LogLevel::Error);
@@ -193,7 +179,7 @@ fn main() -> anyhow::Result<()> {
     settings.max_time_s = Some(period_s.map_or(0.002, |p| 0.8 * p));
     let solver = Solver::for_robot(&robot, settings).context("building the solver")?;
 
-    let cleaned = clean_stale_resources();
+    let cleaned = worker::clean_stale_resources();
     let node = NodeBuilder::new()
         .name(&format!("cik-service-{instance}").as_str().try_into()?)
         .create::<ipc::Service>()

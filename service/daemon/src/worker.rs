@@ -14,6 +14,25 @@ use crate::ports::WorkerPorts;
 /// How often the worker looks for shape commands.
 const POLL: Duration = Duration::from_millis(5);
 
+/// How often the worker removes what crashed processes left behind.
+const CLEANUP_PERIOD: Duration = Duration::from_secs(1);
+
+/// Removes what crashed processes (a SIGKILLed client, say) left behind: their nodes, ports
+/// and segments, so that their publisher and subscriber slots are free for new clients.
+/// Reads iceoryx2's files: never on the solver thread.
+pub fn clean_stale_resources() -> usize {
+    let mut cleaned = 0;
+    let _ = Node::<ipc::Service>::list(Config::global_config(), |state| {
+        if let NodeState::Dead(view) = state
+            && view.try_remove_stale_resources().is_ok()
+        {
+            cleaned += 1;
+        }
+        CallbackProgression::Continue
+    });
+    cleaned
+}
+
 /// A scene change ready to apply between two cycles.
 #[derive(Debug)]
 pub enum SceneChange {
@@ -56,7 +75,12 @@ pub fn run(
         .create::<ipc::Service>()?;
     let ports = WorkerPorts::create(&node, &name)?;
     let hull = HullSettings::default();
+    let mut last_cleanup = std::time::Instant::now();
     while !stop.load(std::sync::atomic::Ordering::Relaxed) {
+        if last_cleanup.elapsed() >= CLEANUP_PERIOD {
+            clean_stale_resources();
+            last_cleanup = std::time::Instant::now();
+        }
         // Polled every few milliseconds rather than woken by the clients' events: those come
         // with every goal, and waking this thread for each one would preempt whatever runs on
         // its core (a spinning client, in busy-poll set-ups) for nothing. A hull takes
