@@ -198,10 +198,12 @@ fn main() -> anyhow::Result<()> {
             .spawn(move || worker::run(name, results_tx, garbage_rx, stop, cpu))?
     };
 
-    let grant = rt::setup(args.cpu, args.rt_priority, !args.no_mlock);
+    let mut grant = rt::setup(args.cpu, args.rt_priority);
     let mut daemon = daemon::Daemon::new(
         &robot, solver, ports, results_rx, garbage_tx, period_s, grant.fifo,
     )?;
+    // Locked once everything the loop uses exists (see `rt::lock_memory`).
+    grant.locked = rt::lock_current(!args.no_mlock);
     // Installs iceoryx2's SIGINT/SIGTERM handlers (they are installed on the first wait).
     let _ = node.wait(Duration::ZERO);
     daemon.maybe_publish_status(true);

@@ -76,14 +76,46 @@ pub fn set_fifo(priority: i32) -> std::io::Result<()> {
     if rc != 0 { Err(errno()) } else { Ok(()) }
 }
 
-/// Locks every current and future page of the process into RAM.
+/// Locks every page the process has mapped now into RAM, after touching `STACK_PREFAULT` bytes
+/// of the calling thread's stack so that its deeper frames are mapped (and locked) too.
+///
+/// Not `MCL_FUTURE`: the service later maps clients' shared-memory segments, hundreds of
+/// megabytes for a publisher of million-point clouds, and with `MCL_FUTURE` the kernel would
+/// populate and lock every page of each such mapping: RAM pinned for data the solver never
+/// reads, mappings refused beyond RLIMIT_MEMLOCK, and long page population under the
+/// process's memory-map lock. Everything the solver loop touches is allocated before this call
+/// (the loop allocates nothing afterwards).
 ///
 /// # Errors
 /// The OS error when refused (RLIMIT_MEMLOCK).
 pub fn lock_memory() -> std::io::Result<()> {
+    prefault_stack();
     // SAFETY: mlockall takes flags only and touches no memory of ours.
-    let rc = unsafe { libc::mlockall(libc::MCL_CURRENT | libc::MCL_FUTURE) };
+    let rc = unsafe { libc::mlockall(libc::MCL_CURRENT) };
     if rc != 0 { Err(errno()) } else { Ok(()) }
+}
+
+/// Stack the solver thread may use below the frame that locks memory.
+const STACK_PREFAULT: usize = 512 * 1024;
+
+#[inline(never)]
+fn prefault_stack() {
+    let buf = [0u8; STACK_PREFAULT];
+    std::hint::black_box(&buf);
+}
+
+/// Locks the memory mapped now if `requested`, logging a refusal; whether it is locked.
+pub fn lock_current(requested: bool) -> bool {
+    if !requested {
+        return false;
+    }
+    match lock_memory() {
+        Ok(()) => true,
+        Err(e) => {
+            eprintln!("cik-service: mlockall refused ({e}); memory may be paged");
+            false
+        }
+    }
 }
 
 /// Nanoseconds of `CLOCK_MONOTONIC`.
@@ -116,8 +148,9 @@ pub fn sleep_until(deadline_ns: u64) {
     }
 }
 
-/// Applies the requested set-up, logging what the OS refused; never fails.
-pub fn setup(cpu: Option<usize>, priority: Option<i32>, lock: bool) -> RtGrant {
+/// Pins and prioritises the calling thread as requested, logging what the OS refused; never
+/// fails. (Memory is locked later, by [`lock_current`], once the loop's memory exists.)
+pub fn setup(cpu: Option<usize>, priority: Option<i32>) -> RtGrant {
     let mut grant = RtGrant::default();
     if let Some(cpu) = cpu {
         match pin_to_cpu(cpu) {
@@ -125,12 +158,6 @@ pub fn setup(cpu: Option<usize>, priority: Option<i32>, lock: bool) -> RtGrant {
             Err(e) => eprintln!(
                 "cik-service: cannot pin the solver thread to CPU {cpu} ({e}); running unpinned"
             ),
-        }
-    }
-    if lock {
-        match lock_memory() {
-            Ok(()) => grant.locked = true,
-            Err(e) => eprintln!("cik-service: mlockall refused ({e}); memory may be paged"),
         }
     }
     if let Some(p) = priority {

@@ -94,8 +94,8 @@ pub fn run(
                 Ok(Some(sample)) => sample,
                 Ok(None) => break,
                 Err(e) => {
-                    // E.g. the publisher's grown segment could not be mapped (memory locked
-                    // beyond the limit): say so, the command never reaches the scene.
+                    // E.g. the publisher's grown segment could not be mapped (out of memory):
+                    // say so, the command never reaches the scene.
                     eprintln!("cik-service: a shape command could not be received: {e:?}");
                     break;
                 }
