@@ -3,6 +3,8 @@
 use std::path::Path;
 
 use anyhow::anyhow;
+use plotters::coord::Shift;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 const COLORS: [RGBColor; 6] = [
@@ -18,6 +20,27 @@ fn err<E: std::fmt::Display>(e: E) -> anyhow::Error {
     anyhow!("chart: {e}")
 }
 
+/// The finite values of every series.
+fn finite(series: &[(String, Vec<f64>)]) -> impl Iterator<Item = f64> + '_ {
+    series
+        .iter()
+        .flat_map(|(_, v)| v.iter().copied())
+        .filter(|v| v.is_finite())
+}
+
+type Chart<'a> = ChartContext<'a, SVGBackend<'a>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Draws the legend and writes the file.
+fn finish(mut chart: Chart<'_>, root: &DrawingArea<SVGBackend<'_>, Shift>) -> anyhow::Result<()> {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)
+}
+
 /// Bars of every series (e.g. a condition) for every group (e.g. a robot-task pair). With
 /// `log`, the y axis is logarithmic (values <= 0 are drawn at the axis floor).
 pub fn grouped_bars(
@@ -31,15 +54,9 @@ pub fn grouped_bars(
     let width = (160 + 70 * groups.len()).max(640) as u32;
     let root = SVGBackend::new(path, (width, 440)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
-    let max = series
-        .iter()
-        .flat_map(|(_, v)| v.iter().copied())
-        .filter(|v| v.is_finite())
-        .fold(0.0f64, f64::max);
-    let positive_min = series
-        .iter()
-        .flat_map(|(_, v)| v.iter().copied())
-        .filter(|v| v.is_finite() && *v > 0.0)
+    let max = finite(series).fold(0.0f64, f64::max);
+    let positive_min = finite(series)
+        .filter(|v| *v > 0.0)
         .fold(f64::INFINITY, f64::min);
     let n = groups.len();
     let k = series.len().max(1);
@@ -110,14 +127,7 @@ pub fn grouped_bars(
             .label(name.clone())
             .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 12, y + 5)], color.filled()));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(err)?;
-    root.present().map_err(err)?;
-    Ok(())
+    finish(chart, &root)
 }
 
 /// Lines over time: every series sampled every `dt_s`.
@@ -136,11 +146,7 @@ pub fn lines(
         .max()
         .unwrap_or(1)
         .max(1);
-    let max = series
-        .iter()
-        .flat_map(|(_, v)| v.iter().copied())
-        .filter(|v| v.is_finite())
-        .fold(0.0f64, f64::max);
+    let max = finite(series).fold(0.0f64, f64::max);
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 18))
         .margin(12)
@@ -170,12 +176,5 @@ pub fn lines(
                 PathElement::new(vec![(x, y), (x + 16, y)], color.stroke_width(2))
             });
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(err)?;
-    root.present().map_err(err)?;
-    Ok(())
+    finish(chart, &root)
 }

@@ -3,7 +3,7 @@
 //! geometry) against the obstacles with parry's own queries, and the manipulability.
 
 use cik_engine::glam::{DQuat, DVec3};
-use cik_engine::{Kinematics, LinkCapsule, LinkGeometry, ObstacleShape, Pose, RobotModel};
+use cik_engine::{Kinematics, LinkGeometry, Objective, ObstacleShape, Pose, RobotModel};
 use nalgebra::DMatrix;
 use parry3d_f64::math::Pose as PPose;
 use parry3d_f64::query;
@@ -53,13 +53,10 @@ pub fn obstacle_shapes(shape: &ObstacleShape) -> Vec<SharedShape> {
 }
 
 impl Checker {
-    /// Geometry of `model`; `capsules` stand in for links without URDF geometry, and the
-    /// self-collision pairs are the links of `capsule_pairs` (the solver's checked pairs).
-    pub fn new(
-        model: &RobotModel,
-        capsules: &[LinkCapsule],
-        capsule_pairs: &[(usize, usize)],
-    ) -> Self {
+    /// Geometry of `model`; the capsules of `objective` stand in for links without URDF
+    /// geometry, and the self-collision pairs are the links of the pairs it checks.
+    pub fn new(model: &RobotModel, objective: &Objective) -> Self {
+        let (capsules, capsule_pairs) = (objective.capsules(), objective.self_pairs());
         let mut parts = Vec::new();
         for (id, link) in model.links().iter().enumerate() {
             if link.collision.is_empty() {
@@ -210,11 +207,7 @@ mod tests {
         )
         .unwrap();
         let solver = Solver::for_robot(&robot, SolverSettings::default()).unwrap();
-        let mut c = Checker::new(
-            &robot.model,
-            solver.objective().capsules(),
-            solver.objective().self_pairs(),
-        );
+        let mut c = Checker::new(&robot.model, solver.objective());
         c.set(&robot.model, &robot.config.start);
         (robot, solver, c)
     }

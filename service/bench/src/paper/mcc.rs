@@ -5,10 +5,7 @@
 //! step would hit an obstacle that moved. Planning takes no simulated time (the clock pauses).
 
 use cik_engine::glam::{DQuat, DVec3};
-use cik_engine::{
-    Kinematics, LinkCapsule, ObstacleShape, Pose, RobotModel, capsule_obstacle,
-    closest_between_segments,
-};
+use cik_engine::{Kinematics, LinkCapsule, ObstacleShape, Pose, RobotModel, capsule_obstacle};
 use nalgebra::{DMatrix, DVector};
 use parry3d_f64::math::Pose as PPose;
 use rand::{Rng, SeedableRng};
@@ -42,13 +39,9 @@ impl World {
                 }
             }
         }
-        self.self_pairs.iter().all(|&(i, j)| {
-            let (ci, cj) = (&self.capsules[i], &self.capsules[j]);
-            let (a0, a1) = ci.world_segment(kin.link_pose(ci.link));
-            let (b0, b1) = cj.world_segment(kin.link_pose(cj.link));
-            let (p, r) = closest_between_segments(a0, a1, b0, b1);
-            p.distance(r) > ci.radius_m + cj.radius_m
-        })
+        self.self_pairs
+            .iter()
+            .all(|&(i, j)| self.capsules[i].distance_to_m(&self.capsules[j], kin) > 0.0)
     }
 
     /// Whether the straight joint-space segment `a -> b` is free, checked every `step_rad`.

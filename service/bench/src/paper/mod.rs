@@ -20,7 +20,7 @@ use serde_json::json;
 
 use crate::solve::{SceneKind, SolveArgs};
 use run::{Condition, RunResult};
-use task::{Task, TaskKind};
+use task::{Anchor, Task, TaskKind};
 
 /// Arguments of `cik-bench paper`.
 #[derive(Debug, clap::Args)]
@@ -65,6 +65,7 @@ struct Job {
 /// Runs `jobs` on `threads` workers with a progress bar; results in job order.
 fn run_all(
     robots: &[Robot],
+    anchors: &[Anchor],
     jobs: &[Job],
     threads: usize,
     label: &str,
@@ -88,8 +89,7 @@ fn run_all(
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(job) = jobs.get(i) else { break };
                     let robot = &robots[job.robot];
-                    let r = run::anchor(robot)
-                        .and_then(|a| Task::build(&job.kind, &a, job.seed))
+                    let r = Task::build(&job.kind, &anchors[job.robot], job.seed)
                         .and_then(|t| run::run(robot, &t, job.condition, job.keep_series))
                         .with_context(|| {
                             format!(
@@ -163,6 +163,11 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
         .iter()
         .map(|n| Robot::load(n).with_context(|| format!("robot {n}")))
         .collect::<anyhow::Result<_>>()?;
+    // Where every task of a robot is placed: its start pose and arm, computed once.
+    let anchors: Vec<Anchor> = robots
+        .iter()
+        .map(run::anchor)
+        .collect::<anyhow::Result<_>>()?;
 
     // Experiment 1: three tasks, every condition.
     let mut jobs = Vec::new();
@@ -181,15 +186,14 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
             }
         }
     }
-    let exp1 = run_all(&robots, &jobs, threads, "experiment 1")?;
-    for robot in &robots {
+    let exp1 = run_all(&robots, &anchors, &jobs, threads, "experiment 1")?;
+    for (robot, anchor) in robots.iter().zip(&anchors) {
         for kind in &run::EXPERIMENT_1 {
             let runs: Vec<&RunResult> = exp1
                 .iter()
                 .filter(|r| r.robot == robot.config.name && r.task == kind.name())
                 .collect();
-            let anchor = run::anchor(robot)?;
-            let clearance = run::start_is_clear(robot, &Task::build(kind, &anchor, 0)?)?;
+            let clearance = run::start_clearance_m(robot, &Task::build(kind, anchor, 0)?)?;
             write_json(
                 &args
                     .out
@@ -216,7 +220,7 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
                 })
         })
         .collect();
-    let exp2 = run_all(&robots, &jobs, threads, "experiment 2")?;
+    let exp2 = run_all(&robots, &anchors, &jobs, threads, "experiment 2")?;
     for robot in &robots {
         let runs: Vec<&RunResult> = exp2
             .iter()
@@ -247,7 +251,7 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
                 })
             })
             .collect();
-        let results = run_all(&robots, &jobs, threads, "animation")?;
+        let results = run_all(&robots, &anchors, &jobs, threads, "animation")?;
         write_json(
             &args
                 .out

@@ -253,27 +253,18 @@ pub fn write(out: &Path, i: &Inputs<'_>) -> anyhow::Result<()> {
         .iter()
         .filter(|r| r.condition == Condition::Rik)
         .collect();
+    let mcc_all: Vec<&RunResult> = i
+        .exp1
+        .iter()
+        .filter(|r| r.condition == Condition::Mcc)
+        .collect();
     let _ = writeln!(
         md,
         "RIK (the same solver without the environment term) collides in {} instants in total; MCC's mean position error is {} m against CIK's {} m, its mean jerk {} against CIK's {} rad/s^3.\n",
         total(&rik_all, |m| m.env_collisions),
-        fmt(mean_sd(&values(
-            &i.exp1
-                .iter()
-                .filter(|r| r.condition == Condition::Mcc)
-                .collect::<Vec<_>>(),
-            |m| m.pos_err_m
-        ))
-        .0),
+        fmt(mean_sd(&values(&mcc_all, |m| m.pos_err_m)).0),
         fmt(mean_sd(&values(&all_cik, |m| m.pos_err_m)).0),
-        fmt(mean_sd(&values(
-            &i.exp1
-                .iter()
-                .filter(|r| r.condition == Condition::Mcc)
-                .collect::<Vec<_>>(),
-            |m| m.joint_jerk_rad_s3
-        ))
-        .0),
+        fmt(mean_sd(&values(&mcc_all, |m| m.joint_jerk_rad_s3)).0),
         fmt(mean_sd(&values(&all_cik, |m| m.joint_jerk_rad_s3)).0),
     );
 
@@ -408,23 +399,23 @@ pub fn write(out: &Path, i: &Inputs<'_>) -> anyhow::Result<()> {
                 });
             }
         }
-        let series: Vec<(String, Vec<f64>)> = [Condition::Cik, Condition::Mcc]
+        // The runs that kept their error series (seed 0), one per condition.
+        let kept: Vec<(String, &RunResult)> = [Condition::Cik, Condition::Mcc]
             .iter()
             .filter_map(|c| {
                 select(i.exp2, robot, "table-centre", *c)
                     .into_iter()
                     .find(|r| !r.pos_err_series_m.is_empty())
-                    .map(|r| (c.name().to_string(), r.pos_err_series_m.clone()))
+                    .map(|r| (c.name().to_string(), r))
             })
             .collect();
-        let rot: Vec<(String, Vec<f64>)> = [Condition::Cik, Condition::Mcc]
+        let series: Vec<(String, Vec<f64>)> = kept
             .iter()
-            .filter_map(|c| {
-                select(i.exp2, robot, "table-centre", *c)
-                    .into_iter()
-                    .find(|r| !r.rot_err_series_rad.is_empty())
-                    .map(|r| (c.name().to_string(), r.rot_err_series_rad.clone()))
-            })
+            .map(|(name, r)| (name.clone(), r.pos_err_series_m.clone()))
+            .collect();
+        let rot: Vec<(String, Vec<f64>)> = kept
+            .iter()
+            .map(|(name, r)| (name.clone(), r.rot_err_series_rad.clone()))
             .collect();
         if !series.is_empty() {
             let f = format!("exp2-{robot}-position.svg");

@@ -144,11 +144,7 @@ pub fn run(
             pose: o.pose_at(0),
         })?;
     }
-    let mut checker = Checker::new(
-        model,
-        solver.objective().capsules(),
-        solver.objective().self_pairs(),
-    );
+    let mut checker = Checker::new(model, solver.objective());
     checker.set(model, &robot.config.start);
     let w0 = checker.manipulability(model).max(1e-12);
     let mut mcc = (condition == Condition::Mcc).then(|| {
@@ -271,15 +267,11 @@ pub fn derivatives(history: &[Vec<f64>], dt: f64) -> (f64, f64, f64) {
     (mean_norm(&v), mean_norm(&a), mean_norm(&j))
 }
 
-/// Whether the starting configuration is clear of the task's obstacles at their first poses
-/// (a task that starts in collision says nothing about avoidance).
-pub fn start_is_clear(robot: &Robot, task: &Task) -> anyhow::Result<f64> {
+/// Clearance (m) of the starting configuration from the task's obstacles at their first
+/// poses (a task that starts in collision says nothing about avoidance).
+pub fn start_clearance_m(robot: &Robot, task: &Task) -> anyhow::Result<f64> {
     let solver = Solver::for_robot(robot, SolverSettings::default())?;
-    let mut checker = Checker::new(
-        &robot.model,
-        solver.objective().capsules(),
-        solver.objective().self_pairs(),
-    );
+    let mut checker = Checker::new(&robot.model, solver.objective());
     checker.set(&robot.model, &robot.config.start);
     let obstacles: Vec<_> = task
         .obstacles

@@ -131,15 +131,10 @@ impl Objective {
     /// Smallest distance (m) between two checked link capsules at the last evaluation.
     #[must_use]
     pub fn self_distance_m(&self) -> f64 {
-        let mut best = f64::INFINITY;
-        for &(i, j) in &self.self_pairs {
-            let (ci, cj) = (&self.capsules[i], &self.capsules[j]);
-            let (a0, a1) = ci.world_segment(self.kin.link_pose(ci.link));
-            let (b0, b1) = cj.world_segment(self.kin.link_pose(cj.link));
-            let (p, r) = crate::scene::closest_between_segments(a0, a1, b0, b1);
-            best = best.min(p.distance(r) - ci.radius_m - cj.radius_m);
-        }
-        best
+        self.self_pairs
+            .iter()
+            .map(|&(i, j)| self.capsules[i].distance_to_m(&self.capsules[j], &self.kin))
+            .fold(f64::INFINITY, f64::min)
     }
 
     /// Shifts `q` into the motion history as the newest solution.

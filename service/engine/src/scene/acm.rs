@@ -1,7 +1,6 @@
 //! Allowed-collision matrix: which link-capsule pairs the self-collision term checks.
 
 use super::capsule::LinkCapsule;
-use super::segment::closest_between_segments;
 use crate::robot::{Kinematics, RobotModel};
 
 /// Pairs whose distance varies less than this over the samples are rigid (m).
@@ -49,10 +48,7 @@ pub fn self_collision_pairs(
         }
         let _ = kin.update(model, &q);
         for (k, &(i, j)) in candidates.iter().enumerate() {
-            let (a0, a1) = capsules[i].world_segment(kin.link_pose(capsules[i].link));
-            let (b0, b1) = capsules[j].world_segment(kin.link_pose(capsules[j].link));
-            let (p, r) = closest_between_segments(a0, a1, b0, b1);
-            let d = p.distance(r) - capsules[i].radius_m - capsules[j].radius_m;
+            let d = capsules[i].distance_to_m(&capsules[j], &kin);
             if d >= 0.0 {
                 always_touching[k] = false;
             }

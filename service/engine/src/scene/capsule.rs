@@ -3,7 +3,8 @@
 
 use glam::DVec3;
 
-use crate::robot::{LinkGeometry, LinkId, Pose, RobotModel};
+use super::segment::closest_between_segments;
+use crate::robot::{Kinematics, LinkGeometry, LinkId, Pose, RobotModel};
 
 /// A capsule rigidly attached to a link: the segment `[a, b]` (link frame, m) grown by `radius_m`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,6 +28,17 @@ impl LinkCapsule {
             link_pose.transform_point(self.a),
             link_pose.transform_point(self.b),
         )
+    }
+
+    /// Distance (m) between the surfaces of this capsule and `other` with their links where
+    /// `kin` puts them; negative when they overlap.
+    #[inline]
+    #[must_use]
+    pub fn distance_to_m(&self, other: &Self, kin: &Kinematics) -> f64 {
+        let (a0, a1) = self.world_segment(kin.link_pose(self.link));
+        let (b0, b1) = other.world_segment(kin.link_pose(other.link));
+        let (p, r) = closest_between_segments(a0, a1, b0, b1);
+        p.distance(r) - self.radius_m - other.radius_m
     }
 }
 
