@@ -324,3 +324,15 @@ pub fn wake_notifier(
 pub fn check(client: &cik_client::Client, s: &Solution) {
     check_solution(client.robot_info(), None, s, 0.0);
 }
+
+/// The identity quaternion, `[x, y, z, w]`.
+pub const IDENTITY: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
+
+/// A pose at `p` (m, base frame) without rotation.
+#[must_use]
+pub fn at(p: [f64; 3]) -> cik_client::PoseMsg {
+    cik_client::PoseMsg {
+        position_m: p,
+        quaternion_xyzw: IDENTITY,
+    }
+}

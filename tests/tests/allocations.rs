@@ -4,17 +4,8 @@
 
 use std::time::{Duration, Instant};
 
-use cik_client::{ChainTarget, Client, PoseMsg};
-use cik_tests::{ServiceProcess, check_solution, wait_stats, with_timeout};
-
-const IDENTITY: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
-
-fn at(p: [f64; 3]) -> PoseMsg {
-    PoseMsg {
-        position_m: p,
-        quaternion_xyzw: IDENTITY,
-    }
-}
+use cik_client::{ChainTarget, Client};
+use cik_tests::{IDENTITY, ServiceProcess, at, check_solution, wait_stats, with_timeout};
 
 #[test]
 fn the_solver_loop_allocates_nothing_over_10_s_at_1_khz() {

@@ -6,16 +6,13 @@
 use std::time::{Duration, Instant};
 
 use cik_client::{ChainTarget, Client, SolutionFlags};
-use cik_schemas::{
-    ChainGoal, Goal, ObstaclePose, ObstacleTransforms, PoseMsg, ServiceKind, ServiceName, wake,
-};
+use cik_schemas::{ChainGoal, Goal, ObstaclePose, ObstacleTransforms, PoseMsg, ServiceKind, wake};
 use cik_tests::{
-    ServiceProcess, check, check_solution, raw_node, topic, wait_stats, wake_notifier, with_timeout,
+    IDENTITY, ServiceProcess, check, check_solution, raw_node, topic, wait_stats, wake_notifier,
+    with_timeout,
 };
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
-
-const IDENTITY: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
 
 struct Raw {
     _node: Node<ipc::Service>,
@@ -342,18 +339,9 @@ fn a_service_of_another_schema_version_is_refused_naming_both_versions() {
         let fake = {
             let (instance, stop) = (instance.clone(), stop.clone());
             std::thread::spawn(move || {
-                let name = ServiceName::new(&instance).unwrap();
-                let node = NodeBuilder::new()
-                    .signal_handling_mode(SignalHandlingMode::Disabled)
-                    .create::<ipc::Service>()
-                    .unwrap();
-                let topic: iceoryx2::prelude::ServiceName = name
-                    .topic(ServiceKind::Version)
-                    .as_str()
-                    .try_into()
-                    .unwrap();
+                let node = raw_node();
                 let publisher = node
-                    .service_builder(&topic)
+                    .service_builder(&topic(&instance, ServiceKind::Version))
                     .publish_subscribe::<cik_schemas::SchemaVersionMsg>()
                     .history_size(1)
                     .subscriber_max_buffer_size(1)

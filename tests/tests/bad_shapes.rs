@@ -6,19 +6,12 @@
 
 use std::time::Duration;
 
-use cik_client::{Client, PoseMsg};
+use cik_client::Client;
 use cik_schemas::{ServiceKind, ShapeCommand, ShapeKind, ShapeOp, wake};
-use cik_tests::{ServiceProcess, check, raw_node, topic, wait_stats, wake_notifier, with_timeout};
+use cik_tests::{
+    IDENTITY, ServiceProcess, at, check, raw_node, topic, wait_stats, wake_notifier, with_timeout,
+};
 use iceoryx2::prelude::*;
-
-const IDENTITY: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
-
-fn at(p: [f64; 3]) -> PoseMsg {
-    PoseMsg {
-        position_m: p,
-        quaternion_xyzw: IDENTITY,
-    }
-}
 
 /// A cube's corners plus its centre: a cloud with a proper hull.
 fn cube(h: f64) -> Vec<[f64; 3]> {

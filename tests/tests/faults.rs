@@ -5,9 +5,7 @@ use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 use cik_client::{ChainTarget, Client};
-use cik_tests::{ServiceProcess, check, wait_stats, with_timeout};
-
-const IDENTITY: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
+use cik_tests::{IDENTITY, ServiceProcess, check, wait_stats, with_timeout};
 
 /// The `roundtrip` example of cik-client, built beside this test binary by `cargo test`.
 fn roundtrip_example() -> std::path::PathBuf {

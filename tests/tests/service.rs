@@ -4,17 +4,8 @@
 use std::collections::BTreeSet;
 use std::time::{Duration, Instant};
 
-use cik_client::{ChainTarget, Client, ConnectError, PoseMsg, SolutionFlags};
-use cik_tests::{ServiceProcess, check_solution, wait_stats, with_timeout};
-
-const IDENTITY: [f64; 4] = [0.0, 0.0, 0.0, 1.0];
-
-fn at(p: [f64; 3]) -> PoseMsg {
-    PoseMsg {
-        position_m: p,
-        quaternion_xyzw: IDENTITY,
-    }
-}
+use cik_client::{ChainTarget, Client, ConnectError, SolutionFlags};
+use cik_tests::{IDENTITY, ServiceProcess, at, check_solution, wait_stats, with_timeout};
 
 #[test]
 fn goals_are_answered_in_sequence_and_reached() {
