@@ -116,6 +116,8 @@ struct Ports {
     solution: iceoryx2::port::subscriber::Subscriber<S, Solution, ()>,
     status: iceoryx2::port::subscriber::Subscriber<S, Status, ()>,
     wake: iceoryx2::port::notifier::Notifier<S>,
+    /// Wakes the service's shape worker (never the solver).
+    shapes_ready: iceoryx2::port::notifier::Notifier<S>,
     ready: iceoryx2::port::listener::Listener<S>,
     service_pid: u32,
 }
@@ -238,7 +240,7 @@ impl Ports {
             .initial_max_slice_len(4096)
             .allocation_strategy(AllocationStrategy::PowerOfTwo)
             // The service's queue never overwrites a shape command: wait for room (the worker
-            // drains it every few milliseconds), and give up after SHAPE_SEND_TIMEOUT.
+            // drains it as soon as it is notified), and give up after SHAPE_SEND_TIMEOUT.
             .set_backpressure_handler(|info: &iceoryx2::port::BackpressureInfo| {
                 if info.elapsed_time < SHAPE_SEND_TIMEOUT {
                     std::thread::sleep(Duration::from_micros(200));
@@ -265,6 +267,14 @@ impl Ports {
             .notifier_builder()
             .create()
             .map_err(|e| port_err("wake")(format!("{e:?}")))?;
+        let shapes_ready = node
+            .service_builder(&service_name(name, ServiceKind::ShapesReady)?)
+            .event()
+            .open()
+            .map_err(|e| port_err("shapes-ready")(format!("{e:?}")))?
+            .notifier_builder()
+            .create()
+            .map_err(|e| port_err("shapes-ready")(format!("{e:?}")))?;
         let ready = node
             .service_builder(&service_name(name, ServiceKind::SolutionReady)?)
             .event()
@@ -291,6 +301,7 @@ impl Ports {
                 solution,
                 status,
                 wake,
+                shapes_ready,
                 ready,
                 service_pid: v.pid,
             },
@@ -607,23 +618,39 @@ impl Client {
         self.stats
     }
 
+    /// Sends one shape command and wakes the service's shape worker. A command is state, so
+    /// it is sent again until the worker's queue has taken it: iceoryx2 waits (through the
+    /// backpressure handler) while that queue is full, but a send can also reach no queue at
+    /// all, for instance while the worker's side of a new connection is being set up; that is
+    /// retried too, up to [`SHAPE_SEND_TIMEOUT`].
     fn send_shape(&mut self, cmd: ShapeCommand, points: &[[f64; 3]]) -> Result<(), ObstacleError> {
-        let sample = self
-            .ports
-            .shapes
-            .loan_slice_uninit(points.len())
-            .map_err(|_| ObstacleError::Disconnected)?;
-        let mut sample = sample.write_from_slice(points);
-        *sample.user_header_mut() = cmd;
-        sample.send().map_err(|e| match e {
-            iceoryx2::port::SendError::UnableToDeliver => ObstacleError::Busy(SHAPE_SEND_TIMEOUT),
-            _ => ObstacleError::Disconnected,
-        })?;
-        let _ = self
-            .ports
-            .wake
-            .notify_with_custom_event_id(EventId::new(wake::SHAPES));
-        Ok(())
+        let started = Instant::now();
+        loop {
+            let sample = self
+                .ports
+                .shapes
+                .loan_slice_uninit(points.len())
+                .map_err(|_| ObstacleError::Disconnected)?;
+            let mut sample = sample.write_from_slice(points);
+            *sample.user_header_mut() = cmd;
+            let delivered = sample.send().map_err(|e| match e {
+                iceoryx2::port::SendError::UnableToDeliver => {
+                    ObstacleError::Busy(SHAPE_SEND_TIMEOUT)
+                }
+                _ => ObstacleError::Disconnected,
+            })?;
+            let _ = self.ports.shapes_ready.notify();
+            if delivered > 0 {
+                return Ok(());
+            }
+            if !self.service_process_alive() {
+                return Err(ObstacleError::Disconnected);
+            }
+            if started.elapsed() >= SHAPE_SEND_TIMEOUT {
+                return Err(ObstacleError::Busy(SHAPE_SEND_TIMEOUT));
+            }
+            std::thread::sleep(Duration::from_micros(200));
+        }
     }
 
     fn add_shape(

@@ -1,8 +1,9 @@
 //! Fixed capacities of every message and the schema version that clients check on connect.
 
-/// Version of this set of message layouts. Bumped on any change of a message's layout or
-/// meaning; a client refuses a service whose version differs, naming both.
-pub const SCHEMA_VERSION: u32 = 2;
+/// Version of this set of message layouts and services. Bumped on any change of a message's
+/// layout or meaning or of the services of an instance; a client refuses a service whose
+/// version differs, naming both.
+pub const SCHEMA_VERSION: u32 = 3;
 
 /// Most degrees of freedom a robot may have.
 pub const MAX_DOF: usize = 16;

@@ -17,10 +17,12 @@ pub enum ServiceKind {
     ObstacleShapes,
     /// Robot description and loop statistics, service -> clients.
     Status,
-    /// Event: a client published something (goal, transforms, shapes) for the service.
+    /// Event: a client published a goal or obstacle transforms for the solver.
     Wake,
     /// Event: the service published a solution.
     SolutionReady,
+    /// Event: a client published a shape command (wakes the service's shape worker).
+    ShapesReady,
 }
 
 impl ServiceKind {
@@ -36,6 +38,7 @@ impl ServiceKind {
             Self::Status => "status",
             Self::Wake => "wake",
             Self::SolutionReady => "solution-ready",
+            Self::ShapesReady => "shapes-ready",
         }
     }
 }
@@ -46,8 +49,6 @@ pub mod wake {
     pub const GOAL: usize = 1;
     /// Obstacle transforms were published.
     pub const TRANSFORMS: usize = 2;
-    /// A shape command was published.
-    pub const SHAPES: usize = 3;
 }
 
 /// An instance name is empty, too long, or has characters other than `[A-Za-z0-9_-]`.

@@ -307,13 +307,26 @@ pub fn wake_notifier(
     node: &iceoryx2::prelude::Node<iceoryx2::prelude::ipc::Service>,
     instance: &str,
 ) -> iceoryx2::port::notifier::Notifier<iceoryx2::prelude::ipc::Service> {
-    node.service_builder(&topic(instance, cik_schemas::ServiceKind::Wake))
+    event_notifier(node, instance, cik_schemas::ServiceKind::Wake)
+}
+
+/// A notifier on the instance's event service `kind` (as a client would hold it).
+///
+/// # Panics
+/// If the event service is not there.
+#[must_use]
+pub fn event_notifier(
+    node: &iceoryx2::prelude::Node<iceoryx2::prelude::ipc::Service>,
+    instance: &str,
+    kind: cik_schemas::ServiceKind,
+) -> iceoryx2::port::notifier::Notifier<iceoryx2::prelude::ipc::Service> {
+    node.service_builder(&topic(instance, kind))
         .event()
         .open()
-        .expect("the wake event")
+        .expect("the event service")
         .notifier_builder()
         .create()
-        .expect("a wake notifier")
+        .expect("a notifier")
 }
 
 /// [`check_solution`] without a previous solution: finite and within the joint limits of the

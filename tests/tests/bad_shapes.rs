@@ -7,11 +7,10 @@
 use std::time::Duration;
 
 use cik_client::Client;
-use cik_schemas::{ServiceKind, ShapeCommand, ShapeKind, ShapeOp, wake};
+use cik_schemas::{ServiceKind, ShapeCommand, ShapeKind, ShapeOp};
 use cik_tests::{
-    IDENTITY, ServiceProcess, at, check, raw_node, topic, wait_stats, wake_notifier, with_timeout,
+    IDENTITY, ServiceProcess, at, check, event_notifier, raw_node, topic, wait_stats, with_timeout,
 };
-use iceoryx2::prelude::*;
 
 /// A cube's corners plus its centre: a cloud with a proper hull.
 fn cube(h: f64) -> Vec<[f64; 3]> {
@@ -45,7 +44,7 @@ fn bad_shape_commands_are_refused_and_the_scene_kept() {
             .initial_max_slice_len(64)
             .create()
             .unwrap();
-        let wake_port = wake_notifier(&node, &service.instance);
+        let shapes_ready = event_notifier(&node, &service.instance, ServiceKind::ShapesReady);
         let cmd = |seq: u64, op: u32, id: u32, kind: u32, size: [f64; 4]| ShapeCommand {
             seq,
             op,
@@ -92,9 +91,7 @@ fn bad_shape_commands_are_refused_and_the_scene_kept() {
             *sample.user_header_mut() = *header;
             sample.send().unwrap();
         }
-        wake_port
-            .notify_with_custom_event_id(EventId::new(wake::SHAPES))
-            .unwrap();
+        shapes_ready.notify().unwrap();
         let after = wait_stats(&mut c, Duration::from_secs(5), |s| {
             s.shapes_refused >= before.shapes_refused + refused
         });

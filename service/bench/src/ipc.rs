@@ -1,10 +1,12 @@
 //! `cik-bench ipc`: spawns the real service and measures end-to-end latency from publishing a
 //! goal through cik-client to receiving the solution that answers it, in this other process.
 
+use std::io::Write as _;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
 use cik_client::{ChainTarget, monotonic_ns};
+use rand::{Rng, SeedableRng};
 use serde_json::json;
 
 use crate::spawn::{Service, pin_to};
@@ -25,6 +27,15 @@ pub struct IpcArgs {
     /// How service and client wait: event (sleep on iceoryx2 events) or busy-poll (both spin).
     #[arg(long, default_value = "event")]
     wait: String,
+    /// When in its period each goal is sent: `random` (a uniform offset in the first half of
+    /// every period, so the run samples every phase against the kernel's tick) or `fixed`
+    /// (strictly periodic, locked to whatever phase the run started at).
+    #[arg(long, default_value = "random")]
+    phase: String,
+    /// Also write every measured round trip to this CSV file (CLOCK_MONOTONIC ns: sent,
+    /// read by the service, published, received; and the solve time).
+    #[arg(long)]
+    samples: Option<std::path::PathBuf>,
     /// The cik-service binary (default: next to this one).
     #[arg(long)]
     service: Option<std::path::PathBuf>,
@@ -75,8 +86,37 @@ fn measure(args: &IpcArgs, service: &Service, busy: bool) -> anyhow::Result<serd
         Vec::with_capacity(total),
     );
     let mut timeouts = 0usize;
-    let mut next = Instant::now();
+    let random_phase = match args.phase.as_str() {
+        "random" => true,
+        "fixed" => false,
+        other => bail!("--phase is random or fixed, not `{other}`"),
+    };
+    let mut samples = match &args.samples {
+        Some(path) => {
+            let mut f = std::io::BufWriter::new(
+                std::fs::File::create(path)
+                    .with_context(|| format!("creating {}", path.display()))?,
+            );
+            writeln!(f, "sent_ns,goal_read_ns,published_ns,received_ns,solve_ns")?;
+            Some(f)
+        }
+        None => None,
+    };
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let mut slot = Instant::now();
     for k in 0..total {
+        let send_at = if random_phase {
+            slot + period.mul_f64(rng.random_range(0.0..0.5))
+        } else {
+            slot
+        };
+        if busy {
+            while Instant::now() < send_at {
+                std::hint::spin_loop();
+            }
+        } else if let Some(wait) = send_at.checked_duration_since(Instant::now()) {
+            std::thread::sleep(wait);
+        }
         let x = 0.03 * (k as f64 * 0.005).sin();
         let t0 = Instant::now();
         let sent_ns = monotonic_ns();
@@ -91,23 +131,24 @@ fn measure(args: &IpcArgs, service: &Service, busy: bool) -> anyhow::Result<serd
                     to_service_us.push(us(sent_ns, s.goal_read_ns));
                     in_service_us.push(us(s.goal_read_ns, s.published_ns));
                     to_client_us.push(us(s.published_ns, got_ns));
+                    if let Some(f) = samples.as_mut() {
+                        writeln!(
+                            f,
+                            "{sent_ns},{},{},{got_ns},{}",
+                            s.goal_read_ns, s.published_ns, s.solve_time_ns
+                        )?;
+                    }
                 }
             }
             Err(_) => timeouts += 1,
         }
-        next += period;
-        let now = Instant::now();
-        if next > now {
-            if busy {
-                while Instant::now() < next {
-                    std::hint::spin_loop();
-                }
-            } else {
-                std::thread::sleep(next - now);
-            }
-        } else {
-            next = now;
-        }
+        slot += period;
+        // Behind (a stall longer than a period): start again from now rather than send the
+        // missed goals in a burst.
+        slot = slot.max(Instant::now());
+    }
+    if let Some(mut f) = samples {
+        f.flush()?;
     }
     std::thread::sleep(Duration::from_millis(1100));
     let status = client.stats().context("no status")?.stats;
@@ -123,6 +164,7 @@ fn measure(args: &IpcArgs, service: &Service, busy: bool) -> anyhow::Result<serd
         "robot": args.robot,
         "wait": args.wait,
         "rate_hz": args.rate_hz,
+        "phase": args.phase,
         "seconds": args.seconds,
         "goals_sent": sent,
         "round_trips_measured": e2e_us.len(),

@@ -60,9 +60,7 @@ fn pubsub<T: std::fmt::Debug + ZeroCopySend>(
     name: &ServiceName,
     kind: ServiceKind,
     qos: Qos,
-) -> anyhow::Result<
-    iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, T, ()>,
-> {
+) -> anyhow::Result<PubSubFactory<T>> {
     node.service_builder(&service_name(name, kind)?)
         .publish_subscribe::<T>()
         .history_size(qos.history)
@@ -74,87 +72,62 @@ fn pubsub<T: std::fmt::Debug + ZeroCopySend>(
         .with_context(|| format!("{} service", kind.suffix()))
 }
 
-impl SolverPorts {
-    /// Creates (or re-opens, after a restart) every service of the instance.
-    pub fn create(node: &Node<ipc::Service>, name: &ServiceName) -> anyhow::Result<Self> {
-        let n = MAX_CLIENTS + 4;
-        let many = 4 * n;
-        let outgoing = |history, buffer| Qos {
-            history,
-            buffer,
-            publishers: 1,
-            subscribers: many,
-        };
-        let incoming = Qos {
-            history: 0,
-            buffer: GOAL_BUFFER,
-            publishers: MAX_CLIENTS,
-            subscribers: 2,
-        };
-        let version = pubsub::<SchemaVersionMsg>(node, name, ServiceKind::Version, outgoing(1, 1))?
-            .publisher_builder()
-            .create()
-            .context("version publisher")?;
-        let goal = pubsub::<Goal>(node, name, ServiceKind::Goal, incoming)?
-            .subscriber_builder()
-            .create()
-            .context("goal subscriber")?;
-        let transforms =
-            pubsub::<ObstacleTransforms>(node, name, ServiceKind::ObstacleTransforms, incoming)?
-                .subscriber_builder()
-                .create()
-                .context("obstacle-transforms subscriber")?;
-        let solution = pubsub::<Solution>(node, name, ServiceKind::Solution, outgoing(1, 16))?
-            .publisher_builder()
-            .create()
-            .context("solution publisher")?;
-        let status = pubsub::<Status>(node, name, ServiceKind::Status, outgoing(1, 2))?
-            .publisher_builder()
-            .create()
-            .context("status publisher")?;
-        let wake = node
-            .service_builder(&service_name(name, ServiceKind::Wake)?)
-            .event()
-            .max_notifiers(4 * n)
-            .max_listeners(2)
-            .max_nodes(4 * n)
-            .open_or_create()
-            .context("wake event")?
-            .listener_builder()
-            .create()
-            .context("wake listener")?;
-        let solution_ready = node
-            .service_builder(&service_name(name, ServiceKind::SolutionReady)?)
-            .event()
-            .max_notifiers(2)
-            .max_listeners(4 * n)
-            .max_nodes(4 * n)
-            .open_or_create()
-            .context("solution-ready event")?
-            .notifier_builder()
-            .create()
-            .context("solution-ready notifier")?;
-        Ok(Self {
-            version,
-            goal,
-            transforms,
-            solution,
-            status,
-            wake,
-            solution_ready,
-        })
+/// Quality of service of the services the service publishes (one publisher, many readers).
+const fn outgoing(history: usize, buffer: usize) -> Qos {
+    Qos {
+        history,
+        buffer,
+        publishers: 1,
+        subscribers: 4 * (MAX_CLIENTS + 4),
     }
 }
 
-/// Ports of the shape worker thread (its own node: iceoryx2 ports stay on their thread).
-pub struct WorkerPorts {
-    pub shapes: iceoryx2::port::subscriber::Subscriber<ipc::Service, [[f64; 3]], ShapeCommand>,
+/// Quality of service of the sample services clients publish into.
+const INCOMING: Qos = Qos {
+    history: 0,
+    buffer: GOAL_BUFFER,
+    publishers: MAX_CLIENTS,
+    subscribers: 2,
+};
+
+type PubSubFactory<T, H = ()> =
+    iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, T, H>;
+type EventFactory = iceoryx2::service::port_factory::event::PortFactory<ipc::Service>;
+
+/// Every service of one instance, opened (or created) with the settings the service fixes.
+/// Each thread opens them on its own node.
+struct Services {
+    version: PubSubFactory<SchemaVersionMsg>,
+    goal: PubSubFactory<Goal>,
+    transforms: PubSubFactory<ObstacleTransforms>,
+    shapes: PubSubFactory<[[f64; 3]], ShapeCommand>,
+    solution: PubSubFactory<Solution>,
+    status: PubSubFactory<Status>,
+    wake: EventFactory,
+    solution_ready: EventFactory,
+    shapes_ready: EventFactory,
 }
 
-impl WorkerPorts {
-    /// Opens (or creates) the shape service.
-    pub fn create(node: &Node<ipc::Service>, name: &ServiceName) -> anyhow::Result<Self> {
-        let n = MAX_CLIENTS + 4;
+/// Opens or creates the event service of `kind`.
+fn event(
+    node: &Node<ipc::Service>,
+    name: &ServiceName,
+    kind: ServiceKind,
+    notifiers: usize,
+    listeners: usize,
+) -> anyhow::Result<EventFactory> {
+    node.service_builder(&service_name(name, kind)?)
+        .event()
+        .max_notifiers(notifiers)
+        .max_listeners(listeners)
+        .max_nodes(4 * (MAX_CLIENTS + 4))
+        .open_or_create()
+        .with_context(|| format!("{} event", kind.suffix()))
+}
+
+impl Services {
+    fn open(node: &Node<ipc::Service>, name: &ServiceName) -> anyhow::Result<Self> {
+        let many = 4 * (MAX_CLIENTS + 4);
         let shapes = node
             .service_builder(&service_name(name, ServiceKind::ObstacleShapes)?)
             .publish_subscribe::<[[f64; 3]]>()
@@ -165,12 +138,162 @@ impl WorkerPorts {
             .subscriber_max_buffer_size(16)
             .max_publishers(MAX_CLIENTS)
             .max_subscribers(2)
-            .max_nodes(4 * n)
+            .max_nodes(many)
             .open_or_create()
-            .context("obstacle-shapes service")?
-            .subscriber_builder()
-            .create()
-            .context("obstacle-shapes subscriber")?;
-        Ok(Self { shapes })
+            .context("obstacle-shapes service")?;
+        Ok(Self {
+            version: pubsub(node, name, ServiceKind::Version, outgoing(1, 1))?,
+            goal: pubsub(node, name, ServiceKind::Goal, INCOMING)?,
+            transforms: pubsub(node, name, ServiceKind::ObstacleTransforms, INCOMING)?,
+            shapes,
+            solution: pubsub(node, name, ServiceKind::Solution, outgoing(1, 16))?,
+            status: pubsub(node, name, ServiceKind::Status, outgoing(1, 2))?,
+            wake: event(node, name, ServiceKind::Wake, many, 2)?,
+            solution_ready: event(node, name, ServiceKind::SolutionReady, 2, many)?,
+            shapes_ready: event(node, name, ServiceKind::ShapesReady, many, 2)?,
+        })
+    }
+
+    /// Calls `f` with the process id of every port's owner, from shared memory alone (the id
+    /// is part of the node id): no file is read.
+    fn for_each_owner(&self, mut f: impl FnMut(i32)) {
+        let mut owner = |id: &iceoryx2::identifiers::UniqueNodeId| {
+            if let Ok(pid) = id.pid::<ipc::Service>() {
+                f(pid.value());
+            }
+        };
+        fn pubsub_owners<T, H>(
+            factory: &PubSubFactory<T, H>,
+            owner: &mut impl FnMut(&iceoryx2::identifiers::UniqueNodeId),
+        ) where
+            T: std::fmt::Debug + IceoryxSend + ?Sized,
+            H: std::fmt::Debug + ZeroCopySend,
+        {
+            let config = factory.dynamic_config();
+            config.list_publishers(|p| {
+                owner(&p.node_id);
+                CallbackProgression::Continue
+            });
+            config.list_subscribers(|s| {
+                owner(&s.node_id);
+                CallbackProgression::Continue
+            });
+        }
+        pubsub_owners(&self.version, &mut owner);
+        pubsub_owners(&self.goal, &mut owner);
+        pubsub_owners(&self.transforms, &mut owner);
+        pubsub_owners(&self.shapes, &mut owner);
+        pubsub_owners(&self.solution, &mut owner);
+        pubsub_owners(&self.status, &mut owner);
+        for factory in [&self.wake, &self.solution_ready, &self.shapes_ready] {
+            let config = factory.dynamic_config();
+            config.list_notifiers(|n| {
+                owner(&n.node_id);
+                CallbackProgression::Continue
+            });
+            config.list_listeners(|l| {
+                owner(&l.node_id);
+                CallbackProgression::Continue
+            });
+        }
+    }
+}
+
+impl SolverPorts {
+    /// Creates (or re-opens, after a restart) every service of the instance.
+    pub fn create(node: &Node<ipc::Service>, name: &ServiceName) -> anyhow::Result<Self> {
+        let services = Services::open(node, name)?;
+        Ok(Self {
+            version: services
+                .version
+                .publisher_builder()
+                .create()
+                .context("version publisher")?,
+            goal: services
+                .goal
+                .subscriber_builder()
+                .create()
+                .context("goal subscriber")?,
+            transforms: services
+                .transforms
+                .subscriber_builder()
+                .create()
+                .context("obstacle-transforms subscriber")?,
+            solution: services
+                .solution
+                .publisher_builder()
+                .create()
+                .context("solution publisher")?,
+            status: services
+                .status
+                .publisher_builder()
+                .create()
+                .context("status publisher")?,
+            wake: services
+                .wake
+                .listener_builder()
+                .create()
+                .context("wake listener")?,
+            solution_ready: services
+                .solution_ready
+                .notifier_builder()
+                .create()
+                .context("solution-ready notifier")?,
+        })
+    }
+}
+
+/// Ports of the shape worker thread (its own node: iceoryx2 ports stay on their thread), and
+/// the instance's services, to see who holds ports in them.
+pub struct WorkerPorts {
+    pub shapes: iceoryx2::port::subscriber::Subscriber<ipc::Service, [[f64; 3]], ShapeCommand>,
+    pub shapes_ready: iceoryx2::port::listener::Listener<ipc::Service>,
+    services: Services,
+}
+
+impl std::fmt::Debug for WorkerPorts {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("WorkerPorts")
+    }
+}
+
+impl WorkerPorts {
+    /// Opens (or creates) the instance's services and the worker's ports in them.
+    pub fn create(node: &Node<ipc::Service>, name: &ServiceName) -> anyhow::Result<Self> {
+        let services = Services::open(node, name)?;
+        Ok(Self {
+            shapes: services
+                .shapes
+                .subscriber_builder()
+                .create()
+                .context("obstacle-shapes subscriber")?,
+            shapes_ready: services
+                .shapes_ready
+                .listener_builder()
+                .create()
+                .context("shapes-ready listener")?,
+            services,
+        })
+    }
+
+    /// Whether a process that holds a port in one of the instance's services has died (a
+    /// SIGKILLed client): the test costs a few shared-memory reads and one `kill(pid, 0)` per
+    /// process, so it can run every second without reading iceoryx2's files or taking the
+    /// core from a spinning client for long.
+    pub fn port_owner_died(&self) -> bool {
+        let mut dead = false;
+        let mut seen = [0i32; 64];
+        let mut n = 0;
+        self.services.for_each_owner(|pid| {
+            if dead || seen[..n].contains(&pid) {
+                return;
+            }
+            if n < seen.len() {
+                seen[n] = pid;
+                n += 1;
+            }
+            dead |= !crate::rt::process_alive(pid);
+        });
+        dead
     }
 }

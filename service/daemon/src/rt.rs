@@ -190,6 +190,14 @@ pub fn on_interrupt() {
     }
 }
 
+/// Whether process `pid` exists (`kill(pid, 0)`; a process we may not signal exists too).
+pub fn process_alive(pid: i32) -> bool {
+    // SAFETY: signal 0 only checks that the process exists and may be signalled; nothing is
+    // sent and no memory is touched.
+    let rc = unsafe { libc::kill(pid, 0) };
+    rc == 0 || errno().raw_os_error() != Some(libc::ESRCH)
+}
+
 /// Sends SIGTERM to process `pid` (the demo's service child).
 pub fn terminate(pid: u32) {
     if let Ok(pid) = libc::pid_t::try_from(pid) {

@@ -11,10 +11,12 @@ use iceoryx2::prelude::*;
 use crate::convert::{ShapeReject, build_obstacle};
 use crate::ports::WorkerPorts;
 
-/// How often the worker looks for shape commands.
-const POLL: Duration = Duration::from_millis(5);
+/// Longest the worker sleeps without a shape command: it then frees the obstacles the solver
+/// took out, looks for commands whose event was lost (a client of an older version), and
+/// checks for dead clients.
+const IDLE_WAKE: Duration = Duration::from_millis(100);
 
-/// How often the worker removes what crashed processes left behind.
+/// How often the worker checks whether a client holding ports has died.
 const CLEANUP_PERIOD: Duration = Duration::from_secs(1);
 
 /// Removes what crashed processes (a SIGKILLed client, say) left behind: their nodes, ports
@@ -77,17 +79,21 @@ pub fn run(
     let hull = HullSettings::default();
     let mut last_cleanup = std::time::Instant::now();
     while !stop.load(std::sync::atomic::Ordering::Relaxed) {
-        if last_cleanup.elapsed() >= CLEANUP_PERIOD {
-            clean_stale_resources();
-            last_cleanup = std::time::Instant::now();
+        // Woken by the clients' shapes-ready event, never by their goals: a wake-up takes the
+        // core from whatever runs there (a spinning client, in busy-poll set-ups).
+        if ports.shapes_ready.timed_wait(|_| {}, IDLE_WAKE).is_err() {
+            // Interrupted by a signal (or a broken listener): do not spin on it.
+            std::thread::sleep(Duration::from_millis(5));
         }
-        // Polled every few milliseconds rather than woken by the clients' events: those come
-        // with every goal, and waking this thread for each one would preempt whatever runs on
-        // its core (a spinning client, in busy-poll set-ups) for nothing. A hull takes
-        // milliseconds to build anyway.
-        std::thread::sleep(POLL);
         while let Ok(old) = garbage.try_recv() {
             drop(old);
+        }
+        if last_cleanup.elapsed() >= CLEANUP_PERIOD {
+            // Only when a port's owner died: the cleanup itself reads iceoryx2's files.
+            if ports.port_owner_died() {
+                clean_stale_resources();
+            }
+            last_cleanup = std::time::Instant::now();
         }
         loop {
             let sample = match ports.shapes.receive() {
