@@ -27,10 +27,11 @@ pub struct IpcArgs {
     /// How service and client wait: event (sleep on iceoryx2 events) or busy-poll (both spin).
     #[arg(long, default_value = "event")]
     wait: String,
-    /// When in its period each goal is sent: `random` (a uniform offset in the first half of
-    /// every period, so the run samples every phase against the kernel's tick) or `fixed`
-    /// (strictly periodic, locked to whatever phase the run started at).
-    #[arg(long, default_value = "random")]
+    /// When in its period each goal is sent: `fixed` (strictly periodic, as a controller's
+    /// loop: locked to whatever phase against the kernel's tick the run started at) or
+    /// `random` (a uniform offset in the first half of every period: the run samples every
+    /// phase, so a goal now and then meets the tick, about 30 us on both cores of this VM).
+    #[arg(long, default_value = "fixed")]
     phase: String,
     /// Also write every measured round trip to this CSV file (CLOCK_MONOTONIC ns: sent,
     /// read by the service, published, received; and the solve time).
