@@ -12,6 +12,15 @@ use serde_json::json;
 use crate::spawn::{Service, pin_to};
 use crate::stats::{Summary, cpu_model, percentile as pct};
 
+/// When in its period the client sends each goal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Phase {
+    /// Strictly periodic.
+    Fixed,
+    /// A uniform offset in the first half of every period.
+    Random,
+}
+
 /// Arguments of `cik-bench ipc`.
 #[derive(Debug, clap::Args)]
 pub struct IpcArgs {
@@ -31,8 +40,8 @@ pub struct IpcArgs {
     /// loop: locked to whatever phase against the kernel's tick the run started at) or
     /// `random` (a uniform offset in the first half of every period: the run samples every
     /// phase, so a goal now and then meets the tick, about 30 us on both cores of this VM).
-    #[arg(long, default_value = "fixed")]
-    phase: String,
+    #[arg(long, value_enum, default_value_t = Phase::Fixed)]
+    phase: Phase,
     /// Also write every measured round trip to this CSV file (CLOCK_MONOTONIC ns: sent,
     /// read by the service, published, received; and the solve time).
     #[arg(long)]
@@ -87,11 +96,6 @@ fn measure(args: &IpcArgs, service: &Service, busy: bool) -> anyhow::Result<serd
         Vec::with_capacity(total),
     );
     let mut timeouts = 0usize;
-    let random_phase = match args.phase.as_str() {
-        "random" => true,
-        "fixed" => false,
-        other => bail!("--phase is random or fixed, not `{other}`"),
-    };
     let mut samples = match &args.samples {
         Some(path) => {
             let mut f = std::io::BufWriter::new(
@@ -106,7 +110,7 @@ fn measure(args: &IpcArgs, service: &Service, busy: bool) -> anyhow::Result<serd
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     let mut slot = Instant::now();
     for k in 0..total {
-        let send_at = if random_phase {
+        let send_at = if args.phase == Phase::Random {
             slot + period.mul_f64(rng.random_range(0.0..0.5))
         } else {
             slot
@@ -165,7 +169,7 @@ fn measure(args: &IpcArgs, service: &Service, busy: bool) -> anyhow::Result<serd
         "robot": args.robot,
         "wait": args.wait,
         "rate_hz": args.rate_hz,
-        "phase": args.phase,
+        "phase": format!("{:?}", args.phase).to_lowercase(),
         "seconds": args.seconds,
         "goals_sent": sent,
         "round_trips_measured": e2e_us.len(),

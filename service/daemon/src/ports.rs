@@ -278,21 +278,12 @@ impl WorkerPorts {
 
     /// Whether a process that holds a port in one of the instance's services has died (a
     /// SIGKILLed client): the test costs a few shared-memory reads and one `kill(pid, 0)` per
-    /// process, so it can run every second without reading iceoryx2's files or taking the
-    /// core from a spinning client for long.
+    /// port, so it can run every second without reading iceoryx2's files or taking the core
+    /// from a spinning client for long.
     pub fn port_owner_died(&self) -> bool {
         let mut dead = false;
-        let mut seen = [0i32; 64];
-        let mut n = 0;
         self.services.for_each_owner(|pid| {
-            if dead || seen[..n].contains(&pid) {
-                return;
-            }
-            if n < seen.len() {
-                seen[n] = pid;
-                n += 1;
-            }
-            dead |= !crate::rt::process_alive(pid);
+            dead = dead || !crate::rt::process_alive(pid);
         });
         dead
     }

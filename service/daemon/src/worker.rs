@@ -12,8 +12,7 @@ use crate::convert::{ShapeReject, build_obstacle};
 use crate::ports::WorkerPorts;
 
 /// Longest the worker sleeps without a shape command: it then frees the obstacles the solver
-/// took out, looks for commands whose event was lost (a client of an older version), and
-/// checks for dead clients.
+/// took out, looks for commands whose event was lost, and checks for dead clients.
 const IDLE_WAKE: Duration = Duration::from_millis(100);
 
 /// How often the worker checks whether a client holding ports has died.
