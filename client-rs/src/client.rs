@@ -239,16 +239,10 @@ impl Ports {
             .publisher_builder()
             .initial_max_slice_len(4096)
             .allocation_strategy(AllocationStrategy::PowerOfTwo)
-            // The service's queue never overwrites a shape command: wait for room (the worker
-            // drains it as soon as it is notified), and give up after SHAPE_SEND_TIMEOUT.
-            .set_backpressure_handler(|info: &iceoryx2::port::BackpressureInfo| {
-                if info.elapsed_time < SHAPE_SEND_TIMEOUT {
-                    std::thread::sleep(Duration::from_micros(200));
-                    iceoryx2::port::BackpressureAction::Retry
-                } else {
-                    iceoryx2::port::BackpressureAction::DiscardDataAndFail
-                }
-            })
+            // The service's queue never overwrites a shape command, and a send to a full
+            // queue delivers nothing (no waiting inside iceoryx2): `send_shape` sends again
+            // until the command is taken.
+            .backpressure_strategy(BackpressureStrategy::DiscardData)
             .create()
             .map_err(|e| port_err("obstacle-shapes")(format!("{e:?}")))?;
         let solution = open_pubsub!(ServiceKind::Solution, Solution)
@@ -619,10 +613,9 @@ impl Client {
     }
 
     /// Sends one shape command and wakes the service's shape worker. A command is state, so
-    /// it is sent again until the worker's queue has taken it: iceoryx2 waits (through the
-    /// backpressure handler) while that queue is full, but a send can also reach no queue at
-    /// all, for instance while the worker's side of a new connection is being set up; that is
-    /// retried too, up to [`SHAPE_SEND_TIMEOUT`].
+    /// it is sent again until the worker's queue has taken it: a send reaches no queue while
+    /// that queue is full, and also while the worker's side of a new connection is being set
+    /// up. Gives up after [`SHAPE_SEND_TIMEOUT`].
     fn send_shape(&mut self, cmd: ShapeCommand, points: &[[f64; 3]]) -> Result<(), ObstacleError> {
         let started = Instant::now();
         loop {
@@ -633,12 +626,7 @@ impl Client {
                 .map_err(|_| ObstacleError::Disconnected)?;
             let mut sample = sample.write_from_slice(points);
             *sample.user_header_mut() = cmd;
-            let delivered = sample.send().map_err(|e| match e {
-                iceoryx2::port::SendError::UnableToDeliver => {
-                    ObstacleError::Busy(SHAPE_SEND_TIMEOUT)
-                }
-                _ => ObstacleError::Disconnected,
-            })?;
+            let delivered = sample.send().map_err(|_| ObstacleError::Disconnected)?;
             let _ = self.ports.shapes_ready.notify();
             if delivered > 0 {
                 return Ok(());
