@@ -176,11 +176,19 @@ pub fn write(out: &Path, i: &Inputs<'_>) -> anyhow::Result<()> {
         md,
         "Totals over all runs of each robot-task pair (instants with a collision or singularity), and mean errors and jerk.\n"
     );
-    let _ = writeln!(
-        md,
-        "| robot | task | CIK env / self / sing. | RIK env collisions | CIK pos. err (m) | MCC pos. err (m) | CIK jerk (rad/s^3) | MCC jerk (rad/s^3) |"
+    table_header(
+        &mut md,
+        &[
+            "robot",
+            "task",
+            "CIK env / self / sing.",
+            "RIK env collisions",
+            "CIK pos. err (m)",
+            "MCC pos. err (m)",
+            "CIK jerk (rad/s^3)",
+            "MCC jerk (rad/s^3)",
+        ],
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
     let mut notes: Vec<String> = Vec::new();
     for robot in i.robots {
         for task in &tasks {
@@ -316,11 +324,22 @@ pub fn write(out: &Path, i: &Inputs<'_>) -> anyhow::Result<()> {
     }
     for task in &tasks {
         let _ = writeln!(md, "### {task}\n");
-        let _ = writeln!(
-            md,
-            "| robot | condition | pos. err (m) | rot. err (rad) | velocity (rad/s) | accel. (rad/s^2) | jerk (rad/s^3) | singular | self-coll. | env-coll. | min clearance (m) |"
+        table_header(
+            &mut md,
+            &[
+                "robot",
+                "condition",
+                "pos. err (m)",
+                "rot. err (rad)",
+                "velocity (rad/s)",
+                "accel. (rad/s^2)",
+                "jerk (rad/s^3)",
+                "singular",
+                "self-coll.",
+                "env-coll.",
+                "min clearance (m)",
+            ],
         );
-        let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|");
         for robot in i.robots {
             for c in Condition::ALL {
                 let runs = select(i.exp1, robot, task, c);
@@ -349,11 +368,18 @@ pub fn write(out: &Path, i: &Inputs<'_>) -> anyhow::Result<()> {
         md,
         "The Around Table path with the table centred on it: going around now means leaving the goal by at least the table's half-width (0.15 m along u, 0.20 m along v) first, and the goal never leaves the area below the table again (its last leg moves 0.15 m along v, still under it). No escape condition is reported: a restart in the null space cannot help (the tip itself is blocked, not the elbow), and a look-ahead over the goal's future sees it below the table to the end of the run; escaping needs a detour no per-instant objective rewards, i.e. a planner, which is what MCC is.\n"
     );
-    let _ = writeln!(
-        md,
-        "| robot | condition | pos. err (m) | rot. err (rad) | jerk (rad/s^3) | env-coll. | mean pos. err after 4.5 s (m) |"
+    table_header(
+        &mut md,
+        &[
+            "robot",
+            "condition",
+            "pos. err (m)",
+            "rot. err (rad)",
+            "jerk (rad/s^3)",
+            "env-coll.",
+            "mean pos. err after 4.5 s (m)",
+        ],
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|");
     for robot in i.robots {
         for c in [Condition::Cik, Condition::Mcc] {
             let runs = select(i.exp2, robot, "table-centre", c);
@@ -445,11 +471,19 @@ pub fn write(out: &Path, i: &Inputs<'_>) -> anyhow::Result<()> {
     // Replays.
     if !i.replays.is_empty() {
         let _ = writeln!(md, "## Animation replays (no obstacles)\n");
-        let _ = writeln!(
-            md,
-            "| file | robot | condition | pos. err (m) | rot. err (rad) | jerk (rad/s^3) | singular | self-coll. |"
+        table_header(
+            &mut md,
+            &[
+                "file",
+                "robot",
+                "condition",
+                "pos. err (m)",
+                "rot. err (rad)",
+                "jerk (rad/s^3)",
+                "singular",
+                "self-coll.",
+            ],
         );
-        let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
         for r in i.replays {
             let m = &r.measures;
             let _ = writeln!(
@@ -474,11 +508,19 @@ pub fn write(out: &Path, i: &Inputs<'_>) -> anyhow::Result<()> {
         md,
         "One thread, the fast lissajous path (period 400 solves), CIK. The paper reports about 500 us per solve with 4 spheres and 16 ms with 100 bunnies (Ryzen 7 2700X); the original code measured on this machine class: 1020 us median on UR5 spheres4 (BENCH.md).\n"
     );
-    let _ = writeln!(
-        md,
-        "| robot | scene | obstacles | solve median (us) | p99 (us) | env-coll. | hull build per cloud (ms) | mean pos. err (m) |"
+    table_header(
+        &mut md,
+        &[
+            "robot",
+            "scene",
+            "obstacles",
+            "solve median (us)",
+            "p99 (us)",
+            "env-coll.",
+            "hull build per cloud (ms)",
+            "mean pos. err (m)",
+        ],
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|");
     for v in i.exp4 {
         let _ = writeln!(
             md,
@@ -510,4 +552,10 @@ pub fn write(out: &Path, i: &Inputs<'_>) -> anyhow::Result<()> {
         let _ = writeln!(md, "- {n}");
     }
     std::fs::write(out.join("REPORT.md"), md).context("writing REPORT.md")
+}
+
+/// Writes a Markdown table's header row and its separator row for `columns`.
+fn table_header(md: &mut String, columns: &[&str]) {
+    let _ = writeln!(md, "| {} |", columns.join(" | "));
+    let _ = writeln!(md, "|{}", "---|".repeat(columns.len()));
 }
