@@ -15,11 +15,15 @@ use crate::stats::{Summary, cpu_model, percentile as pct};
 /// When in its period the client sends each goal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Phase {
-    /// Strictly periodic.
+    /// Strictly periodic, on a grid of CLOCK_MONOTONIC at `--offset-us` into every period.
     Fixed,
     /// A uniform offset in the first half of every period.
     Random,
 }
+
+/// The span after a goal is sent that the choice of `--offset-us` keeps clear of the machine's
+/// recurring gaps: the round trip and a margin (us).
+const ROUND_TRIP_WINDOW_US: f64 = 100.0;
 
 /// Arguments of `cik-bench ipc`.
 #[derive(Debug, clap::Args)]
@@ -36,12 +40,19 @@ pub struct IpcArgs {
     /// How service and client wait: event (sleep on iceoryx2 events) or busy-poll (both spin).
     #[arg(long, default_value = "event")]
     wait: String,
-    /// When in its period each goal is sent: `fixed` (strictly periodic, as a controller's
-    /// loop: locked to whatever phase against the kernel's tick the run started at) or
-    /// `random` (a uniform offset in the first half of every period: the run samples every
-    /// phase, so a goal now and then meets the tick, about 30 us on both cores of this VM).
+    /// When in its period each goal is sent: `fixed` (strictly periodic on a grid of
+    /// CLOCK_MONOTONIC, as a controller's loop; after a stall it skips the slots it missed
+    /// and stays on the grid) or `random` (a uniform offset in the first half of every
+    /// period: the run samples every phase, so a goal now and then meets the kernel's tick,
+    /// about 30 us on both cores at once of this VM).
     #[arg(long, value_enum, default_value_t = Phase::Fixed)]
     phase: Phase,
+    /// With `--phase fixed`: how far into every period each goal is sent (us). Default: the
+    /// offset at which the jitter measured before the run put the fewest gaps into the
+    /// round trip's window, i.e. a loop placed away from the tick, as one tunes a controller
+    /// on a kernel without nohz_full.
+    #[arg(long)]
+    offset_us: Option<f64>,
     /// Also write every measured round trip to this CSV file (CLOCK_MONOTONIC ns: sent,
     /// read by the service, published, received; and the solve time).
     #[arg(long)]
@@ -66,24 +77,60 @@ pub fn run(args: &IpcArgs) -> anyhow::Result<()> {
         // refuses a spinning SCHED_FIFO thread).
         service_args.extend(["--rt-priority", "20"]);
     }
-    // The machine's own gaps first, with nothing else running: the floor under the tail.
-    let jitter = crate::jitter::measure(&crate::jitter::JitterArgs::both_cores(2.0));
+    if !(args.rate_hz.is_finite() && args.rate_hz > 0.0) {
+        bail!("--rate-hz must be > 0");
+    }
+    let period_ns = (1e9 / args.rate_hz) as u64;
+    if let Some(o) = args.offset_us
+        && !(o.is_finite() && o >= 0.0 && o * 1e3 < period_ns as f64)
+    {
+        bail!(
+            "--offset-us must lie in [0, the period) = [0, {} us)",
+            period_ns / 1000
+        );
+    }
+    // The machine's own gaps first, with nothing else running: the floor under the tail, and
+    // the phase at which they recur.
+    let jitter_args = crate::jitter::JitterArgs::both_cores(2.0);
+    let gaps = crate::jitter::record(&jitter_args);
+    let mut jitter = crate::jitter::report(&jitter_args, &gaps);
+    let window_ns = (ROUND_TRIP_WINDOW_US * 1e3) as u64;
+    let quiet = crate::jitter::quiet_phase(&gaps, 2.0, period_ns, window_ns, jitter_args.gap_us);
+    jitter["phase"] = quiet.json();
+    let offset_ns = match (args.phase, args.offset_us) {
+        (Phase::Fixed, Some(o)) => (o * 1e3) as u64,
+        (Phase::Fixed, None) => quiet.quietest_offset_ns,
+        (Phase::Random, _) => 0,
+    };
     let service = Service::start(args.service.as_ref(), "ipc", &service_args)?;
-    let mut out = measure(args, &service, busy)?;
+    let mut out = measure(args, &service, busy, period_ns, offset_ns)?;
     out["machine_jitter"] = jitter;
+    if args.phase == Phase::Fixed {
+        out["offset_us"] = json!(offset_ns as f64 * 1e-3);
+        out["offset_from"] = json!(if args.offset_us.is_some() {
+            "--offset-us"
+        } else {
+            "quietest phase of the jitter measured before the run"
+        });
+    }
     drop(service);
     println!("{}", serde_json::to_string_pretty(&out)?);
     Ok(())
 }
 
-fn measure(args: &IpcArgs, service: &Service, busy: bool) -> anyhow::Result<serde_json::Value> {
+fn measure(
+    args: &IpcArgs,
+    service: &Service,
+    busy: bool,
+    period_ns: u64,
+    offset_ns: u64,
+) -> anyhow::Result<serde_json::Value> {
     let mut client = service.connect()?;
     if busy {
         client.set_spin(Duration::from_secs(1));
     }
     // Keep this process off the service's core.
     pin_to(0);
-    let period = Duration::from_secs_f64(1.0 / args.rate_hz);
     let warmup = 200usize;
     let total = (args.seconds * args.rate_hz) as usize + warmup;
     let mut e2e_us = Vec::with_capacity(total);
@@ -108,19 +155,27 @@ fn measure(args: &IpcArgs, service: &Service, busy: bool) -> anyhow::Result<serd
         None => None,
     };
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-    let mut slot = Instant::now();
-    for k in 0..total {
-        let send_at = if args.phase == Phase::Random {
-            slot + period.mul_f64(rng.random_range(0.0..0.5))
-        } else {
+    // The first slot of the grid (`offset_ns` into every period) after `after_ns`.
+    let next_slot = |after_ns: u64| {
+        let slot = after_ns / period_ns * period_ns + offset_ns;
+        if slot > after_ns {
             slot
+        } else {
+            slot + period_ns
+        }
+    };
+    let mut slot = next_slot(monotonic_ns() + period_ns);
+    for k in 0..total {
+        let send_at = match args.phase {
+            Phase::Random => slot + (period_ns as f64 * rng.random_range(0.0..0.5)) as u64,
+            Phase::Fixed => slot,
         };
         if busy {
-            while Instant::now() < send_at {
+            while monotonic_ns() < send_at {
                 std::hint::spin_loop();
             }
-        } else if let Some(wait) = send_at.checked_duration_since(Instant::now()) {
-            std::thread::sleep(wait);
+        } else if let Some(wait) = send_at.checked_sub(monotonic_ns()) {
+            std::thread::sleep(Duration::from_nanos(wait));
         }
         let x = 0.03 * (k as f64 * 0.005).sin();
         let t0 = Instant::now();
@@ -147,10 +202,13 @@ fn measure(args: &IpcArgs, service: &Service, busy: bool) -> anyhow::Result<serd
             }
             Err(_) => timeouts += 1,
         }
-        slot += period;
-        // Behind (a stall longer than a period): start again from now rather than send the
-        // missed goals in a burst.
-        slot = slot.max(Instant::now());
+        slot += period_ns;
+        // Behind (a stall longer than a period): skip the missed slots rather than send
+        // their goals in a burst, and stay on the grid.
+        let now = monotonic_ns();
+        if slot <= now {
+            slot = next_slot(now);
+        }
     }
     if let Some(mut f) = samples {
         f.flush()?;

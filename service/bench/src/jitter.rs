@@ -1,9 +1,8 @@
 //! `cik-bench jitter`: how much this machine takes a core away from a spinning thread (steal,
 //! interrupts, other tasks), the floor under any end-to-end latency tail measured on it.
 
-use std::time::{Duration, Instant};
-
 use anyhow::bail;
+use cik_client::monotonic_ns;
 use serde_json::json;
 
 use crate::spawn::pin_to;
@@ -24,7 +23,12 @@ pub struct JitterArgs {
     window_us: f64,
     /// The gap length that matters (us).
     #[arg(long, default_value_t = 20.0)]
-    gap_us: f64,
+    pub(crate) gap_us: f64,
+    /// Period of the loop you will run (us): the gaps are also folded onto it, to find where
+    /// in each period a window of `--window-us` meets the fewest of them (a periodic loop
+    /// placed there steps around the kernel tick, whose gaps recur at one phase).
+    #[arg(long, default_value_t = 1000.0)]
+    period_us: f64,
     /// Print JSON (the only format).
     #[arg(long)]
     json: bool,
@@ -33,19 +37,31 @@ pub struct JitterArgs {
 /// Gap thresholds (us) counted per core.
 const THRESHOLDS_US: [f64; 6] = [10.0, 20.0, 50.0, 100.0, 200.0, 1000.0];
 
-/// Spins on `cpu` for `seconds`, returning every gap (us) longer than `min_us` between two
-/// consecutive reads of the clock, with the time (s) it began.
-fn spin(cpu: usize, seconds: f64, min_us: f64) -> Vec<(f64, f64)> {
+/// A stretch of time in which a spinning thread did not run.
+#[derive(Debug, Clone, Copy)]
+pub struct Gap {
+    /// When it began (CLOCK_MONOTONIC, ns): the last clock read before it.
+    pub start_ns: u64,
+    /// How long it lasted (us).
+    pub len_us: f64,
+}
+
+/// Spins on `cpu` for `seconds`, returning every gap longer than `min_us` between two
+/// consecutive reads of the clock.
+fn spin(cpu: usize, seconds: f64, min_us: f64) -> Vec<Gap> {
     pin_to(cpu);
-    let started = Instant::now();
-    let end = Duration::from_secs_f64(seconds);
+    let started = monotonic_ns();
+    let end = started + (seconds * 1e9) as u64;
+    let min_ns = (min_us * 1e3) as u64;
     let mut gaps = Vec::new();
-    let mut last = Duration::ZERO;
+    let mut last = started;
     loop {
-        let now = started.elapsed();
-        let gap_us = (now - last).as_secs_f64() * 1e6;
-        if gap_us > min_us {
-            gaps.push((last.as_secs_f64(), gap_us));
+        let now = monotonic_ns();
+        if now - last > min_ns {
+            gaps.push(Gap {
+                start_ns: last,
+                len_us: (now - last) as f64 * 1e-3,
+            });
         }
         last = now;
         if now >= end {
@@ -55,12 +71,112 @@ fn spin(cpu: usize, seconds: f64, min_us: f64) -> Vec<(f64, f64)> {
 }
 
 pub fn run(args: &JitterArgs) -> anyhow::Result<()> {
-    if args.cpus.is_empty() || args.seconds.is_nan() || args.seconds <= 0.0 {
-        bail!("need at least one --cpus entry and --seconds > 0");
+    let positive = |v: f64| v.is_finite() && v > 0.0;
+    if args.cpus.is_empty() || !positive(args.seconds) || !positive(args.period_us) {
+        bail!("need at least one --cpus entry, --seconds > 0 and --period-us > 0");
     }
-    let out = measure(args);
+    let gaps = record(args);
+    let mut out = report(args, &gaps);
+    let period_ns = (args.period_us * 1e3) as u64;
+    let window_ns = (args.window_us * 1e3) as u64;
+    out["phase"] = quiet_phase(&gaps, args.seconds, period_ns, window_ns, args.gap_us).json();
     println!("{}", serde_json::to_string_pretty(&out)?);
     Ok(())
+}
+
+/// Where in a loop's period the machine's gaps fall.
+#[derive(Debug, Clone, Copy)]
+pub struct QuietPhase {
+    /// The loop's period (ns).
+    pub period_ns: u64,
+    /// The window that should stay clear (ns).
+    pub window_ns: u64,
+    /// The offset into the period at which a window meets the fewest gaps (ns).
+    pub quietest_offset_ns: u64,
+    /// Gaps per second meeting a window placed there.
+    pub quietest_per_s: f64,
+    /// The offset at which a window meets the most (ns).
+    pub busiest_offset_ns: u64,
+    /// Gaps per second meeting a window placed there.
+    pub busiest_per_s: f64,
+}
+
+/// Width of the offsets [`quiet_phase`] tries (ns).
+const PHASE_BIN_NS: u64 = 10_000;
+
+/// Folds every gap longer than `gap_us` (on any core) onto a period of `period_ns` and finds
+/// the offsets at which a window of `window_ns` meets the fewest and the most of them. Among
+/// equally quiet offsets it takes the middle of the longest run, the one furthest from a gap.
+pub fn quiet_phase(
+    per_core: &[Vec<Gap>],
+    seconds: f64,
+    period_ns: u64,
+    window_ns: u64,
+    gap_us: f64,
+) -> QuietPhase {
+    let period_ns = period_ns.max(PHASE_BIN_NS);
+    let bins = (period_ns / PHASE_BIN_NS) as usize;
+    let mut hits = vec![0u32; bins];
+    for g in per_core.iter().flatten().filter(|g| g.len_us > gap_us) {
+        // A window starting at `o` meets the gap if o lies in [start - window, end].
+        let from = g.start_ns.saturating_sub(window_ns);
+        let span = window_ns + (g.len_us * 1e3) as u64;
+        if span >= period_ns {
+            hits.iter_mut().for_each(|h| *h += 1);
+            continue;
+        }
+        let first = ((from % period_ns) / PHASE_BIN_NS) as usize;
+        let count = (span / PHASE_BIN_NS) as usize + 1;
+        for k in 0..count.min(bins) {
+            hits[(first + k) % bins] += 1;
+        }
+    }
+    let min = hits.iter().copied().min().unwrap_or(0);
+    let (busiest, max) = hits
+        .iter()
+        .copied()
+        .enumerate()
+        .max_by_key(|&(_, h)| h)
+        .unwrap_or((0, 0));
+    // The longest circular run of bins at the minimum.
+    let (mut best_start, mut best_len, mut run_start, mut run_len) = (0, 0, 0, 0);
+    for k in 0..2 * bins {
+        if hits[k % bins] == min {
+            if run_len == 0 {
+                run_start = k;
+            }
+            run_len += 1;
+            if run_len > best_len && run_len <= bins {
+                (best_start, best_len) = (run_start, run_len);
+            }
+        } else {
+            run_len = 0;
+        }
+    }
+    let middle = (best_start + best_len / 2) % bins;
+    let bin_centre = |b: usize| b as u64 * PHASE_BIN_NS + PHASE_BIN_NS / 2;
+    QuietPhase {
+        period_ns,
+        window_ns,
+        quietest_offset_ns: bin_centre(middle),
+        quietest_per_s: f64::from(min) / seconds,
+        busiest_offset_ns: bin_centre(busiest),
+        busiest_per_s: f64::from(max) / seconds,
+    }
+}
+
+impl QuietPhase {
+    /// The JSON record.
+    pub fn json(&self) -> serde_json::Value {
+        json!({
+            "period_us": self.period_ns as f64 * 1e-3,
+            "window_us": self.window_ns as f64 * 1e-3,
+            "quietest_offset_us": self.quietest_offset_ns as f64 * 1e-3,
+            "gaps_per_s_in_window_at_quietest": self.quietest_per_s,
+            "busiest_offset_us": self.busiest_offset_ns as f64 * 1e-3,
+            "gaps_per_s_in_window_at_busiest": self.busiest_per_s,
+        })
+    }
 }
 
 impl JitterArgs {
@@ -71,15 +187,16 @@ impl JitterArgs {
             seconds,
             window_us: 25.0,
             gap_us: 20.0,
+            period_us: 1000.0,
             json: true,
         }
     }
 }
 
-/// Measures and returns the JSON record.
-pub fn measure(args: &JitterArgs) -> serde_json::Value {
+/// Spins on every core of `args` at once and returns each core's gaps.
+pub fn record(args: &JitterArgs) -> Vec<Vec<Gap>> {
     let min_us = THRESHOLDS_US[0].min(args.gap_us);
-    let per_core: Vec<Vec<(f64, f64)>> = std::thread::scope(|s| {
+    std::thread::scope(|s| {
         let handles: Vec<_> = args
             .cpus
             .iter()
@@ -89,13 +206,20 @@ pub fn measure(args: &JitterArgs) -> serde_json::Value {
             .into_iter()
             .map(|h| h.join().unwrap_or_default())
             .collect()
-    });
+    })
+}
+
+/// The JSON record of `per_core` (as [`record`] returns it for `args`).
+pub fn report(args: &JitterArgs, per_core: &[Vec<Gap>]) -> serde_json::Value {
     // A window of `window_us` is hit if a gap > gap_us on any measured core overlaps it.
     let mut hit_s: Vec<(f64, f64)> = per_core
         .iter()
         .flatten()
-        .filter(|(_, g)| *g > args.gap_us)
-        .map(|(t, g)| (*t - args.window_us * 1e-6, *t + g * 1e-6))
+        .filter(|g| g.len_us > args.gap_us)
+        .map(|g| {
+            let t = g.start_ns as f64 * 1e-9;
+            (t - args.window_us * 1e-6, t + g.len_us * 1e-6)
+        })
         .collect();
     hit_s.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut covered = 0.0;
@@ -116,18 +240,18 @@ pub fn measure(args: &JitterArgs) -> serde_json::Value {
     let cores: Vec<_> = args
         .cpus
         .iter()
-        .zip(&per_core)
+        .zip(per_core)
         .map(|(cpu, gaps)| {
             let per_s: Vec<_> = THRESHOLDS_US
                 .iter()
                 .map(|t| {
                     json!({
                         "gap_over_us": t,
-                        "per_second": gaps.iter().filter(|(_, g)| g > t).count() as f64 / args.seconds,
+                        "per_second": gaps.iter().filter(|g| g.len_us > *t).count() as f64 / args.seconds,
                     })
                 })
                 .collect();
-            let max = gaps.iter().map(|g| g.1).fold(0.0f64, f64::max);
+            let max = gaps.iter().map(|g| g.len_us).fold(0.0f64, f64::max);
             json!({"cpu": cpu, "gaps": per_s, "max_gap_us": max})
         })
         .collect();
@@ -139,4 +263,50 @@ pub fn measure(args: &JitterArgs) -> serde_json::Value {
         "windows_hit_fraction": (covered / args.seconds).min(1.0),
         "cpu": cpu_model(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Gaps recurring every period at `phase_us`, `len_us` long, over `periods` periods.
+    fn recurring(phase_us: u64, len_us: f64, periods: u64) -> Vec<Gap> {
+        (0..periods)
+            .map(|k| Gap {
+                start_ns: 1_000_000_000_000 + k * 1_000_000 + phase_us * 1000,
+                len_us,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_quietest_offset_is_the_middle_of_the_longest_clear_stretch() {
+        // 1 ms period, a 30 us gap at 950 us (one core) and at 300 us (the other): windows of
+        // 100 us starting in [200, 330] or [850, 980] meet one (give or take a 10 us bin); [330, 850] is the longest
+        // clear stretch.
+        let gaps = vec![recurring(950, 30.0, 1000), recurring(300, 30.0, 1000)];
+        let q = quiet_phase(&gaps, 1.0, 1_000_000, 100_000, 20.0);
+        let quiet_us = q.quietest_offset_ns / 1000;
+        assert!((570..=610).contains(&quiet_us), "quietest at {quiet_us} us");
+        assert_eq!(q.quietest_per_s, 0.0);
+        let busy_us = q.busiest_offset_ns / 1000;
+        assert!(
+            (200..=340).contains(&busy_us) || (850..=990).contains(&busy_us),
+            "busiest at {busy_us} us"
+        );
+        assert_eq!(q.busiest_per_s, 1000.0);
+    }
+
+    #[test]
+    fn short_gaps_and_gaps_longer_than_the_period_are_handled() {
+        // Gaps under the threshold do not count; one longer than the period meets every offset.
+        let mut gaps = vec![recurring(500, 5.0, 100)];
+        gaps[0].push(Gap {
+            start_ns: 7_000_000_123,
+            len_us: 3000.0,
+        });
+        let q = quiet_phase(&gaps, 1.0, 1_000_000, 100_000, 20.0);
+        assert_eq!(q.quietest_per_s, 1.0);
+        assert_eq!(q.busiest_per_s, 1.0);
+    }
 }
