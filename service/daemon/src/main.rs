@@ -36,6 +36,22 @@ enum WaitKind {
     BusyPoll,
 }
 
+/// The `--cpu-latency-us` request: a bound in microseconds, or none.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct CpuLatency(Option<u32>);
+
+fn parse_cpu_latency(s: &str) -> Result<CpuLatency, String> {
+    if s == "off" {
+        return Ok(CpuLatency(None));
+    }
+    match s.parse::<u32>() {
+        Ok(us) if us <= 1_000_000 => Ok(CpuLatency(Some(us))),
+        _ => Err(format!(
+            "expected microseconds from 0 to 1000000, or `off`, not `{s}`"
+        )),
+    }
+}
+
 /// The CollisionIK real-time solver process.
 #[derive(Debug, Parser)]
 #[command(name = "cik-service", version, args_conflicts_with_subcommands = true)]
@@ -72,6 +88,11 @@ struct Args {
     /// Do not lock the process's memory.
     #[arg(long)]
     no_mlock: bool,
+    /// CPU wake-up latency to ask the kernel for while the service runs (us, PM QoS through
+    /// /dev/cpu_dma_latency; needs root), or `off`. At 0 idle cores poll instead of sleeping:
+    /// on a VM an event wake-up falls from about 100 us to about 10 us.
+    #[arg(long, default_value = "0", value_parser = parse_cpu_latency)]
+    cpu_latency_us: CpuLatency,
     /// Iteration cap per solve.
     #[arg(long)]
     max_iterations: Option<usize>,
@@ -199,6 +220,8 @@ fn main() -> anyhow::Result<()> {
     };
 
     let mut grant = rt::setup(args.cpu, args.rt_priority);
+    // Held (the file open) until the process ends.
+    let cpu_latency = rt::hold_cpu_latency_logged(args.cpu_latency_us.0);
     let mut daemon = daemon::Daemon::new(
         &robot, solver, ports, results_rx, garbage_tx, period_s, grant.fifo,
     )?;
@@ -208,7 +231,7 @@ fn main() -> anyhow::Result<()> {
     let _ = node.wait(Duration::ZERO);
     daemon.maybe_publish_status(true);
     println!(
-        "cik-service: ready: robot {} ({} dof), instance {instance}, {}, wait {:?}, pinned {}, SCHED_FIFO {}, mlock {}, stale nodes cleaned {cleaned}",
+        "cik-service: ready: robot {} ({} dof), instance {instance}, {}, wait {:?}, pinned {}, SCHED_FIFO {}, mlock {}, CPU latency {}, stale nodes cleaned {cleaned}",
         robot.config.name,
         robot.model.dof(),
         args.rate_hz
@@ -217,6 +240,11 @@ fn main() -> anyhow::Result<()> {
         grant.pinned,
         grant.fifo,
         grant.locked,
+        match (args.cpu_latency_us.0, &cpu_latency) {
+            (Some(us), Some(_)) => format!("{us} us"),
+            (Some(_), None) => "refused".to_string(),
+            (None, _) => "off".to_string(),
+        },
     );
     use std::io::Write;
     let _ = std::io::stdout().flush();

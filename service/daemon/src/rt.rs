@@ -1,5 +1,6 @@
-//! Real-time set-up of the solver thread: core pinning, SCHED_FIFO, locked memory, and an
-//! absolute-deadline sleep. The only unsafe code of the project lives here.
+//! Real-time set-up of the solver thread: core pinning, SCHED_FIFO, locked memory, the CPU
+//! wake-up latency request, and an absolute-deadline sleep. The only unsafe code of the project
+//! lives here.
 
 /// What the OS granted.
 #[derive(Debug, Clone, Copy, Default)]
@@ -114,6 +115,44 @@ pub fn lock_current(requested: bool) -> bool {
         Err(e) => {
             eprintln!("cik-service: mlockall refused ({e}); memory may be paged");
             false
+        }
+    }
+}
+
+/// The kernel's interface for a process-lifetime CPU wake-up latency request (PM QoS).
+pub const CPU_LATENCY_DEVICE: &str = "/dev/cpu_dma_latency";
+
+/// Asks the kernel to keep every CPU's wake-up latency within `us` for as long as the returned
+/// file stays open; the kernel drops the request when the file is closed, however the process
+/// ends (SIGKILL included), so nothing is left behind.
+///
+/// At 0 an idle CPU polls instead of entering a sleep state. On a VM a sleeping vCPU halts
+/// into the hypervisor, and waking it (a goal's event to the service, a solution's to a client)
+/// then takes the host 50-100 us; polling, about 10 us. The price: idle cores use their time
+/// polling, as under any real-time tuning that disables C-states.
+///
+/// # Errors
+/// The OS error when the device cannot be opened or written (not root, no such device).
+pub fn hold_cpu_latency(us: u32) -> std::io::Result<std::fs::File> {
+    use std::io::Write as _;
+    let value = i32::try_from(us).map_err(|_| std::io::Error::from_raw_os_error(libc::EINVAL))?;
+    let mut f = std::fs::OpenOptions::new()
+        .write(true)
+        .open(CPU_LATENCY_DEVICE)?;
+    f.write_all(&value.to_ne_bytes())?;
+    Ok(f)
+}
+
+/// [`hold_cpu_latency`] if `us` is given, logging a refusal; the request to keep open.
+pub fn hold_cpu_latency_logged(us: Option<u32>) -> Option<std::fs::File> {
+    let us = us?;
+    match hold_cpu_latency(us) {
+        Ok(f) => Some(f),
+        Err(e) => {
+            eprintln!(
+                "cik-service: CPU wake-up latency request of {us} us refused ({CPU_LATENCY_DEVICE}:                  {e}); idle cores may sleep, adding their wake-up to every event"
+            );
+            None
         }
     }
 }

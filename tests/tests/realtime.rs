@@ -1,0 +1,100 @@
+//! Real-time set-up of the real service: the CPU wake-up latency request it holds while it
+//! runs, and the set-ups it refuses with a clear message.
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+use cik_tests::{ServiceProcess, service_bin, unique_instance, with_timeout};
+
+const DEVICE: &str = "/dev/cpu_dma_latency";
+
+/// Whether process `pid` has the PM QoS device open (its request lives as long as that file).
+fn holds_latency_request(pid: u32) -> bool {
+    let Ok(fds) = std::fs::read_dir(format!("/proc/{pid}/fd")) else {
+        return false;
+    };
+    fds.flatten()
+        .any(|fd| std::fs::read_link(fd.path()).is_ok_and(|t| t == Path::new(DEVICE)))
+}
+
+/// The latency bound in force, the minimum of every request (us); `None` if unreadable.
+fn latency_in_force_us() -> Option<i32> {
+    let bytes = std::fs::read(DEVICE).ok()?;
+    Some(i32::from_ne_bytes(bytes.get(..4)?.try_into().ok()?))
+}
+
+#[test]
+fn the_service_holds_a_cpu_wakeup_latency_request_while_it_runs() {
+    with_timeout(Duration::from_secs(60), || {
+        // The request needs write access to the device (root); without it the service runs on
+        // without one, which is checked too.
+        let may_request = std::fs::OpenOptions::new().write(true).open(DEVICE).is_ok();
+        let mut service = ServiceProcess::start("pmqos", &["--robot", "ur5"]);
+        let pid = service.child.id();
+        assert_eq!(
+            holds_latency_request(pid),
+            may_request,
+            "the service should hold {DEVICE} open exactly when it may write it"
+        );
+        if may_request {
+            assert_eq!(
+                latency_in_force_us(),
+                Some(0),
+                "with the service's request of 0 us in force the bound is 0"
+            );
+        }
+        service.terminate(Duration::from_secs(1));
+
+        let service =
+            ServiceProcess::start("pmqos-off", &["--robot", "ur5", "--cpu-latency-us", "off"]);
+        assert!(
+            !holds_latency_request(service.child.id()),
+            "--cpu-latency-us off must not request anything"
+        );
+    });
+}
+
+/// Runs the service with `args` and returns its exit status and standard error.
+fn run_refused(args: &[&str]) -> (std::process::ExitStatus, String) {
+    let out = Command::new(service_bin())
+        .arg("--instance")
+        .arg(unique_instance("refused"))
+        .args(args)
+        .stdin(Stdio::null())
+        .output()
+        .expect("running cik-service");
+    (
+        out.status,
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn set_ups_that_cannot_work_are_refused_with_a_clear_message() {
+    with_timeout(Duration::from_secs(60), || {
+        // A spinning SCHED_FIFO thread is throttled by the RT scheduler and loses samples.
+        let (status, err) = run_refused(&[
+            "--robot",
+            "ur5",
+            "--wait",
+            "busy-poll",
+            "--rt-priority",
+            "20",
+        ]);
+        assert!(!status.success(), "busy-poll at SCHED_FIFO must not start");
+        assert!(
+            err.contains("--wait busy-poll with --rt-priority is refused"),
+            "unclear refusal: {err}"
+        );
+        for bad in ["-1", "1000001", "fast"] {
+            let arg = format!("--cpu-latency-us={bad}");
+            let (status, err) = run_refused(&["--robot", "ur5", &arg]);
+            assert!(!status.success(), "--cpu-latency-us {bad} must be refused");
+            assert!(
+                err.contains("expected microseconds from 0 to 1000000, or `off`"),
+                "unclear refusal of --cpu-latency-us {bad}: {err}"
+            );
+        }
+    });
+}
