@@ -77,6 +77,8 @@ pub struct ServiceProcess {
     pub child: Child,
     /// Its instance name.
     pub instance: String,
+    /// The line it printed when ready (what the OS granted it).
+    pub ready_line: String,
 }
 
 impl ServiceProcess {
@@ -119,9 +121,10 @@ impl ServiceProcess {
             }
         });
         match rx.recv_timeout(Duration::from_secs(30)) {
-            Ok(_) => Self {
+            Ok(ready_line) => Self {
                 child,
                 instance: instance.to_string(),
+                ready_line,
             },
             Err(_) => {
                 let _ = child.kill();

@@ -18,32 +18,30 @@ fn holds_latency_request(pid: u32) -> bool {
         .any(|fd| std::fs::read_link(fd.path()).is_ok_and(|t| t == Path::new(DEVICE)))
 }
 
-/// The latency bound in force, the minimum of every request (us); `None` if unreadable.
-fn latency_in_force_us() -> Option<i32> {
-    let bytes = std::fs::read(DEVICE).ok()?;
-    Some(i32::from_ne_bytes(bytes.get(..4)?.try_into().ok()?))
-}
-
 #[test]
 fn the_service_holds_a_cpu_wakeup_latency_request_while_it_runs() {
     with_timeout(Duration::from_secs(60), || {
         // The request needs write access to the device (root); without it the service runs on
-        // without one, which is checked too.
+        // and says it was refused. (The bound in force, readable from the device, is the
+        // minimum over every holder, other tests' services included: it cannot show ours.)
         let may_request = std::fs::OpenOptions::new().write(true).open(DEVICE).is_ok();
         let mut service = ServiceProcess::start("pmqos", &["--robot", "ur5"]);
-        let pid = service.child.id();
         assert_eq!(
-            holds_latency_request(pid),
+            holds_latency_request(service.child.id()),
             may_request,
             "the service should hold {DEVICE} open exactly when it may write it"
         );
-        if may_request {
-            assert_eq!(
-                latency_in_force_us(),
-                Some(0),
-                "with the service's request of 0 us in force the bound is 0"
-            );
-        }
+        // The default request is 0 us: idle cores poll.
+        let said = if may_request {
+            "CPU latency 0 us"
+        } else {
+            "CPU latency refused"
+        };
+        assert!(
+            service.ready_line.contains(said),
+            "ready line should say `{said}`: {}",
+            service.ready_line
+        );
         service.terminate(Duration::from_secs(1));
 
         let service =
@@ -51,6 +49,11 @@ fn the_service_holds_a_cpu_wakeup_latency_request_while_it_runs() {
         assert!(
             !holds_latency_request(service.child.id()),
             "--cpu-latency-us off must not request anything"
+        );
+        assert!(
+            service.ready_line.contains("CPU latency off"),
+            "{}",
+            service.ready_line
         );
     });
 }

@@ -25,6 +25,9 @@ pub enum Phase {
 /// recurring gaps: the round trip and a margin (us).
 const ROUND_TRIP_WINDOW_US: f64 = 100.0;
 
+/// Length of the jitter measurement before the run (s).
+const JITTER_S: f64 = 2.0;
+
 /// Arguments of `cik-bench ipc`.
 #[derive(Debug, clap::Args)]
 pub struct IpcArgs {
@@ -77,25 +80,33 @@ pub fn run(args: &IpcArgs) -> anyhow::Result<()> {
         // refuses a spinning SCHED_FIFO thread).
         service_args.extend(["--rt-priority", "20"]);
     }
-    if !(args.rate_hz.is_finite() && args.rate_hz > 0.0) {
-        bail!("--rate-hz must be > 0");
+    if !(args.rate_hz.is_finite() && (1.0..=20_000.0).contains(&args.rate_hz)) {
+        bail!(
+            "--rate-hz must be between 1 and 20000, got {}",
+            args.rate_hz
+        );
     }
     let period_ns = (1e9 / args.rate_hz) as u64;
-    if let Some(o) = args.offset_us
-        && !(o.is_finite() && o >= 0.0 && o * 1e3 < period_ns as f64)
-    {
-        bail!(
-            "--offset-us must lie in [0, the period) = [0, {} us)",
-            period_ns / 1000
-        );
+    match (args.phase, args.offset_us) {
+        (Phase::Random, Some(_)) => {
+            bail!("--offset-us places a fixed phase: not with --phase random")
+        }
+        (Phase::Fixed, Some(o)) if !(o.is_finite() && o >= 0.0 && o * 1e3 < period_ns as f64) => {
+            bail!(
+                "--offset-us must lie in [0, the period) = [0, {} us), got {o}",
+                period_ns as f64 * 1e-3
+            )
+        }
+        _ => {}
     }
     // The machine's own gaps first, with nothing else running: the floor under the tail, and
     // the phase at which they recur.
-    let jitter_args = crate::jitter::JitterArgs::both_cores(2.0);
+    let jitter_args = crate::jitter::JitterArgs::both_cores(JITTER_S);
     let gaps = crate::jitter::record(&jitter_args);
     let mut jitter = crate::jitter::report(&jitter_args, &gaps);
     let window_ns = (ROUND_TRIP_WINDOW_US * 1e3) as u64;
-    let quiet = crate::jitter::quiet_phase(&gaps, 2.0, period_ns, window_ns, jitter_args.gap_us);
+    let quiet =
+        crate::jitter::quiet_phase(&gaps, JITTER_S, period_ns, window_ns, jitter_args.gap_us);
     jitter["phase"] = quiet.json();
     let offset_ns = match (args.phase, args.offset_us) {
         (Phase::Fixed, Some(o)) => (o * 1e3) as u64,
@@ -105,6 +116,7 @@ pub fn run(args: &IpcArgs) -> anyhow::Result<()> {
     let service = Service::start(args.service.as_ref(), "ipc", &service_args)?;
     let mut out = measure(args, &service, busy, period_ns, offset_ns)?;
     out["machine_jitter"] = jitter;
+    out["service_ready_line"] = json!(service.ready_line());
     if args.phase == Phase::Fixed {
         out["offset_us"] = json!(offset_ns as f64 * 1e-3);
         out["offset_from"] = json!(if args.offset_us.is_some() {
@@ -142,6 +154,7 @@ fn measure(
         Vec::with_capacity(total),
         Vec::with_capacity(total),
     );
+    let mut send_late_us = Vec::with_capacity(total);
     let mut timeouts = 0usize;
     let mut samples = match &args.samples {
         Some(path) => {
@@ -170,16 +183,22 @@ fn measure(
             Phase::Random => slot + (period_ns as f64 * rng.random_range(0.0..0.5)) as u64,
             Phase::Fixed => slot,
         };
+        // Event mode spins nowhere, the client included: its sleep ends late by the timer
+        // slack and a wake-up, which `send_late_of_slot_us` reports. (Spinning the last
+        // stretch before each slot made event-mode round trips slower here, not faster.)
         if busy {
             while monotonic_ns() < send_at {
                 std::hint::spin_loop();
             }
-        } else if let Some(wait) = send_at.checked_sub(monotonic_ns()) {
-            std::thread::sleep(Duration::from_nanos(wait));
+        } else if let Some(wait_ns) = send_at.checked_sub(monotonic_ns()) {
+            std::thread::sleep(Duration::from_nanos(wait_ns));
         }
         let x = 0.03 * (k as f64 * 0.005).sin();
         let t0 = Instant::now();
         let sent_ns = monotonic_ns();
+        if k >= warmup {
+            send_late_us.push(sent_ns.saturating_sub(send_at) as f64 * 1e-3);
+        }
         let seq = client.set_goal(ChainTarget::relative([x, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]))?;
         match client.wait_for_goal(seq, Duration::from_millis(100)) {
             Ok(s) => {
@@ -238,6 +257,7 @@ fn measure(
             "service_publish_to_client_receive": parts(&mut to_client_us),
         },
         "solve_us": {"p50": pct(&solve_us, 0.5), "p99": pct(&solve_us, 0.99), "p999": pct(&solve_us, 0.999), "max": solve_us.last().copied().unwrap_or(0.0)},
+        "send_late_of_slot_us": parts(&mut send_late_us),
         "timeouts": timeouts,
         "service": {
             "goals_received": status.goals_received,

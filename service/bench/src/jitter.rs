@@ -1,5 +1,6 @@
 //! `cik-bench jitter`: how much this machine takes a core away from a spinning thread (steal,
-//! interrupts, other tasks), the floor under any end-to-end latency tail measured on it.
+//! interrupts, other tasks), the floor under any end-to-end latency tail measured on it, and
+//! where in a periodic loop's period those gaps recur.
 
 use anyhow::bail;
 use cik_client::monotonic_ns;
@@ -72,8 +73,23 @@ fn spin(cpu: usize, seconds: f64, min_us: f64) -> Vec<Gap> {
 
 pub fn run(args: &JitterArgs) -> anyhow::Result<()> {
     let positive = |v: f64| v.is_finite() && v > 0.0;
-    if args.cpus.is_empty() || !positive(args.seconds) || !positive(args.period_us) {
-        bail!("need at least one --cpus entry, --seconds > 0 and --period-us > 0");
+    if args.cpus.is_empty() {
+        bail!("need at least one --cpus entry");
+    }
+    for (name, v) in [
+        ("--seconds", args.seconds),
+        ("--window-us", args.window_us),
+        ("--gap-us", args.gap_us),
+    ] {
+        if !positive(v) {
+            bail!("{name} must be > 0, got {v}");
+        }
+    }
+    if !(args.period_us.is_finite() && (10.0..=1e6).contains(&args.period_us)) {
+        bail!(
+            "--period-us must be between 10 and 1000000, got {}",
+            args.period_us
+        );
     }
     let gaps = record(args);
     let mut out = report(args, &gaps);
@@ -107,6 +123,7 @@ const PHASE_BIN_NS: u64 = 10_000;
 /// Folds every gap longer than `gap_us` (on any core) onto a period of `period_ns` and finds
 /// the offsets at which a window of `window_ns` meets the fewest and the most of them. Among
 /// equally quiet offsets it takes the middle of the longest run, the one furthest from a gap.
+/// Offsets are tried in bins of 10 us (the last one shorter when the period is not a multiple).
 pub fn quiet_phase(
     per_core: &[Vec<Gap>],
     seconds: f64,
@@ -115,18 +132,24 @@ pub fn quiet_phase(
     gap_us: f64,
 ) -> QuietPhase {
     let period_ns = period_ns.max(PHASE_BIN_NS);
-    let bins = (period_ns / PHASE_BIN_NS) as usize;
+    let bins = period_ns.div_ceil(PHASE_BIN_NS) as usize;
+    let bin_of = |phase_ns: u64| (phase_ns / PHASE_BIN_NS) as usize;
     let mut hits = vec![0u32; bins];
     for g in per_core.iter().flatten().filter(|g| g.len_us > gap_us) {
-        // A window starting at `o` meets the gap if o lies in [start - window, end].
-        let from = g.start_ns.saturating_sub(window_ns);
-        let span = window_ns + (g.len_us * 1e3) as u64;
-        if span >= period_ns {
+        // A window starting at `o` meets the gap if o lies in [start - window, end]: fold that
+        // interval onto the period and mark every bin it touches.
+        let span_ns = window_ns + (g.len_us * 1e3) as u64;
+        if span_ns >= period_ns {
             hits.iter_mut().for_each(|h| *h += 1);
             continue;
         }
-        let first = ((from % period_ns) / PHASE_BIN_NS) as usize;
-        let count = (span / PHASE_BIN_NS) as usize + 1;
+        let from_ns = (g.start_ns % period_ns + period_ns - window_ns % period_ns) % period_ns;
+        let (first, last) = (bin_of(from_ns), bin_of((from_ns + span_ns) % period_ns));
+        let count = if from_ns + span_ns < period_ns {
+            last - first + 1
+        } else {
+            bins - first + last + 1
+        };
         for k in 0..count.min(bins) {
             hits[(first + k) % bins] += 1;
         }
@@ -153,14 +176,14 @@ pub fn quiet_phase(
             run_len = 0;
         }
     }
-    let middle = (best_start + best_len / 2) % bins;
-    let bin_centre = |b: usize| b as u64 * PHASE_BIN_NS + PHASE_BIN_NS / 2;
+    let run_middle_ns = best_start as u64 * PHASE_BIN_NS + best_len as u64 * PHASE_BIN_NS / 2;
+    let bin_centre_ns = |b: usize| (b as u64 * PHASE_BIN_NS + PHASE_BIN_NS / 2).min(period_ns - 1);
     QuietPhase {
         period_ns,
         window_ns,
-        quietest_offset_ns: bin_centre(middle),
+        quietest_offset_ns: run_middle_ns % period_ns,
         quietest_per_s: f64::from(min) / seconds,
-        busiest_offset_ns: bin_centre(busiest),
+        busiest_offset_ns: bin_centre_ns(busiest),
         busiest_per_s: f64::from(max) / seconds,
     }
 }
@@ -295,6 +318,31 @@ mod tests {
             "busiest at {busy_us} us"
         );
         assert_eq!(q.busiest_per_s, 1000.0);
+    }
+
+    #[test]
+    fn gaps_folded_across_the_end_of_a_period_that_is_no_multiple_of_a_bin() {
+        // 1505 us period (the last bin 5 us long); a 30 us gap every period at 1500 us: windows
+        // starting in [1400, 1505) or [0, 25] meet it, so the clear stretch is (25, 1400).
+        let period_ns = 1_505_000;
+        let gaps = vec![
+            (0..1000)
+                .map(|k| Gap {
+                    start_ns: 1_000_000_000_000 - 1_000_000_000_000 % period_ns
+                        + k * period_ns
+                        + 1_500_000,
+                    len_us: 30.0,
+                })
+                .collect::<Vec<_>>(),
+        ];
+        let q = quiet_phase(&gaps, 1.0, period_ns, 100_000, 20.0);
+        let quiet_us = q.quietest_offset_ns / 1000;
+        assert!((690..=735).contains(&quiet_us), "quietest at {quiet_us} us");
+        assert_eq!(q.quietest_per_s, 0.0);
+        let busy_us = q.busiest_offset_ns / 1000;
+        assert!(busy_us >= 1390 || busy_us <= 35, "busiest at {busy_us} us");
+        assert_eq!(q.busiest_per_s, 1000.0);
+        assert!(q.busiest_offset_ns < period_ns);
     }
 
     #[test]

@@ -1,5 +1,6 @@
 //! Starting the real `cik-service` for a benchmark and connecting a client to it.
 
+use std::io::{BufRead as _, BufReader};
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -12,6 +13,9 @@ use cik_client::Client;
 pub struct Service {
     pub child: Child,
     pub instance: String,
+    /// Its `ready` line (what the OS granted: pinning, SCHED_FIFO, mlock, CPU latency), once
+    /// printed.
+    ready: std::sync::mpsc::Receiver<String>,
 }
 
 impl Service {
@@ -22,13 +26,33 @@ impl Service {
             None => std::env::current_exe()?.with_file_name("cik-service"),
         };
         let instance = format!("bench-{tag}-{}", std::process::id());
-        let child = Command::new(&exe)
+        let mut child = Command::new(&exe)
             .args(["--instance", &instance])
             .args(args)
-            .stdout(Stdio::null())
+            .stdout(Stdio::piped())
             .spawn()
             .with_context(|| format!("starting {}", exe.display()))?;
-        Ok(Self { child, instance })
+        let (tx, ready) = std::sync::mpsc::channel();
+        if let Some(out) = child.stdout.take() {
+            // Reads to the end, so that the service never blocks on a full pipe.
+            std::thread::spawn(move || {
+                for line in BufReader::new(out).lines().map_while(Result::ok) {
+                    if line.starts_with("cik-service: ready") {
+                        let _ = tx.send(line);
+                    }
+                }
+            });
+        }
+        Ok(Self {
+            child,
+            instance,
+            ready,
+        })
+    }
+
+    /// The service's `ready` line, if it has printed it (it has once a client connected).
+    pub fn ready_line(&self) -> Option<String> {
+        self.ready.recv_timeout(Duration::from_secs(1)).ok()
     }
 
     /// Connects, retrying while the service comes up (at most 20 s).

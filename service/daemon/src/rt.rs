@@ -128,7 +128,7 @@ pub const CPU_LATENCY_DEVICE: &str = "/dev/cpu_dma_latency";
 ///
 /// At 0 an idle CPU polls instead of entering a sleep state. On a VM a sleeping vCPU halts
 /// into the hypervisor, and waking it (a goal's event to the service, a solution's to a client)
-/// then takes the host 50-100 us; polling, about 10 us. The price: idle cores use their time
+/// then takes the host 60-100 us; polling, about 10 us. The price: idle cores use their time
 /// polling, as under any real-time tuning that disables C-states.
 ///
 /// # Errors
@@ -150,7 +150,8 @@ pub fn hold_cpu_latency_logged(us: Option<u32>) -> Option<std::fs::File> {
         Ok(f) => Some(f),
         Err(e) => {
             eprintln!(
-                "cik-service: CPU wake-up latency request of {us} us refused ({CPU_LATENCY_DEVICE}:                  {e}); idle cores may sleep, adding their wake-up to every event"
+                "cik-service: CPU wake-up latency request of {us} us refused ({CPU_LATENCY_DEVICE}: {e}); \
+                 idle cores may sleep, adding their wake-up to every event"
             );
             None
         }
