@@ -1,7 +1,7 @@
 //! Python bindings of the CollisionIK client: converts types and errors, nothing else.
 //!
-//! Exports, all in one place (see `_native.pyi`): `Client`, `Solution`, `RobotInfo`,
-//! `SCHEMA_VERSION`, `MAX_CHAINS`, `topic`, and the exceptions `CikError`, `ConnectError`,
+//! Exports, all in one place (see `_native.pyi`): `Client`, `Solution`, `RobotInfo`, `Pacer`,
+//! `Tick`, `SCHEMA_VERSION`, `MAX_CHAINS`, `topic`, and the exceptions `CikError`, `ConnectError`,
 //! `ServiceAbsentError`, `SchemaMismatchError`, `GoalError`, `ObstacleError`,
 //! `WaitTimeoutError`, `DisconnectedError`.
 
@@ -9,7 +9,8 @@ use std::time::Duration;
 
 use cik_client::{
     ChainTarget, Client as RustClient, ConnectError as RConnect, GoalError as RGoal, GoalOptions,
-    ModeMsg, ObstacleError as RObstacle, PoseMsg, ServiceKind, ServiceName, WaitError as RWait,
+    ModeMsg, ObstacleError as RObstacle, Pacer as RustPacer, PoseMsg, ServiceKind, ServiceName,
+    WaitError as RWait,
 };
 use numpy::{PyArray1, PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyException, PyValueError};
@@ -592,6 +593,108 @@ impl Client {
     }
 }
 
+/// A controller's periodic loop on a grid of CLOCK_MONOTONIC: slot ``k`` is at
+/// ``k / rate_hz + offset_s``. A slot that has passed when ``sleep`` or ``spin`` is called is
+/// skipped and counted, never served late. ``cik-bench jitter --period-us P --window-us W``
+/// tells which offset keeps the loop clear of the machine's periodic gaps (the kernel tick).
+#[pyclass(module = "collisionik._native")]
+struct Pacer {
+    inner: RustPacer,
+}
+
+/// One turn of a ``Pacer``.
+#[pyclass(frozen, module = "collisionik._native")]
+#[derive(Debug, Clone, Copy)]
+struct Tick {
+    /// The slot this turn is for (CLOCK_MONOTONIC, ns).
+    #[pyo3(get)]
+    slot_ns: u64,
+    /// How long after the slot control came back (ns).
+    #[pyo3(get)]
+    late_ns: u64,
+    /// Slots skipped just before this one because the loop was behind them.
+    #[pyo3(get)]
+    skipped: u64,
+}
+
+impl From<cik_client::Tick> for Tick {
+    fn from(t: cik_client::Tick) -> Self {
+        Self {
+            slot_ns: t.slot_ns,
+            late_ns: t.late_ns,
+            skipped: t.skipped,
+        }
+    }
+}
+
+#[pymethods]
+impl Tick {
+    fn __repr__(&self) -> String {
+        format!(
+            "Tick(slot_ns={}, late_ns={}, skipped={})",
+            self.slot_ns, self.late_ns, self.skipped
+        )
+    }
+}
+
+#[pymethods]
+impl Pacer {
+    /// A loop at ``rate_hz``, ``offset_s`` past every multiple of its period.
+    ///
+    /// Raises ValueError for a rate outside 0.001-100000 Hz or an offset outside the period.
+    #[new]
+    #[pyo3(signature = (rate_hz, offset_s = 0.0))]
+    fn new(rate_hz: f64, offset_s: f64) -> PyResult<Self> {
+        let offset = Duration::try_from_secs_f64(offset_s).map_err(|_| {
+            PyValueError::new_err(format!(
+                "offset_s must be a non-negative number of seconds, got {offset_s}"
+            ))
+        })?;
+        let inner =
+            RustPacer::new(rate_hz, offset).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(Self { inner })
+    }
+
+    /// Sleeps (without the GIL) until the next slot; ends late by the timer slack and a
+    /// wake-up.
+    fn sleep(&mut self, py: Python<'_>) -> Tick {
+        let p = &mut self.inner;
+        py.detach(|| p.sleep()).into()
+    }
+
+    /// Spins (without the GIL) until the next slot: on time, one core busy.
+    fn spin(&mut self, py: Python<'_>) -> Tick {
+        let p = &mut self.inner;
+        py.detach(|| p.spin()).into()
+    }
+
+    /// The period (s).
+    #[getter]
+    fn period_s(&self) -> f64 {
+        self.inner.period().as_secs_f64()
+    }
+
+    /// The offset into every period (s).
+    #[getter]
+    fn offset_s(&self) -> f64 {
+        self.inner.offset().as_secs_f64()
+    }
+
+    /// Slots skipped so far.
+    #[getter]
+    fn skipped_total(&self) -> u64 {
+        self.inner.skipped_total()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Pacer(period_s={}, offset_s={})",
+            self.period_s(),
+            self.offset_s()
+        )
+    }
+}
+
 /// Full iceoryx2 service name of one topic of a service instance, e.g. ``cik/ur5/goal``.
 #[pyfunction]
 fn topic(instance: &str, kind: &str) -> PyResult<String> {
@@ -621,6 +724,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Client>()?;
     m.add_class::<Solution>()?;
     m.add_class::<RobotInfo>()?;
+    m.add_class::<Pacer>()?;
+    m.add_class::<Tick>()?;
     m.add("CikError", py.get_type::<CikError>())?;
     m.add("ConnectError", py.get_type::<ConnectError>())?;
     m.add("ServiceAbsentError", py.get_type::<ServiceAbsentError>())?;

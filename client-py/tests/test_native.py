@@ -15,3 +15,34 @@ def test_bad_instance_raises_value_error() -> None:
         collisionik.topic("a/b", "goal")
     with pytest.raises(ValueError, match="unknown topic kind"):
         collisionik.topic("ur5", "nope")
+
+
+def test_pacer_ticks_on_its_grid_and_counts_skipped_slots() -> None:
+    import time
+
+    pacer = collisionik.Pacer(2000.0, offset_s=0.0001)
+    assert pacer.period_s == pytest.approx(0.0005)
+    assert pacer.offset_s == pytest.approx(0.0001)
+    prev = None
+    for k in range(40):
+        tick = pacer.sleep() if k % 2 == 0 else pacer.spin()
+        assert time.monotonic_ns() >= tick.slot_ns, "returned before its slot"
+        assert tick.slot_ns % 500_000 == 100_000, "slot off the grid"
+        if prev is not None:
+            assert tick.slot_ns - prev.slot_ns == 500_000 * (1 + tick.skipped)
+        prev = tick
+    before = pacer.skipped_total
+    time.sleep(0.005)  # the loop's work overruns by ten periods
+    tick = pacer.spin()
+    assert tick.skipped >= 9
+    assert pacer.skipped_total == before + tick.skipped
+
+
+def test_pacer_refuses_bad_rates_and_offsets() -> None:
+    for rate in (0.0, -1.0, float("nan"), 1e6):
+        with pytest.raises(ValueError, match="rate must be between"):
+            collisionik.Pacer(rate)
+    with pytest.raises(ValueError, match="shorter than the period"):
+        collisionik.Pacer(1000.0, offset_s=0.001)
+    with pytest.raises(ValueError, match="offset_s must be"):
+        collisionik.Pacer(1000.0, offset_s=-0.1)

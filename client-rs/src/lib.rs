@@ -17,6 +17,7 @@
 mod client;
 mod error;
 mod goal;
+mod pacer;
 
 pub use cik_schemas::{
     GoalFrame, MAX_CHAINS, MAX_OBSTACLE_POSES, ModeMsg, PoseMsg, SCHEMA_VERSION, ServiceKind,
@@ -27,3 +28,4 @@ pub use client::{
 };
 pub use error::{ConnectError, GoalError, ObstacleError, WaitError};
 pub use goal::{GoalBuildError, GoalBuilder};
+pub use pacer::{Pacer, PacerError, Tick};

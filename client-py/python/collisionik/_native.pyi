@@ -13,6 +13,8 @@ __all__ = [
     "Client",
     "Solution",
     "RobotInfo",
+    "Pacer",
+    "Tick",
     "CikError",
     "ConnectError",
     "ServiceAbsentError",
@@ -55,6 +57,44 @@ class WaitTimeoutError(CikError):
 
 class DisconnectedError(CikError):
     """The service went away (the client reconnects on the next call)."""
+
+@final
+class Tick:
+    """One turn of a ``Pacer``."""
+
+    @property
+    def slot_ns(self) -> int:
+        """The slot this turn is for (CLOCK_MONOTONIC, ns)."""
+    @property
+    def late_ns(self) -> int:
+        """How long after the slot control came back (ns)."""
+    @property
+    def skipped(self) -> int:
+        """Slots skipped just before this one because the loop was behind them."""
+
+@final
+class Pacer:
+    """A controller's periodic loop on a grid of CLOCK_MONOTONIC.
+
+    Slot ``k`` is at ``k / rate_hz + offset_s``; a slot that has passed when ``sleep`` or
+    ``spin`` is called is skipped and counted, never served late.
+    """
+
+    def __new__(cls, rate_hz: float, offset_s: float = 0.0) -> "Pacer":
+        """Raises ValueError for a rate outside 0.001-100000 Hz or an offset outside the period."""
+    def sleep(self) -> Tick:
+        """Sleeps (without the GIL) until the next slot."""
+    def spin(self) -> Tick:
+        """Spins (without the GIL) until the next slot: on time, one core busy."""
+    @property
+    def period_s(self) -> float:
+        """The period (s)."""
+    @property
+    def offset_s(self) -> float:
+        """The offset into every period (s)."""
+    @property
+    def skipped_total(self) -> int:
+        """Slots skipped so far."""
 
 @final
 class Solution:

@@ -5,7 +5,7 @@ use std::io::Write as _;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
-use cik_client::{ChainTarget, monotonic_ns};
+use cik_client::{ChainTarget, Pacer, monotonic_ns};
 use rand::{Rng, SeedableRng};
 use serde_json::json;
 
@@ -168,31 +168,28 @@ fn measure(
         None => None,
     };
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
-    // The first slot of the grid (`offset_ns` into every period) after `after_ns`.
-    let next_slot = |after_ns: u64| {
-        let slot = after_ns / period_ns * period_ns + offset_ns;
-        if slot > after_ns {
-            slot
-        } else {
-            slot + period_ns
-        }
-    };
-    let mut slot = next_slot(monotonic_ns() + period_ns);
+    // The client's loop: a CLOCK_MONOTONIC grid at `offset_ns`, missed slots skipped.
+    let mut pacer = Pacer::new(args.rate_hz, Duration::from_nanos(offset_ns))?;
     for k in 0..total {
-        let send_at = match args.phase {
-            Phase::Random => slot + (period_ns as f64 * rng.random_range(0.0..0.5)) as u64,
-            Phase::Fixed => slot,
-        };
         // Event mode spins nowhere, the client included: its sleep ends late by the timer
         // slack and a wake-up, which `send_late_of_slot_us` reports. (Spinning the last
         // stretch before each slot made event-mode round trips slower here, not faster.)
-        if busy {
-            while monotonic_ns() < send_at {
-                std::hint::spin_loop();
+        let wait = |pacer: &mut Pacer| if busy { pacer.spin() } else { pacer.sleep() };
+        let slot_ns = wait(&mut pacer).slot_ns;
+        let send_at = match args.phase {
+            Phase::Random => {
+                let at = slot_ns + (period_ns as f64 * rng.random_range(0.0..0.5)) as u64;
+                while monotonic_ns() < at {
+                    if busy {
+                        std::hint::spin_loop();
+                    } else {
+                        std::thread::sleep(Duration::from_nanos(at.saturating_sub(monotonic_ns())));
+                    }
+                }
+                at
             }
-        } else if let Some(wait_ns) = send_at.checked_sub(monotonic_ns()) {
-            std::thread::sleep(Duration::from_nanos(wait_ns));
-        }
+            Phase::Fixed => slot_ns,
+        };
         let x = 0.03 * (k as f64 * 0.005).sin();
         let t0 = Instant::now();
         let sent_ns = monotonic_ns();
@@ -220,13 +217,6 @@ fn measure(
                 }
             }
             Err(_) => timeouts += 1,
-        }
-        slot += period_ns;
-        // Behind (a stall longer than a period): skip the missed slots rather than send
-        // their goals in a burst, and stay on the grid.
-        let now = monotonic_ns();
-        if slot <= now {
-            slot = next_slot(now);
         }
     }
     if let Some(mut f) = samples {
@@ -258,6 +248,7 @@ fn measure(
         },
         "solve_us": {"p50": pct(&solve_us, 0.5), "p99": pct(&solve_us, 0.99), "p999": pct(&solve_us, 0.999), "max": solve_us.last().copied().unwrap_or(0.0)},
         "send_late_of_slot_us": parts(&mut send_late_us),
+        "client_slots_skipped": pacer.skipped_total(),
         "timeouts": timeouts,
         "service": {
             "goals_received": status.goals_received,
