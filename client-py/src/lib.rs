@@ -117,9 +117,14 @@ fn pose(position: Vec<f64>, quaternion: Vec<f64>) -> PyResult<PoseMsg> {
 }
 
 fn timeout(seconds: f64) -> PyResult<Duration> {
+    duration("timeout", seconds)
+}
+
+/// The argument `name` of `seconds` as a duration; ValueError unless finite and non-negative.
+fn duration(name: &str, seconds: f64) -> PyResult<Duration> {
     Duration::try_from_secs_f64(seconds).map_err(|_| {
         PyValueError::new_err(format!(
-            "timeout must be a non-negative number of seconds, got {seconds}"
+            "{name} must be a non-negative number of seconds, got {seconds}"
         ))
     })
 }
@@ -645,11 +650,7 @@ impl Pacer {
     #[new]
     #[pyo3(signature = (rate_hz, offset_s = 0.0))]
     fn new(rate_hz: f64, offset_s: f64) -> PyResult<Self> {
-        let offset = Duration::try_from_secs_f64(offset_s).map_err(|_| {
-            PyValueError::new_err(format!(
-                "offset_s must be a non-negative number of seconds, got {offset_s}"
-            ))
-        })?;
+        let offset = duration("offset_s", offset_s)?;
         let inner =
             RustPacer::new(rate_hz, offset).map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok(Self { inner })

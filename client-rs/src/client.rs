@@ -253,27 +253,23 @@ impl Ports {
             .subscriber_builder()
             .create()
             .map_err(|e| port_err("status")(format!("{e:?}")))?;
-        let wake = node
-            .service_builder(&service_name(name, ServiceKind::Wake)?)
-            .event()
-            .open()
-            .map_err(|e| port_err("wake")(format!("{e:?}")))?
-            .notifier_builder()
-            .create()
-            .map_err(|e| port_err("wake")(format!("{e:?}")))?;
-        let shapes_ready = node
-            .service_builder(&service_name(name, ServiceKind::ShapesReady)?)
-            .event()
-            .open()
-            .map_err(|e| port_err("shapes-ready")(format!("{e:?}")))?
-            .notifier_builder()
-            .create()
-            .map_err(|e| port_err("shapes-ready")(format!("{e:?}")))?;
-        let ready = node
-            .service_builder(&service_name(name, ServiceKind::SolutionReady)?)
-            .event()
-            .open()
-            .map_err(|e| port_err("solution-ready")(format!("{e:?}")))?
+        // The event services: the client notifies `wake` and `shapes-ready` and listens on
+        // `solution-ready`.
+        let open_event = |kind: ServiceKind| {
+            node.service_builder(&service_name(name, kind)?)
+                .event()
+                .open()
+                .map_err(|e| port_err(kind.suffix())(format!("{e:?}")))
+        };
+        let notifier = |kind: ServiceKind| {
+            open_event(kind)?
+                .notifier_builder()
+                .create()
+                .map_err(|e| port_err(kind.suffix())(format!("{e:?}")))
+        };
+        let wake = notifier(ServiceKind::Wake)?;
+        let shapes_ready = notifier(ServiceKind::ShapesReady)?;
+        let ready = open_event(ServiceKind::SolutionReady)?
             .listener_builder()
             .create()
             .map_err(|e| port_err("solution-ready")(format!("{e:?}")))?;

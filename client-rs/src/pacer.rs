@@ -72,10 +72,7 @@ impl Pacer {
     /// [`PacerError`] for a rate outside 0.001-100000 Hz or an offset not shorter than the
     /// period.
     pub fn new(rate_hz: f64, offset: Duration) -> Result<Self, PacerError> {
-        if !(rate_hz.is_finite() && (0.001..=100_000.0).contains(&rate_hz)) {
-            return Err(PacerError::Rate(rate_hz));
-        }
-        let period_ns = (1e9 / rate_hz).round() as u64;
+        let period_ns = Self::period_ns_for(rate_hz)?;
         let offset_ns = u64::try_from(offset.as_nanos()).unwrap_or(u64::MAX);
         if offset_ns >= period_ns {
             return Err(PacerError::Offset {
@@ -94,6 +91,21 @@ impl Pacer {
             next_ns,
             skipped_total: 0,
         })
+    }
+
+    /// The period a pacer at `rate_hz` runs with (to the nearest nanosecond).
+    ///
+    /// # Errors
+    /// [`PacerError::Rate`] for a rate outside 0.001-100000 Hz.
+    pub fn period_for(rate_hz: f64) -> Result<Duration, PacerError> {
+        Self::period_ns_for(rate_hz).map(Duration::from_nanos)
+    }
+
+    fn period_ns_for(rate_hz: f64) -> Result<u64, PacerError> {
+        if !(rate_hz.is_finite() && (0.001..=100_000.0).contains(&rate_hz)) {
+            return Err(PacerError::Rate(rate_hz));
+        }
+        Ok((1e9 / rate_hz).round() as u64)
     }
 
     /// The period.

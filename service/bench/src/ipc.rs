@@ -86,7 +86,8 @@ pub fn run(args: &IpcArgs) -> anyhow::Result<()> {
             args.rate_hz
         );
     }
-    let period_ns = (1e9 / args.rate_hz) as u64;
+    // The client's period, as its pacer will run it.
+    let period_ns = Pacer::period_for(args.rate_hz)?.as_nanos() as u64;
     match (args.phase, args.offset_us) {
         (Phase::Random, Some(_)) => {
             bail!("--offset-us places a fixed phase: not with --phase random")
@@ -174,8 +175,7 @@ fn measure(
         // Event mode spins nowhere, the client included: its sleep ends late by the timer
         // slack and a wake-up, which `send_late_of_slot_us` reports. (Spinning the last
         // stretch before each slot made event-mode round trips slower here, not faster.)
-        let wait = |pacer: &mut Pacer| if busy { pacer.spin() } else { pacer.sleep() };
-        let slot_ns = wait(&mut pacer).slot_ns;
+        let slot_ns = if busy { pacer.spin() } else { pacer.sleep() }.slot_ns;
         let send_at = match args.phase {
             Phase::Random => {
                 let at = slot_ns + (period_ns as f64 * rng.random_range(0.0..0.5)) as u64;
