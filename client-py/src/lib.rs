@@ -303,17 +303,9 @@ impl Client {
 }
 
 fn mode_of(mode: Option<&str>) -> PyResult<ModeMsg> {
-    Ok(match mode.map(str::to_ascii_lowercase).as_deref() {
-        None => ModeMsg::Keep,
-        Some("cik") => ModeMsg::Cik,
-        Some("cik3" | "cik-3") => ModeMsg::Cik3,
-        Some("cika" | "cik-a") => ModeMsg::CikA,
-        Some("rik") => ModeMsg::Rik,
-        Some(other) => {
-            return Err(GoalError::new_err(format!(
-                "unknown mode {other:?} (cik, cik3, cika, rik)"
-            )));
-        }
+    mode.map_or(Ok(ModeMsg::Keep), |m| {
+        m.parse::<ModeMsg>()
+            .map_err(|e| GoalError::new_err(e.to_string()))
     })
 }
 

@@ -645,12 +645,7 @@ impl Client {
         pose: PoseMsg,
         points: &[[f64; 3]],
     ) -> Result<u64, ObstacleError> {
-        if !pose_ok(&pose) {
-            return Err(ObstacleError::Invalid {
-                id,
-                reason: "pose is not finite or its quaternion is zero",
-            });
-        }
+        let pose = checked_pose(id, &pose)?;
         if points.len() > MAX_CLOUD_POINTS {
             return Err(ObstacleError::Capacity {
                 found: points.len(),
@@ -665,7 +660,7 @@ impl Client {
             kind: kind as u32,
             reserved: 0,
             size,
-            pose: normalised(pose),
+            pose,
         };
         if !self.ensure_connected() {
             return Err(ObstacleError::Disconnected);
@@ -825,19 +820,14 @@ impl Client {
             ..ObstacleTransforms::default()
         };
         for (slot, (id, pose)) in msg.poses.iter_mut().zip(poses) {
-            if !pose_ok(pose) {
-                return Err(ObstacleError::Invalid {
-                    id: *id,
-                    reason: "pose is not finite or its quaternion is zero",
-                });
-            }
+            let pose = checked_pose(*id, pose)?;
             if !self.known_ids.contains(id) {
                 return Err(ObstacleError::UnknownId(*id));
             }
             *slot = ObstaclePose {
                 id: *id,
                 reserved: 0,
-                pose: normalised(*pose),
+                pose,
             };
         }
         if !self.ensure_connected() {
@@ -853,9 +843,9 @@ impl Client {
             .notify_with_custom_event_id(EventId::new(wake::TRANSFORMS));
         self.transforms_seq += 1;
         // Remember the pose for re-adding after a reconnect.
-        for (id, pose) in poses {
-            if let Some((c, _)) = self.shapes.iter_mut().find(|(c, _)| c.id == *id) {
-                c.pose = normalised(*pose);
+        for sent in msg.poses() {
+            if let Some((c, _)) = self.shapes.iter_mut().find(|(c, _)| c.id == sent.id) {
+                c.pose = sent.pose;
             }
         }
         Ok(())
@@ -871,19 +861,12 @@ fn new_client_id() -> u64 {
     (u64::from(std::process::id()) << 40) ^ (n << 32) ^ (monotonic_ns() & 0xFFFF_FFFF) | 1
 }
 
-fn pose_ok(p: &PoseMsg) -> bool {
-    let n2: f64 = p.quaternion_xyzw.iter().map(|v| v * v).sum();
-    p.position_m
-        .iter()
-        .chain(&p.quaternion_xyzw)
-        .all(|v| v.is_finite())
-        && n2 > 1e-12
-}
-
-fn normalised(mut p: PoseMsg) -> PoseMsg {
-    let n = p.quaternion_xyzw.iter().map(|v| v * v).sum::<f64>().sqrt();
-    p.quaternion_xyzw = p.quaternion_xyzw.map(|v| v / n);
-    p
+/// An obstacle's pose, normalised, or the reason it is refused.
+fn checked_pose(id: u32, p: &PoseMsg) -> Result<PoseMsg, ObstacleError> {
+    p.normalized().map_err(|_| ObstacleError::Invalid {
+        id,
+        reason: "pose is not finite, beyond 1e6 m, or its quaternion is zero",
+    })
 }
 
 /// Nanoseconds of `CLOCK_MONOTONIC`, the clock of every timestamp in the messages.

@@ -1,6 +1,6 @@
 //! Building a goal message from per-chain poses, with every value checked before it is sent.
 
-use cik_schemas::{ChainGoal, Goal, GoalFrame, MAX_CHAINS, PoseMsg};
+use cik_schemas::{ChainGoal, Goal, GoalFrame, MAX_CHAINS, PoseError, PoseMsg};
 
 /// Why a goal could not be built.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
@@ -11,19 +11,14 @@ pub enum GoalBuildError {
         /// The index given.
         index: usize,
     },
-    /// A position or quaternion component is NaN or infinite.
-    #[error("goal of chain {chain} has a value that is not finite")]
-    NotFinite {
+    /// The pose is unusable: a value not finite, a coordinate too far, or a zero quaternion.
+    #[error("goal of chain {chain}: {error}")]
+    Pose {
         /// The chain.
         chain: usize,
-    },
-    /// The quaternion has (near) zero length and no orientation can be read from it.
-    #[error("goal of chain {chain} has a quaternion of length {norm}, which has no orientation")]
-    ZeroQuaternion {
-        /// The chain.
-        chain: usize,
-        /// Its length.
-        norm: f64,
+        /// What is wrong with it.
+        #[source]
+        error: PoseError,
     },
 }
 
@@ -43,8 +38,8 @@ impl GoalBuilder {
     /// Sets the pose of `chain`: position (m) and quaternion `[x, y, z, w]`, normalised here.
     ///
     /// # Errors
-    /// [`GoalBuildError`] for a chain beyond capacity, a value that is not finite, or a
-    /// quaternion too short to normalise.
+    /// [`GoalBuildError`] for a chain beyond capacity, or a pose that
+    /// [`PoseMsg::normalized`] refuses.
     pub fn chain_pose(
         mut self,
         chain: usize,
@@ -55,22 +50,14 @@ impl GoalBuilder {
         if chain >= MAX_CHAINS {
             return Err(GoalBuildError::ChainIndex { index: chain });
         }
-        if position_m
-            .iter()
-            .chain(&quaternion_xyzw)
-            .any(|v| !v.is_finite())
-        {
-            return Err(GoalBuildError::NotFinite { chain });
+        let pose = PoseMsg {
+            position_m,
+            quaternion_xyzw,
         }
-        let norm = quaternion_xyzw.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if norm < 1e-6 {
-            return Err(GoalBuildError::ZeroQuaternion { chain, norm });
-        }
+        .normalized()
+        .map_err(|error| GoalBuildError::Pose { chain, error })?;
         self.goal.chains[chain] = ChainGoal {
-            pose: PoseMsg {
-                position_m,
-                quaternion_xyzw: quaternion_xyzw.map(|v| v / norm),
-            },
+            pose,
             frame: frame as u32,
             reserved: 0,
         };
@@ -106,11 +93,20 @@ mod tests {
             [0.0, 0.0, 0.0, 1.0],
             GoalFrame::Base,
         );
-        assert_eq!(nan.unwrap_err(), GoalBuildError::NotFinite { chain: 0 });
+        assert_eq!(
+            nan.unwrap_err(),
+            GoalBuildError::Pose {
+                chain: 0,
+                error: PoseError::NotFinite
+            }
+        );
         let zero = GoalBuilder::new().chain_pose(1, [0.0; 3], [0.0; 4], GoalFrame::Base);
         assert!(matches!(
             zero.unwrap_err(),
-            GoalBuildError::ZeroQuaternion { chain: 1, .. }
+            GoalBuildError::Pose {
+                chain: 1,
+                error: PoseError::ZeroQuaternion { .. }
+            }
         ));
         let far = GoalBuilder::new().chain_pose(
             MAX_CHAINS,

@@ -3,7 +3,7 @@
 /// Version of this set of message layouts and services. Bumped on any change of a message's
 /// layout or meaning or of the services of an instance; a client refuses a service whose
 /// version differs, naming both.
-pub const SCHEMA_VERSION: u32 = 3;
+pub const SCHEMA_VERSION: u32 = 4;
 
 /// Most degrees of freedom a robot may have.
 pub const MAX_DOF: usize = 16;
@@ -17,8 +17,13 @@ pub const MAX_OBSTACLE_POSES: usize = 64;
 /// Bytes of a name (joint, link, robot) including its zero padding.
 pub const NAME_LEN: usize = 64;
 
-/// Objective terms whose weights a goal may set (the engine's term order).
+/// Objective terms whose weights a goal may set, in the service's term order (their names
+/// are in [`RobotInfo::term_names`](crate::RobotInfo::term_names)).
 pub const TERM_COUNT: usize = 9;
+
+/// Largest position coordinate (m) a wire pose may have: anything farther is a unit or
+/// frame mistake, refused before it reaches the solver.
+pub const MAX_COORDINATE_M: f64 = 1.0e6;
 
 /// Most points of one point-cloud obstacle sample.
 pub const MAX_CLOUD_POINTS: usize = 1 << 21;

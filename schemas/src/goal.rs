@@ -47,7 +47,30 @@ pub enum ModeMsg {
     Rik = 4,
 }
 
+/// A mode name is none of `cik`, `cik3`, `cika`, `rik` (nor `keep`).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown mode {0:?} (keep, cik, cik3, cika, rik)")]
+pub struct ModeNameError(pub String);
+
 impl ModeMsg {
+    /// Every mode with its name, as clients and command lines spell it.
+    pub const NAMED: [(Self, &'static str); 5] = [
+        (Self::Keep, "keep"),
+        (Self::Cik, "cik"),
+        (Self::Cik3, "cik3"),
+        (Self::CikA, "cika"),
+        (Self::Rik, "rik"),
+    ];
+
+    /// The mode's name (`cik`, `cik3`, `cika`, `rik`, or `keep`).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        Self::NAMED
+            .iter()
+            .find(|(m, _)| *m == self)
+            .map_or("keep", |(_, n)| n)
+    }
+
     /// Reads the wire value; `None` for an unknown mode.
     #[must_use]
     pub const fn from_wire(v: u32) -> Option<Self> {
@@ -59,6 +82,25 @@ impl ModeMsg {
             4 => Some(Self::Rik),
             _ => None,
         }
+    }
+}
+
+impl core::str::FromStr for ModeMsg {
+    type Err = ModeNameError;
+
+    /// Reads a mode name, case-insensitive; the paper's spellings `cik-3` and `cik-a` too.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let lower = s.to_ascii_lowercase();
+        let name = match lower.as_str() {
+            "cik-3" => "cik3",
+            "cik-a" => "cika",
+            other => other,
+        };
+        Self::NAMED
+            .iter()
+            .find(|(_, n)| *n == name)
+            .map(|(m, _)| *m)
+            .ok_or_else(|| ModeNameError(s.into()))
     }
 }
 
@@ -134,6 +176,18 @@ mod tests {
         assert_eq!(goal.chains().len(), 1);
         assert_eq!(ModeMsg::from_wire(9), None);
         assert_eq!(GoalFrame::from_wire(1), Some(GoalFrame::RelativeToStart));
+    }
+
+    #[test]
+    fn mode_names_read_back_and_unknown_ones_are_refused() {
+        for (mode, name) in ModeMsg::NAMED {
+            assert_eq!(name.parse(), Ok(mode));
+            assert_eq!(mode.name(), name);
+            assert_eq!(ModeMsg::from_wire(mode as u32), Some(mode));
+        }
+        assert_eq!("CIK-3".parse(), Ok(ModeMsg::Cik3));
+        assert_eq!("cik-a".parse(), Ok(ModeMsg::CikA));
+        assert_eq!("fast".parse::<ModeMsg>(), Err(ModeNameError("fast".into())));
     }
 
     #[test]

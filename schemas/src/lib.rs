@@ -19,13 +19,13 @@ mod solution;
 mod status;
 
 pub use capacity::{
-    HISTOGRAM_BUCKETS, MAX_CHAINS, MAX_CLOUD_POINTS, MAX_DOF, MAX_OBSTACLE_POSES, NAME_LEN,
-    SCHEMA_VERSION, TERM_COUNT,
+    HISTOGRAM_BUCKETS, MAX_CHAINS, MAX_CLOUD_POINTS, MAX_COORDINATE_M, MAX_DOF, MAX_OBSTACLE_POSES,
+    NAME_LEN, SCHEMA_VERSION, TERM_COUNT,
 };
-pub use goal::{ChainGoal, Goal, GoalFrame, ModeMsg};
+pub use goal::{ChainGoal, Goal, GoalFrame, ModeMsg, ModeNameError};
 pub use name::NameMsg;
 pub use obstacle::{ObstaclePose, ObstacleTransforms, PointMsg, ShapeCommand, ShapeKind, ShapeOp};
-pub use pose::PoseMsg;
+pub use pose::{PoseError, PoseMsg};
 pub use service::{ServiceKind, ServiceName, ServiceNameError, wake};
 pub use solution::{Solution, SolutionFlags};
 pub use status::{ChainInfo, LoopStats, RobotInfo, SchemaVersionMsg, Status};

@@ -3,7 +3,7 @@
 
 use iceoryx2::prelude::*;
 
-use crate::capacity::{HISTOGRAM_BUCKETS, MAX_CHAINS, MAX_DOF};
+use crate::capacity::{HISTOGRAM_BUCKETS, MAX_CHAINS, MAX_DOF, TERM_COUNT};
 use crate::name::NameMsg;
 
 /// One chain: base and tip link names.
@@ -19,7 +19,7 @@ pub struct ChainInfo {
 
 /// The robot the service solves for.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
-#[type_name("cik.RobotInfo.v1")]
+#[type_name("cik.RobotInfo.v2")]
 #[repr(C)]
 pub struct RobotInfo {
     /// Robot name.
@@ -40,6 +40,12 @@ pub struct RobotInfo {
     pub start: [f64; MAX_DOF],
     /// Chains.
     pub chains: [ChainInfo; MAX_CHAINS],
+    /// Name of each objective term, in the order of [`Goal::weights`](crate::Goal::weights)
+    /// (kebab-case, as in `cik.toml`'s `[weights]`).
+    pub term_names: [NameMsg; TERM_COUNT],
+    /// The weights the service starts with (its robot's defaults), in the same order: a
+    /// client that changes one weight sends these with that one changed.
+    pub default_weights: [f64; TERM_COUNT],
 }
 
 impl Default for RobotInfo {
@@ -54,6 +60,8 @@ impl Default for RobotInfo {
             velocity: [0.0; MAX_DOF],
             start: [0.0; MAX_DOF],
             chains: [ChainInfo::default(); MAX_CHAINS],
+            term_names: [NameMsg::default(); TERM_COUNT],
+            default_weights: [0.0; TERM_COUNT],
         }
     }
 }
@@ -144,7 +152,7 @@ impl Default for LoopStats {
 
 /// Robot description plus loop statistics.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("cik.Status.v1")]
+#[type_name("cik.Status.v2")]
 #[repr(C)]
 pub struct Status {
     /// [`SCHEMA_VERSION`](crate::SCHEMA_VERSION) of the service.

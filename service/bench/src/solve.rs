@@ -3,6 +3,7 @@
 use std::time::Instant;
 
 use anyhow::{Context, bail};
+use cik_client::ModeMsg;
 use cik_engine::glam::{DMat3, DVec3};
 use cik_engine::{
     BoxOptimizer, ConvexHull, HullSettings, Mode, Obstacle, ObstacleShape, Pose, Robot, Solver,
@@ -84,8 +85,9 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
 /// Runs the benchmark and returns its JSON record.
 pub fn measure(args: &SolveArgs) -> anyhow::Result<serde_json::Value> {
     let robot = Robot::load(&args.robot)?;
-    let Some(mode) = Mode::parse(&args.mode) else {
-        bail!("unknown mode `{}` (cik, cik3, cika, rik)", args.mode);
+    let mode = match args.mode.parse::<ModeMsg>()? {
+        ModeMsg::Keep => Mode::default(),
+        m => Mode::ALL[m as usize - 1],
     };
     if args.scene == SceneKind::Spheres4 && !robot.config.scene.iter().any(|s| s.name == "spheres4")
     {

@@ -2,13 +2,15 @@
 //! value checked: nothing read from shared memory reaches the solver unvalidated.
 
 use cik_engine::glam::{DQuat, DVec3};
-use cik_engine::{
-    EeGoal, GoalFrame, MAX_COORDINATE_M, Mode, Obstacle, ObstacleShape, Pose, Robot, Term, Weights,
-};
+use cik_engine::{EeGoal, GoalFrame, Mode, Obstacle, ObstacleShape, Pose, Robot, Term, Weights};
 use cik_schemas::{
-    ChainInfo, Goal, GoalFrame as WireFrame, MAX_CHAINS, MAX_DOF, ModeMsg, NameMsg, PoseMsg,
-    RobotInfo, ShapeCommand, ShapeKind, TERM_COUNT,
+    ChainInfo, Goal, GoalFrame as WireFrame, MAX_CHAINS, MAX_COORDINATE_M, MAX_DOF, ModeMsg,
+    NameMsg, PoseMsg, RobotInfo, ShapeCommand, ShapeKind, TERM_COUNT,
 };
+
+// The wire carries one weight per engine term, and bounds positions as the engine does.
+const _: () = assert!(TERM_COUNT == Term::COUNT);
+const _: () = assert!(MAX_COORDINATE_M == cik_engine::MAX_COORDINATE_M);
 
 /// Why a goal sample was rejected.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -47,34 +49,20 @@ pub fn read_goal(goal: &Goal, out: &mut [EeGoal]) -> Result<GoalRequest, GoalRej
             Some(WireFrame::RelativeToStart) => GoalFrame::RelativeToStart,
             None => return Err(GoalReject::Frame),
         };
-        let p = DVec3::from_array(c.pose.position_m);
-        let [x, y, z, w] = c.pose.quaternion_xyzw;
-        let q = DQuat::from_xyzw(x, y, z, w);
-        if !p.is_finite()
-            || p.abs().max_element() > MAX_COORDINATE_M
-            || !q.is_finite()
-            || q.length() < 1e-6
-        {
-            return Err(GoalReject::Pose);
-        }
+        let (position_m, rotation) = read_position_rotation(&c.pose).ok_or(GoalReject::Pose)?;
         *slot = EeGoal {
-            position_m: p,
-            rotation: q.normalize(),
+            position_m,
+            rotation,
             frame,
         };
     }
     let mode = match ModeMsg::from_wire(goal.mode) {
         Some(ModeMsg::Keep) => None,
-        Some(ModeMsg::Cik) => Some(Mode::Cik),
-        Some(ModeMsg::Cik3) => Some(Mode::Cik3),
-        Some(ModeMsg::CikA) => Some(Mode::CikA),
-        Some(ModeMsg::Rik) => Some(Mode::Rik),
+        Some(m) => Some(Mode::ALL[m as usize - 1]),
         None => return Err(GoalReject::Mode),
     };
     let weights = if goal.has_weights != 0 {
-        let mut w = Weights([0.0; Term::COUNT]);
-        w.0[..TERM_COUNT.min(Term::COUNT)]
-            .copy_from_slice(&goal.weights[..TERM_COUNT.min(Term::COUNT)]);
+        let w = Weights(goal.weights);
         if !w.is_valid() {
             return Err(GoalReject::Weights);
         }
@@ -89,11 +77,17 @@ pub fn read_goal(goal: &Goal, out: &mut [EeGoal]) -> Result<GoalRequest, GoalRej
 /// [`MAX_COORDINATE_M`], or the quaternion is near zero.
 #[must_use]
 pub fn read_pose(p: &PoseMsg) -> Option<Pose> {
-    let t = DVec3::from_array(p.position_m);
+    read_position_rotation(p).map(|(t, q)| Pose::from_quat(q, t))
+}
+
+/// A wire pose checked by [`PoseMsg::normalized`], as a position and a unit quaternion.
+fn read_position_rotation(p: &PoseMsg) -> Option<(DVec3, DQuat)> {
+    let p = p.normalized().ok()?;
     let [x, y, z, w] = p.quaternion_xyzw;
-    let q = DQuat::from_xyzw(x, y, z, w);
-    let near = t.is_finite() && t.abs().max_element() <= MAX_COORDINATE_M;
-    (near && q.is_finite() && q.length() > 1e-6).then(|| Pose::from_quat(q.normalize(), t))
+    Some((
+        DVec3::from_array(p.position_m),
+        DQuat::from_xyzw(x, y, z, w),
+    ))
 }
 
 /// Why a shape command was refused.
@@ -167,6 +161,11 @@ pub fn robot_info(robot: &Robot) -> RobotInfo {
             tip: NameMsg::new(&model.links()[c.tip].name),
         };
     }
+    let weights = Weights::from_config(&robot.config.weights);
+    for term in Term::ALL {
+        info.term_names[term as usize] = NameMsg::new(term.name());
+        info.default_weights[term as usize] = weights.get(term);
+    }
     info
 }
 
@@ -190,6 +189,15 @@ mod tests {
             reserved: 0,
         };
         g
+    }
+
+    #[test]
+    fn wire_modes_one_to_four_are_the_engine_modes_in_order() {
+        for (i, mode) in Mode::ALL.iter().enumerate() {
+            let wire = ModeMsg::from_wire(i as u32 + 1).expect("the wire numbers every mode");
+            assert_eq!(format!("{wire:?}"), format!("{mode:?}"));
+        }
+        assert_eq!(ModeMsg::from_wire(Mode::ALL.len() as u32 + 1), None);
     }
 
     #[test]

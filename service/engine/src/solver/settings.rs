@@ -18,17 +18,9 @@ pub enum Mode {
 }
 
 impl Mode {
-    /// Parses `cik`, `cik3`, `cika`, `rik`.
-    #[must_use]
-    pub fn parse(s: &str) -> Option<Self> {
-        match s.to_ascii_lowercase().as_str() {
-            "cik" => Some(Self::Cik),
-            "cik3" | "cik-3" => Some(Self::Cik3),
-            "cika" | "cik-a" => Some(Self::CikA),
-            "rik" => Some(Self::Rik),
-            _ => None,
-        }
-    }
+    /// Every mode, in the paper's order (the wire numbers them 1 to 4 in this order; their
+    /// names are the wire's, `cik_schemas::ModeMsg`).
+    pub const ALL: [Self; 4] = [Self::Cik, Self::Cik3, Self::CikA, Self::Rik];
 
     /// The weights in force under this mode, given the base weights and the smallest
     /// link-obstacle distance (m; `+inf` when there is none).
