@@ -207,17 +207,15 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
     // Experiment 2: the table through the path's centre, CIK against MCC.
     let jobs: Vec<Job> = (0..robots.len())
         .flat_map(|r| {
-            [Condition::Cik, Condition::Mcc]
-                .into_iter()
-                .flat_map(move |condition| {
-                    (0..runs).map(move |seed| Job {
-                        robot: r,
-                        kind: TaskKind::TableCentre,
-                        condition,
-                        seed,
-                        keep_series: seed == 0,
-                    })
+            run::EXPERIMENT_2.into_iter().flat_map(move |condition| {
+                (0..runs).map(move |seed| Job {
+                    robot: r,
+                    kind: TaskKind::TableCentre,
+                    condition,
+                    seed,
+                    keep_series: seed == 0,
                 })
+            })
         })
         .collect();
     let exp2 = run_all(&robots, &anchors, &jobs, threads, "experiment 2")?;
@@ -231,7 +229,7 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
                 .out
                 .join("exp2")
                 .join(format!("{}.json", robot.config.name)),
-            &json!({"robot": robot.config.name, "task": "table-centre", "runs": runs}),
+            &json!({"robot": robot.config.name, "task": TaskKind::TableCentre.name(), "runs": runs}),
         )?;
     }
 

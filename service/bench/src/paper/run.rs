@@ -288,6 +288,9 @@ pub const EXPERIMENT_1: [TaskKind; 3] = [
     TaskKind::IsolatedRotations,
 ];
 
+/// Conditions that take part in Experiment 2 (on [`TaskKind::TableCentre`]).
+pub const EXPERIMENT_2: [Condition; 2] = [Condition::Cik, Condition::Mcc];
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -4,6 +4,7 @@ mod error;
 mod kinematics;
 mod model;
 mod pose;
+mod urdf;
 
 pub use error::UrdfLoadError;
 pub use kinematics::{DofMismatchError, Kinematics};

@@ -9,6 +9,7 @@ use parry3d_f64::math::Pose as PPose;
 use parry3d_f64::partitioning::Bvh;
 
 use super::capsule::LinkCapsule;
+use super::hull::MAX_COORDINATE_M;
 use super::narrow::{Proximity, capsule_obstacle};
 use super::obstacle::{Obstacle, ObstacleId};
 use crate::robot::{Kinematics, LinkId, Pose};
@@ -383,7 +384,7 @@ impl CollisionScene {
 
 fn pose_is_finite(p: &Pose) -> bool {
     p.translation.is_finite()
-        && p.translation.abs().max_element() <= super::obstacle::MAX_COORDINATE_M
+        && p.translation.abs().max_element() <= MAX_COORDINATE_M
         && p.rotation.is_finite()
 }
 

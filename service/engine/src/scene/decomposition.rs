@@ -47,8 +47,8 @@ impl Default for DecomposeSettings {
     }
 }
 
-/// Splits a closed triangle mesh (obstacle frame) into convex hulls. Allocates and may take
-/// tens of milliseconds: call it off the real-time path.
+/// Splits a closed triangle mesh (obstacle frame) into convex hulls. Allocates, and costs far
+/// more than a solve (a voxelisation and a hull per part): call it off the real-time path.
 ///
 /// # Errors
 /// [`DecomposeError`] for a malformed mesh or a degenerate part.

@@ -7,14 +7,18 @@
 //! never overstate clearance; a simple polytope with `F` faces has at most `2F - 4 = K`
 //! vertices. Its vertices are found through the dual: the hull (QuickHull again) of the
 //! points `d_i / h_i`, each of whose faces is a vertex where three planes meet. Finding the
-//! supports is one pass over the cloud, so a 30,000-point cloud costs about a millisecond
-//! instead of the tens of milliseconds of its exact hull.
+//! supports is one pass over the cloud, so a large cloud costs a small fraction of its exact
+//! hull (the README has the measured build times).
 
 use std::time::Instant;
 
 use glam::DVec3;
 use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::ConvexPolyhedron;
+
+/// Largest accepted coordinate of an obstacle position or a cloud point, m. Hulls check their
+/// points against it, and obstacles (which may be hulls) their poses.
+pub const MAX_COORDINATE_M: f64 = 1.0e6;
 
 /// Why a point cloud has no hull.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
@@ -31,7 +35,7 @@ pub enum HullBuildError {
         /// The first bad point.
         index: usize,
     },
-    /// A coordinate is beyond [`MAX_COORDINATE_M`](crate::MAX_COORDINATE_M).
+    /// A coordinate is beyond [`MAX_COORDINATE_M`].
     #[error("point {index} is farther than 1e6 m from the origin")]
     OutOfRange {
         /// The first bad point.
@@ -104,7 +108,7 @@ impl ConvexHull {
         if let Some(index) = points.iter().position(|p| !p.is_finite()) {
             return Err(HullBuildError::NotFinite { index });
         }
-        let far = |p: &DVec3| p.abs().max_element() > super::obstacle::MAX_COORDINATE_M;
+        let far = |p: &DVec3| p.abs().max_element() > MAX_COORDINATE_M;
         if let Some(index) = points.iter().position(far) {
             return Err(HullBuildError::OutOfRange { index });
         }

@@ -16,7 +16,7 @@ pub use collision_scene::{
     CollisionScene, EnvPair, ObstacleAddError, ObstacleUpdateError, SceneSettings, pair_cost,
 };
 pub use decomposition::{DecomposeError, DecomposeSettings, decompose_mesh};
-pub use hull::{ConvexHull, HullBuildError, HullSettings};
+pub use hull::{ConvexHull, HullBuildError, HullSettings, MAX_COORDINATE_M};
 pub use narrow::{Proximity, capsule_obstacle};
-pub use obstacle::{MAX_COORDINATE_M, MAX_OBSTACLE_EXTENT_M, Obstacle, ObstacleId, ObstacleShape};
+pub use obstacle::{MAX_OBSTACLE_EXTENT_M, Obstacle, ObstacleId, ObstacleShape};
 pub use segment::{closest_between_segments, closest_on_segment};

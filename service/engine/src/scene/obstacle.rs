@@ -11,9 +11,6 @@ use crate::robot::Pose;
 /// bigger is a unit mistake or garbage, and would overflow distance arithmetic.
 pub const MAX_OBSTACLE_EXTENT_M: f64 = 1.0e4;
 
-/// Largest accepted coordinate of an obstacle position or a cloud point, m.
-pub const MAX_COORDINATE_M: f64 = 1.0e6;
-
 /// Stable identifier of an obstacle, chosen by the client.
 pub type ObstacleId = u32;
 

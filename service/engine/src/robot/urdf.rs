@@ -1,0 +1,374 @@
+//! URDF import: parsing a URDF (urdf-rs) and building the [`RobotModel`] of the given chains
+//! from it, with every malformed file, link or joint reported as a [`UrdfLoadError`].
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use glam::DVec3;
+
+use super::error::UrdfLoadError;
+use super::model::{
+    Chain, ChainSpec, Joint, JointKind, Link, LinkCollision, LinkGeometry, LinkId, Motion,
+    RobotModel,
+};
+use super::pose::Pose;
+
+impl RobotModel {
+    /// Loads a URDF file and builds the tree of the given chains.
+    ///
+    /// `joint_order` lists the movable joints in the order of the configuration vector; `None`
+    /// takes them in the order they appear from base to tip, chain after chain.
+    ///
+    /// # Errors
+    /// [`UrdfLoadError`] naming the file, link or joint at fault.
+    pub fn from_urdf_file(
+        path: &Path,
+        chains: &[ChainSpec],
+        joint_order: Option<&[String]>,
+    ) -> Result<Self, UrdfLoadError> {
+        let text = std::fs::read_to_string(path).map_err(|e| UrdfLoadError::FileNotFound {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        })?;
+        Self::from_urdf_str(&text, chains, joint_order)
+    }
+
+    /// Builds the tree of the given chains from URDF text. See [`RobotModel::from_urdf_file`].
+    ///
+    /// # Errors
+    /// [`UrdfLoadError`] naming the link or joint at fault.
+    pub fn from_urdf_str(
+        urdf: &str,
+        chains: &[ChainSpec],
+        joint_order: Option<&[String]>,
+    ) -> Result<Self, UrdfLoadError> {
+        let robot = urdf_rs::read_from_string(urdf).map_err(classify_parse_error)?;
+        Self::from_urdf(&robot, chains, joint_order)
+    }
+
+    /// Builds the tree of the given chains from a parsed URDF.
+    ///
+    /// # Errors
+    /// [`UrdfLoadError`] naming the link or joint at fault.
+    pub fn from_urdf(
+        robot: &urdf_rs::Robot,
+        chains: &[ChainSpec],
+        joint_order: Option<&[String]>,
+    ) -> Result<Self, UrdfLoadError> {
+        let first = chains.first().ok_or(UrdfLoadError::NoChain)?;
+        if let Some(other) = chains.iter().find(|c| c.base != first.base) {
+            return Err(UrdfLoadError::ChainBaseMismatch {
+                first: first.base.clone(),
+                other: other.base.clone(),
+            });
+        }
+        let urdf_links: HashMap<&str, &urdf_rs::Link> =
+            robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
+        let parent_joint: HashMap<&str, &urdf_rs::Joint> = robot
+            .joints
+            .iter()
+            .map(|j| (j.child.link.as_str(), j))
+            .collect();
+        let base = first.base.as_str();
+        if !urdf_links.contains_key(base) {
+            return Err(UrdfLoadError::LinkNotFound { link: base.into() });
+        }
+
+        let mut tree = Tree {
+            links: vec![Link {
+                name: base.into(),
+                parent: None,
+                joint_name: None,
+                collision: link_collision(urdf_links[base])?,
+                origin: Pose::IDENTITY,
+                origin_is_translation: true,
+                motion: Motion::Fixed,
+                dof_path: Vec::new(),
+            }],
+            joints: Vec::new(),
+            chains: Vec::new(),
+        };
+        let mut index: HashMap<String, LinkId> = HashMap::from([(base.to_string(), 0)]);
+
+        for spec in chains {
+            if !urdf_links.contains_key(spec.tip.as_str()) {
+                return Err(UrdfLoadError::LinkNotFound {
+                    link: spec.tip.clone(),
+                });
+            }
+            // Walk up from the tip to the base.
+            let mut path: Vec<&urdf_rs::Joint> = Vec::new();
+            let mut cursor = spec.tip.as_str();
+            while cursor != base {
+                let Some(joint) = parent_joint.get(cursor) else {
+                    return Err(UrdfLoadError::NoPath {
+                        base: base.into(),
+                        tip: spec.tip.clone(),
+                    });
+                };
+                path.push(joint);
+                cursor = joint.parent.link.as_str();
+                if path.len() > robot.joints.len() {
+                    // A cycle: not a tree.
+                    return Err(UrdfLoadError::NoPath {
+                        base: base.into(),
+                        tip: spec.tip.clone(),
+                    });
+                }
+            }
+            path.reverse();
+            let mut links = vec![0];
+            for joint in path {
+                let child = joint.child.link.as_str();
+                let id = match index.get(child) {
+                    Some(&id) => id,
+                    None => {
+                        let id = tree.add_link(joint, urdf_links.get(child).copied())?;
+                        index.insert(child.to_string(), id);
+                        id
+                    }
+                };
+                links.push(id);
+            }
+            let tip = *links.last().unwrap_or(&0);
+            tree.chains.push(Chain {
+                base: 0,
+                tip,
+                dofs: tree.links[tip].dof_path.clone(),
+                links,
+            });
+        }
+
+        if let Some(order) = joint_order {
+            tree.reorder_joints(order)?;
+        }
+        Ok(RobotModel::from_parts(
+            robot.name.clone(),
+            tree.links,
+            tree.joints,
+            tree.chains,
+        ))
+    }
+}
+
+/// The links, joints and chains of a model being built, in the model's own layout.
+struct Tree {
+    links: Vec<Link>,
+    joints: Vec<Joint>,
+    chains: Vec<Chain>,
+}
+
+impl Tree {
+    fn add_link(
+        &mut self,
+        joint: &urdf_rs::Joint,
+        urdf_link: Option<&urdf_rs::Link>,
+    ) -> Result<LinkId, UrdfLoadError> {
+        let parent = *self
+            .links
+            .iter()
+            .position(|l| l.name == joint.parent.link)
+            .as_ref()
+            .ok_or_else(|| UrdfLoadError::LinkNotFound {
+                link: joint.parent.link.clone(),
+            })?;
+        let xyz = *joint.origin.xyz;
+        let rpy = *joint.origin.rpy;
+        if xyz.iter().chain(rpy.iter()).any(|v| !v.is_finite()) {
+            return Err(UrdfLoadError::MalformedNumber {
+                element: format!("joint `{}` origin", joint.name),
+                message: format!("xyz {xyz:?} rpy {rpy:?} is not finite"),
+            });
+        }
+        let origin = Pose::from_xyz_rpy(xyz, rpy);
+        let id = self.links.len();
+        let mut dof_path = self.links[parent].dof_path.clone();
+        let motion = match &joint.joint_type {
+            urdf_rs::JointType::Fixed => Motion::Fixed,
+            kind @ (urdf_rs::JointType::Revolute
+            | urdf_rs::JointType::Continuous
+            | urdf_rs::JointType::Prismatic) => {
+                let axis = DVec3::from_array(*joint.axis.xyz);
+                let norm = axis.length();
+                if !norm.is_finite() || norm < 1e-12 {
+                    return Err(UrdfLoadError::DegenerateAxis {
+                        joint: joint.name.clone(),
+                    });
+                }
+                let axis = axis / norm;
+                let limit = &joint.limit;
+                let (jkind, lower, upper) = match kind {
+                    urdf_rs::JointType::Continuous => {
+                        (JointKind::Continuous, f64::NEG_INFINITY, f64::INFINITY)
+                    }
+                    urdf_rs::JointType::Prismatic => {
+                        (JointKind::Prismatic, limit.lower, limit.upper)
+                    }
+                    _ => (JointKind::Revolute, limit.lower, limit.upper),
+                };
+                if jkind != JointKind::Continuous {
+                    if !lower.is_finite() || !upper.is_finite() {
+                        return Err(UrdfLoadError::MalformedNumber {
+                            element: format!("joint `{}` limit", joint.name),
+                            message: format!("lower {lower} upper {upper} is not finite"),
+                        });
+                    }
+                    if lower > upper {
+                        return Err(UrdfLoadError::InvalidLimits {
+                            joint: joint.name.clone(),
+                            lower,
+                            upper,
+                        });
+                    }
+                }
+                let velocity_limit = if limit.velocity.is_finite() && limit.velocity > 0.0 {
+                    limit.velocity
+                } else {
+                    f64::INFINITY
+                };
+                let dof = self.joints.len();
+                self.joints.push(Joint {
+                    name: joint.name.clone(),
+                    kind: jkind,
+                    axis,
+                    lower,
+                    upper,
+                    velocity_limit,
+                    child: id,
+                });
+                dof_path.push(dof);
+                if jkind == JointKind::Prismatic {
+                    Motion::Prismatic { axis, dof }
+                } else {
+                    Motion::Revolute { axis, dof }
+                }
+            }
+            other => {
+                return Err(UrdfLoadError::UnsupportedJointType {
+                    joint: joint.name.clone(),
+                    kind: format!("{other:?}").to_lowercase(),
+                });
+            }
+        };
+        self.links.push(Link {
+            name: joint.child.link.clone(),
+            parent: Some(parent),
+            joint_name: Some(joint.name.clone()),
+            collision: urdf_link
+                .map(link_collision)
+                .transpose()?
+                .unwrap_or_default(),
+            origin,
+            origin_is_translation: rpy == [0.0; 3],
+            motion,
+            dof_path,
+        });
+        Ok(id)
+    }
+
+    /// Permutes the degrees of freedom into the given joint order.
+    fn reorder_joints(&mut self, order: &[String]) -> Result<(), UrdfLoadError> {
+        let mut new_of_old = vec![usize::MAX; self.joints.len()];
+        for (new, name) in order.iter().enumerate() {
+            let old = self
+                .joints
+                .iter()
+                .position(|j| &j.name == name)
+                .ok_or_else(|| UrdfLoadError::UnknownJoint {
+                    joint: name.clone(),
+                })?;
+            if new_of_old[old] != usize::MAX {
+                return Err(UrdfLoadError::JointCountMismatch {
+                    expected: self.joints.len(),
+                    found: order.len(),
+                });
+            }
+            new_of_old[old] = new;
+        }
+        if order.len() != self.joints.len() {
+            return Err(UrdfLoadError::JointCountMismatch {
+                expected: self.joints.len(),
+                found: order.len(),
+            });
+        }
+        let mut joints = self.joints.clone();
+        for (old, joint) in self.joints.drain(..).enumerate() {
+            joints[new_of_old[old]] = joint;
+        }
+        self.joints = joints;
+        for link in &mut self.links {
+            for dof in &mut link.dof_path {
+                *dof = new_of_old[*dof];
+            }
+            match &mut link.motion {
+                Motion::Revolute { dof, .. } | Motion::Prismatic { dof, .. } => {
+                    *dof = new_of_old[*dof];
+                }
+                Motion::Fixed => {}
+            }
+        }
+        for chain in &mut self.chains {
+            for dof in &mut chain.dofs {
+                *dof = new_of_old[*dof];
+            }
+        }
+        Ok(())
+    }
+}
+
+fn link_collision(link: &urdf_rs::Link) -> Result<Vec<LinkCollision>, UrdfLoadError> {
+    let mut out = Vec::new();
+    for c in &link.collision {
+        let bad = |what: &str| UrdfLoadError::MalformedNumber {
+            element: format!("link `{}` collision", link.name),
+            message: format!("{what} is not a finite positive number"),
+        };
+        let ok = |v: f64| v.is_finite() && v >= 0.0;
+        let geometry = match &c.geometry {
+            urdf_rs::Geometry::Sphere { radius } if ok(*radius) => {
+                LinkGeometry::Sphere { radius_m: *radius }
+            }
+            urdf_rs::Geometry::Cylinder { radius, length } if ok(*radius) && ok(*length) => {
+                LinkGeometry::Cylinder {
+                    radius_m: *radius,
+                    length_m: *length,
+                }
+            }
+            urdf_rs::Geometry::Capsule { radius, length } if ok(*radius) && ok(*length) => {
+                LinkGeometry::Capsule {
+                    radius_m: *radius,
+                    length_m: *length,
+                }
+            }
+            urdf_rs::Geometry::Box { size } if size.iter().all(|v| ok(*v)) => LinkGeometry::Box {
+                half_extents_m: DVec3::from_array(**size) * 0.5,
+            },
+            urdf_rs::Geometry::Mesh { .. } => continue,
+            _ => return Err(bad("a size")),
+        };
+        let xyz = *c.origin.xyz;
+        let rpy = *c.origin.rpy;
+        if xyz.iter().chain(rpy.iter()).any(|v| !v.is_finite()) {
+            return Err(bad("the origin"));
+        }
+        out.push(LinkCollision {
+            geometry,
+            origin: Pose::from_xyz_rpy(xyz, rpy),
+        });
+    }
+    Ok(out)
+}
+
+/// Sorts urdf-rs's parse errors into a malformed number or a plain parse error.
+fn classify_parse_error(e: urdf_rs::UrdfError) -> UrdfLoadError {
+    let message = e.to_string();
+    let lower = message.to_lowercase();
+    if lower.contains("float") || lower.contains("element count") || lower.contains("number") {
+        UrdfLoadError::MalformedNumber {
+            element: "<unknown>".into(),
+            message,
+        }
+    } else {
+        UrdfLoadError::Parse { message }
+    }
+}
