@@ -568,6 +568,7 @@ impl Client {
         d.set_item("cycles", s.cycles)?;
         d.set_item("solves", s.solves)?;
         d.set_item("overruns", s.overruns)?;
+        d.set_item("cycles_skipped", s.cycles_skipped)?;
         d.set_item("goals_received", s.goals_received)?;
         d.set_item("goals_answered", s.goals_answered)?;
         d.set_item("goals_superseded", s.goals_superseded)?;

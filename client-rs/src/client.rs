@@ -4,6 +4,7 @@
 use std::collections::BTreeSet;
 use std::time::{Duration, Instant};
 
+use cik_rt::monotonic_ns;
 use cik_schemas::{
     GoalFrame, MAX_CHAINS, MAX_CLOUD_POINTS, MAX_OBSTACLE_POSES, ModeMsg, ObstaclePose,
     ObstacleTransforms, PoseMsg, RobotInfo, SCHEMA_VERSION, SchemaVersionMsg, ServiceKind,
@@ -884,11 +885,4 @@ fn normalised(mut p: PoseMsg) -> PoseMsg {
     let n = p.quaternion_xyzw.iter().map(|v| v * v).sum::<f64>().sqrt();
     p.quaternion_xyzw = p.quaternion_xyzw.map(|v| v / n);
     p
-}
-
-/// Nanoseconds of `CLOCK_MONOTONIC`, the clock of every timestamp in the messages.
-#[must_use]
-pub fn monotonic_ns() -> u64 {
-    let t = rustix::time::clock_gettime(rustix::time::ClockId::Monotonic);
-    t.tv_sec as u64 * 1_000_000_000 + t.tv_nsec as u64
 }

@@ -17,15 +17,12 @@
 mod client;
 mod error;
 mod goal;
-mod pacer;
 
+pub use cik_rt::{Pacer, PacerError, Tick, monotonic_ns};
 pub use cik_schemas::{
     GoalFrame, MAX_CHAINS, MAX_OBSTACLE_POSES, ModeMsg, PoseMsg, SCHEMA_VERSION, ServiceKind,
     ServiceName, ServiceNameError, Solution, SolutionFlags, Status,
 };
-pub use client::{
-    ChainTarget, Client, GoalOptions, RobotDescription, SHAPE_SEND_TIMEOUT, monotonic_ns,
-};
+pub use client::{ChainTarget, Client, GoalOptions, RobotDescription, SHAPE_SEND_TIMEOUT};
 pub use error::{ConnectError, GoalError, ObstacleError, WaitError};
 pub use goal::{GoalBuildError, GoalBuilder};
-pub use pacer::{Pacer, PacerError, Tick};

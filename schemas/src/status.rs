@@ -60,15 +60,21 @@ impl Default for RobotInfo {
 
 /// Loop statistics since the service started.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
-#[type_name("cik.LoopStats.v1")]
+#[type_name("cik.LoopStats.v2")]
 #[repr(C)]
 pub struct LoopStats {
     /// Cycles run.
     pub cycles: u64,
     /// Solves run.
     pub solves: u64,
-    /// Cycles that overran their period (fixed-rate mode).
+    /// Overruns of the fixed-rate loop: turns that found their slot (and maybe more) already
+    /// passed, because the cycle before overran its period or the process was stalled. Each
+    /// counts once, however many slots it skipped.
     pub overruns: u64,
+    /// Slots of the fixed-rate loop's grid skipped because the loop was behind them; it never
+    /// serves a slot late and never restarts its grid, so `cycles + cycles_skipped` is the
+    /// number of slots since the loop began (0 when solving on every goal).
+    pub cycles_skipped: u64,
     /// Goal samples received.
     pub goals_received: u64,
     /// Goals answered by a solution (rejected ones included, flagged).
@@ -119,6 +125,7 @@ impl Default for LoopStats {
             cycles: 0,
             solves: 0,
             overruns: 0,
+            cycles_skipped: 0,
             goals_received: 0,
             goals_answered: 0,
             goals_superseded: 0,
@@ -144,7 +151,7 @@ impl Default for LoopStats {
 
 /// Robot description plus loop statistics.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("cik.Status.v1")]
+#[type_name("cik.Status.v2")]
 #[repr(C)]
 pub struct Status {
     /// [`SCHEMA_VERSION`](crate::SCHEMA_VERSION) of the service.

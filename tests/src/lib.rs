@@ -249,7 +249,8 @@ pub fn check_solution(
     }
 }
 
-/// Polls the service's status until `done` holds (statuses come about once a second).
+/// Polls the service's status until `done` holds of its loop statistics (statuses come about
+/// once a second).
 ///
 /// # Panics
 /// If `done` does not hold within `timeout`.
@@ -258,12 +259,24 @@ pub fn wait_stats(
     timeout: Duration,
     done: impl Fn(&cik_schemas::LoopStats) -> bool,
 ) -> cik_schemas::LoopStats {
+    wait_status(client, timeout, |s| done(&s.stats)).stats
+}
+
+/// Polls the service's status until `done` holds (statuses come about once a second).
+///
+/// # Panics
+/// If `done` does not hold within `timeout`.
+pub fn wait_status(
+    client: &mut cik_client::Client,
+    timeout: Duration,
+    done: impl Fn(&cik_client::Status) -> bool,
+) -> cik_client::Status {
     let deadline = Instant::now() + timeout;
     loop {
         if let Some(s) = client.stats()
-            && done(&s.stats)
+            && done(&s)
         {
-            return s.stats;
+            return s;
         }
         assert!(
             Instant::now() < deadline,

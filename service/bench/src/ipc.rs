@@ -5,11 +5,12 @@ use std::io::Write as _;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
-use cik_client::{ChainTarget, Pacer, monotonic_ns};
+use cik_client::ChainTarget;
+use cik_rt::{Pacer, monotonic_ns};
 use rand::{Rng, SeedableRng};
 use serde_json::json;
 
-use crate::spawn::{Service, pin_to};
+use crate::spawn::Service;
 use crate::stats::{Summary, cpu_model, percentile as pct};
 
 /// When in its period the client sends each goal.
@@ -47,7 +48,7 @@ pub struct IpcArgs {
     /// CLOCK_MONOTONIC, as a controller's loop; after a stall it skips the slots it missed
     /// and stays on the grid) or `random` (a uniform offset in the first half of every
     /// period: the run samples every phase, so a goal now and then meets the kernel's tick,
-    /// about 30 us on both cores at once of this VM).
+    /// which takes both cores at once).
     #[arg(long, value_enum, default_value_t = Phase::Fixed)]
     phase: Phase,
     /// With `--phase fixed`: how far into every period each goal is sent (us). Default: the
@@ -142,8 +143,8 @@ fn measure(
     if busy {
         client.set_spin(Duration::from_secs(1));
     }
-    // Keep this process off the service's core.
-    pin_to(0);
+    // Keep this process off the service's core (best effort).
+    let _ = cik_rt::pin_to_cpu(0);
     let warmup = 200usize;
     let total = (args.seconds * args.rate_hz) as usize + warmup;
     let mut e2e_us = Vec::with_capacity(total);
@@ -172,19 +173,17 @@ fn measure(
     // The client's loop: a CLOCK_MONOTONIC grid at `offset_ns`, missed slots skipped.
     let mut pacer = Pacer::new(args.rate_hz, Duration::from_nanos(offset_ns))?;
     for k in 0..total {
-        // Event mode spins nowhere, the client included: its sleep ends late by the timer
-        // slack and a wake-up, which `send_late_of_slot_us` reports. (Spinning the last
-        // stretch before each slot made event-mode round trips slower here, not faster.)
+        // Event mode spins nowhere, the client included, so that it measures the mode as a
+        // sleeping controller runs it: its sleep ends late by the timer slack and a wake-up,
+        // which `send_late_of_slot_us` reports.
         let slot_ns = if busy { pacer.spin() } else { pacer.sleep() }.slot_ns;
         let send_at = match args.phase {
             Phase::Random => {
                 let at = slot_ns + (period_ns as f64 * rng.random_range(0.0..0.5)) as u64;
-                while monotonic_ns() < at {
-                    if busy {
-                        std::hint::spin_loop();
-                    } else {
-                        std::thread::sleep(Duration::from_nanos(at.saturating_sub(monotonic_ns())));
-                    }
+                if busy {
+                    cik_rt::spin_until_ns(at);
+                } else {
+                    cik_rt::sleep_until_ns(at);
                 }
                 at
             }

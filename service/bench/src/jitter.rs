@@ -3,10 +3,9 @@
 //! where in a periodic loop's period those gaps recur.
 
 use anyhow::bail;
-use cik_client::monotonic_ns;
+use cik_rt::monotonic_ns;
 use serde_json::json;
 
-use crate::spawn::pin_to;
 use crate::stats::cpu_model;
 
 /// Arguments of `cik-bench jitter`.
@@ -50,7 +49,8 @@ pub struct Gap {
 /// Spins on `cpu` for `seconds`, returning every gap longer than `min_us` between two
 /// consecutive reads of the clock.
 fn spin(cpu: usize, seconds: f64, min_us: f64) -> Vec<Gap> {
-    pin_to(cpu);
+    // Best effort: unpinned, the thread measures whichever cores it runs on.
+    let _ = cik_rt::pin_to_cpu(cpu);
     let started = monotonic_ns();
     let end = started + (seconds * 1e9) as u64;
     let min_ns = (min_us * 1e3) as u64;

@@ -6,10 +6,11 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
 use cik_client::{ChainTarget, PoseMsg};
+use cik_rt::Pacer;
 use rand::{Rng, SeedableRng};
 use serde_json::json;
 
-use crate::spawn::{Service, pin_to};
+use crate::spawn::Service;
 use crate::stats::{cpu_model, percentile};
 
 /// Arguments of `cik-bench soak`.
@@ -75,18 +76,19 @@ pub fn run(args: &SoakArgs) -> anyhow::Result<()> {
     }
     let service = Service::start(args.service.as_ref(), "soak", &service_args)?;
     let mut c = service.connect()?;
-    pin_to(0);
+    // Keep this process off the service's core (best effort).
+    let _ = cik_rt::pin_to_cpu(0);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
     c.add_sphere(1, 0.05, at([0.6, 0.4, 0.3]))?;
 
-    let period = Duration::from_secs_f64(1.0 / args.rate_hz);
     let mut rss: Vec<(f64, u64)> = Vec::new();
     let mut latency_us: Vec<f64> = Vec::new();
     let (mut sent, mut timeouts, mut clouds) = (0u64, 0u64, 0u64);
     let mut cloud_present = false;
     let mut warm: Option<(u64, u64)> = None; // (RSS KiB, loop allocations) at warm-up end
     let started = Instant::now();
-    let mut next = started;
+    // The client's loop: one goal a period, a slot it missed skipped.
+    let mut pacer = Pacer::starting_now(args.rate_hz)?;
     let mut next_rss_s = 0.0;
     let mut next_cloud_s = args.cloud_every_s;
     loop {
@@ -136,13 +138,7 @@ pub fn run(args: &SoakArgs) -> anyhow::Result<()> {
                 warm = Some((rss.last().map_or(0, |r| r.1), s.stats.loop_allocations));
             }
         }
-        next += period;
-        let now = Instant::now();
-        if next > now {
-            std::thread::sleep(next - now);
-        } else {
-            next = now;
-        }
+        pacer.sleep();
     }
     // Let the last goals' accounting reach the status (published about once a second).
     let deadline = Instant::now() + Duration::from_secs(5);
@@ -199,6 +195,7 @@ pub fn run(args: &SoakArgs) -> anyhow::Result<()> {
         "loop": {
             "cycles": status.cycles,
             "overruns": status.overruns,
+            "cycles_skipped": status.cycles_skipped,
             "max_lateness_us": status.max_lateness_ns as f64 * 1e-3,
             "solve_ns_p50_p90_p99_p999_max": status.solve_ns,
             "allocations_after_warmup": status.loop_allocations.saturating_sub(warm_allocs),

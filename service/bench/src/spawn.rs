@@ -77,17 +77,7 @@ impl Service {
 
 impl Drop for Service {
     fn drop(&mut self) {
-        let _ = rustix::process::kill_process(
-            rustix::process::Pid::from_child(&self.child),
-            rustix::process::Signal::TERM,
-        );
+        cik_rt::terminate(&self.child);
         let _ = self.child.wait();
     }
-}
-
-/// Pins the calling thread to `cpu` (best effort).
-pub fn pin_to(cpu: usize) {
-    let mut set = rustix::thread::CpuSet::new();
-    set.set(cpu);
-    let _ = rustix::thread::sched_setaffinity(None, &set);
 }

@@ -3,8 +3,10 @@
 //! locks (beyond iceoryx2's own uncontended port state) or logs.
 
 use std::sync::mpsc::{Receiver, SyncSender};
+use std::time::Duration;
 
 use cik_engine::{EeGoal, Obstacle, Robot, Solver, Termination};
+use cik_rt::monotonic_ns;
 use cik_schemas::{
     Goal, MAX_DOF, SCHEMA_VERSION, SchemaVersionMsg, Solution, SolutionFlags, Status,
 };
@@ -14,7 +16,6 @@ use iceoryx2::prelude::*;
 
 use crate::convert::{read_goal, read_pose, robot_info};
 use crate::ports::{MAX_CLIENTS, SolverPorts};
-use crate::rt::monotonic_ns;
 use crate::stats::Stats;
 use crate::worker::{SceneChange, ShapeResult};
 
@@ -52,14 +53,15 @@ impl std::fmt::Debug for Daemon {
 }
 
 impl Daemon {
-    /// Everything the loop needs, allocated once.
+    /// Everything the loop needs, allocated once; `period` is the fixed-rate loop's (`None`
+    /// when solving on every goal).
     pub fn new(
         robot: &Robot,
         solver: Solver,
         ports: SolverPorts,
         results: Receiver<ShapeResult>,
         garbage: SyncSender<Obstacle>,
-        fixed_dt_s: Option<f64>,
+        period: Option<Duration>,
         realtime: bool,
     ) -> anyhow::Result<Self> {
         let chains = solver.model().chains().len();
@@ -77,7 +79,7 @@ impl Daemon {
         };
         let mut stats = Stats::default();
         stats.wire.realtime = u32::from(realtime);
-        stats.wire.period_ns = fixed_dt_s.map_or(0, |dt| (dt * 1e9) as u64);
+        stats.wire.period_ns = period.map_or(0, |p| p.as_nanos() as u64);
         let daemon = Self {
             q: solver.current().to_vec(),
             solver,
@@ -94,7 +96,7 @@ impl Daemon {
             stats,
             status,
             cycle: 0,
-            fixed_dt_s,
+            fixed_dt_s: period.map(|p| p.as_secs_f64()),
         };
         daemon.ports.version.send_copy(SchemaVersionMsg {
             version: SCHEMA_VERSION,
@@ -328,7 +330,7 @@ impl Daemon {
     }
 
     /// Blocks until a client event or `timeout`; `false` on a signal.
-    pub fn wait_for_wake(&self, timeout: std::time::Duration) -> bool {
+    pub fn wait_for_wake(&self, timeout: Duration) -> bool {
         self.ports.wake.timed_wait(|_| {}, timeout).is_ok()
     }
 

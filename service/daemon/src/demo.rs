@@ -4,13 +4,11 @@
 
 use std::io::Write;
 use std::process::{Command, Stdio};
-use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
 use cik_client::{ChainTarget, Client, PoseMsg};
-
-use crate::rt::{INTERRUPTED, on_interrupt};
+use cik_rt::{Pacer, interrupted, on_interrupt};
 
 /// Arguments of the demo.
 #[derive(Debug, clap::Args)]
@@ -55,7 +53,7 @@ pub fn run(args: &DemoArgs) -> anyhow::Result<()> {
         .spawn()
         .context("starting the service")?;
     let result = drive(args, &instance);
-    crate::rt::terminate(child.id());
+    cik_rt::terminate(&child);
     let deadline = Instant::now() + Duration::from_secs(2);
     while Instant::now() < deadline {
         if let Ok(Some(_)) = child.try_wait() {
@@ -73,10 +71,7 @@ fn drive(args: &DemoArgs, instance: &str) -> anyhow::Result<()> {
     let mut client = loop {
         match Client::connect(instance) {
             Ok(c) => break c,
-            Err(_)
-                if started.elapsed() < Duration::from_secs(20)
-                    && !INTERRUPTED.load(Ordering::SeqCst) =>
-            {
+            Err(_) if started.elapsed() < Duration::from_secs(20) && !interrupted() => {
                 std::thread::sleep(Duration::from_millis(50));
             }
             Err(e) => bail!("the service did not come up: {e}"),
@@ -97,10 +92,10 @@ fn drive(args: &DemoArgs, instance: &str) -> anyhow::Result<()> {
     let t0 = Instant::now();
     let mut last_print = Instant::now();
     let (mut err_sum, mut err_n, mut clearance) = (0.0, 0u64, f64::INFINITY);
-    let tick = Duration::from_millis(10);
-    let mut next = Instant::now();
+    // One goal every 10 ms.
+    let mut pacer = Pacer::starting_now(100.0)?;
     loop {
-        if INTERRUPTED.load(Ordering::SeqCst)
+        if interrupted()
             || args
                 .seconds
                 .is_some_and(|s| t0.elapsed().as_secs_f64() >= s)
@@ -147,10 +142,7 @@ fn drive(args: &DemoArgs, instance: &str) -> anyhow::Result<()> {
             err_n = 0;
             clearance = f64::INFINITY;
         }
-        next += tick;
-        if let Some(d) = next.checked_duration_since(Instant::now()) {
-            std::thread::sleep(d);
-        }
+        pacer.sleep();
     }
     println!();
     Ok(())

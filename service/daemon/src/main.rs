@@ -9,7 +9,6 @@ mod demo;
 mod fuzz;
 mod histogram;
 mod ports;
-mod rt;
 mod stats;
 mod worker;
 
@@ -19,6 +18,7 @@ use std::time::Duration;
 
 use anyhow::{Context, bail};
 use cik_engine::{Kinematics, Robot, Solver, SolverSettings};
+use cik_rt::Pacer;
 use cik_schemas::ServiceName;
 use clap::{Parser, ValueEnum};
 use iceoryx2::node::NodeWaitFailure;
@@ -70,7 +70,9 @@ struct Args {
     /// Instance name: services are `cik/<instance>/...` (default: the robot name).
     #[arg(long)]
     instance: Option<String>,
-    /// Solve at this fixed rate with the latest goal.
+    /// Solve at this fixed rate with the latest goal, on a grid of CLOCK_MONOTONIC: after an
+    /// overrun the slots that passed are skipped and counted (`cycles_skipped`), never served
+    /// late, and the grid is kept.
     #[arg(long, conflicts_with = "on_goal")]
     rate_hz: Option<f64>,
     /// Solve once for every new goal (the default).
@@ -90,7 +92,7 @@ struct Args {
     no_mlock: bool,
     /// CPU wake-up latency to ask the kernel for while the service runs (us, PM QoS through
     /// /dev/cpu_dma_latency; needs root), or `off`. At 0 idle cores poll instead of sleeping:
-    /// on a VM an event wake-up falls from about 100 us to about 10 us.
+    /// on a VM an event then wakes the service without a round trip through the host.
     #[arg(long, default_value = "0", value_parser = parse_cpu_latency)]
     cpu_latency_us: CpuLatency,
     /// Iteration cap per solve.
@@ -152,6 +154,18 @@ fn describe(robot: &Robot) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// What the OS granted of a request, or `None` after logging its refusal as
+/// `cik-service: <what> (<error>); <fallback>`.
+fn granted<T>(
+    result: std::io::Result<T>,
+    what: impl std::fmt::Display,
+    fallback: &str,
+) -> Option<T> {
+    result
+        .map_err(|e| eprintln!("cik-service: {what} ({e}); {fallback}"))
+        .ok()
+}
+
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
     set_log_level(LogLevel::Error);
@@ -188,7 +202,9 @@ fn main() -> anyhow::Result<()> {
         .unwrap_or_else(|| robot.config.name.clone());
     let name = ServiceName::new(&instance).context("invalid --instance")?;
 
-    let period_s = args.rate_hz.map(|hz| 1.0 / hz);
+    // The fixed-rate loop's period, as its pacer runs it.
+    let period = args.rate_hz.map(Pacer::period_for).transpose()?;
+    let period_s = period.map(|p| p.as_secs_f64());
     let mut settings = SolverSettings {
         dt_s: period_s.unwrap_or(0.001),
         ..SolverSettings::default()
@@ -219,14 +235,31 @@ fn main() -> anyhow::Result<()> {
             .spawn(move || worker::run(name, results_tx, garbage_rx, stop, cpu))?
     };
 
-    let mut grant = rt::setup(args.cpu, args.rt_priority);
+    // The solver thread (this one) as asked, running on without what the OS refuses.
+    let pinned = args.cpu.is_some_and(|cpu| {
+        let what = format!("cannot pin the solver thread to CPU {cpu}");
+        granted(cik_rt::pin_to_cpu(cpu), what, "running unpinned").is_some()
+    });
+    let fifo = args.rt_priority.is_some_and(|p| {
+        let what = format!("SCHED_FIFO priority {p} refused");
+        granted(cik_rt::set_fifo(p), what, "running SCHED_OTHER").is_some()
+    });
     // Held (the file open) until the process ends.
-    let cpu_latency = rt::hold_cpu_latency_logged(args.cpu_latency_us.0);
-    let mut daemon = daemon::Daemon::new(
-        &robot, solver, ports, results_rx, garbage_tx, period_s, grant.fifo,
-    )?;
-    // Locked once everything the loop uses exists (see `rt::lock_memory`).
-    grant.locked = rt::lock_current(!args.no_mlock);
+    let cpu_latency = args.cpu_latency_us.0.and_then(|us| {
+        let what = format!("CPU wake-up latency request of {us} us refused");
+        let fallback = "idle cores may sleep, adding their wake-up to every event";
+        granted(cik_rt::hold_cpu_latency(us), what, fallback)
+    });
+    let mut daemon =
+        daemon::Daemon::new(&robot, solver, ports, results_rx, garbage_tx, period, fifo)?;
+    // Locked once everything the loop uses exists (see `cik_rt::lock_memory`).
+    let locked = !args.no_mlock
+        && granted(
+            cik_rt::lock_memory(),
+            "mlockall refused",
+            "memory may be paged",
+        )
+        .is_some();
     // Installs iceoryx2's SIGINT/SIGTERM handlers (they are installed on the first wait).
     let _ = node.wait(Duration::ZERO);
     daemon.maybe_publish_status(true);
@@ -237,9 +270,9 @@ fn main() -> anyhow::Result<()> {
         args.rate_hz
             .map_or("on every goal".to_string(), |hz| format!("{hz} Hz")),
         args.wait,
-        grant.pinned,
-        grant.fifo,
-        grant.locked,
+        pinned,
+        fifo,
+        locked,
         match (args.cpu_latency_us.0, &cpu_latency) {
             (Some(us), Some(_)) => format!("{us} us"),
             (Some(_), None) => "refused".to_string(),
@@ -257,34 +290,26 @@ fn main() -> anyhow::Result<()> {
             Err(NodeWaitFailure::TerminationRequest)
         )
     };
-    match (period_s, args.wait) {
-        (Some(period), _) => {
-            let period_ns = (period * 1e9) as u64;
-            let mut next = rt::monotonic_ns() + period_ns;
+    match (args.rate_hz, args.wait) {
+        (Some(hz), wait) => {
+            // A grid anchored now: a cycle that overruns, or a stall of the whole process,
+            // skips the slots that passed meanwhile (counted), and the next cycle starts on
+            // the grid again, so the rate over any stretch stays the one asked for.
+            let mut pacer = Pacer::starting_now(hz)?;
             loop {
-                if args.wait == WaitKind::BusyPoll {
-                    while rt::monotonic_ns() < next {
-                        std::hint::spin_loop();
-                    }
-                } else {
-                    rt::sleep_until(next);
-                }
-                daemon
-                    .stats
-                    .record_lateness(rt::monotonic_ns().saturating_sub(next));
+                let tick = match wait {
+                    WaitKind::BusyPoll => Some(pacer.spin()),
+                    WaitKind::Event => pacer.sleep_or_signal(),
+                };
                 if terminate(&node) {
                     break;
                 }
+                // Cut short by a signal that asks for no termination: sleep on.
+                let Some(tick) = tick else { continue };
+                daemon.stats.record_tick(&tick);
                 daemon.drain_wake();
                 daemon.refresh_connections();
                 daemon.cycle(true);
-                let now = rt::monotonic_ns();
-                if now > next + period_ns {
-                    daemon.stats.wire.overruns += 1;
-                    next = now + period_ns;
-                } else {
-                    next += period_ns;
-                }
                 daemon.maybe_publish_status(false);
             }
         }
@@ -302,9 +327,9 @@ fn main() -> anyhow::Result<()> {
             // `node.wait` sleeps (even for zero time), which gives the core away whenever
             // another task is runnable: a spinning loop must not call it. Our own handler
             // turns SIGINT/SIGTERM into a flag read with one atomic load instead.
-            rt::on_interrupt();
+            cik_rt::on_interrupt();
             let mut spins = 0u32;
-            while !rt::INTERRUPTED.load(Ordering::Relaxed) {
+            while !cik_rt::interrupted() {
                 if daemon.has_goal() {
                     daemon.cycle(false);
                 }

@@ -283,7 +283,7 @@ impl WorkerPorts {
     pub fn port_owner_died(&self) -> bool {
         let mut dead = false;
         self.services.for_each_owner(|pid| {
-            dead = dead || !crate::rt::process_alive(pid);
+            dead = dead || !cik_rt::process_alive(pid);
         });
         dead
     }

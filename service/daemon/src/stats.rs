@@ -1,6 +1,7 @@
 //! Loop statistics: counters and the solve-time histogram, kept without allocation and
 //! turned into the status message about once a second.
 
+use cik_rt::Tick;
 use cik_schemas::LoopStats;
 
 use crate::histogram::Histogram;
@@ -18,9 +19,14 @@ pub struct Stats {
 }
 
 impl Stats {
-    /// Records how late a cycle woke past its deadline (ns).
-    pub fn record_lateness(&mut self, ns: u64) {
-        self.window_lateness_ns = self.window_lateness_ns.max(ns);
+    /// Records a turn of the fixed-rate loop: how late it woke past its slot, and the slots it
+    /// skipped because the loop was behind them (one overrun, however many slots).
+    pub fn record_tick(&mut self, tick: &Tick) {
+        self.window_lateness_ns = self.window_lateness_ns.max(tick.late_ns);
+        if tick.skipped > 0 {
+            self.wire.overruns += 1;
+            self.wire.cycles_skipped += tick.skipped;
+        }
     }
 
     /// Records one solve of `ns` nanoseconds.

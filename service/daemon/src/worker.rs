@@ -67,7 +67,7 @@ pub fn run(
     solver_cpu: Option<usize>,
 ) -> anyhow::Result<()> {
     if let Some(cpu) = solver_cpu
-        && let Err(e) = crate::rt::avoid_cpu(cpu)
+        && let Err(e) = cik_rt::avoid_cpu(cpu)
     {
         eprintln!("cik-service: cannot keep the shape worker off CPU {cpu} ({e})");
     }

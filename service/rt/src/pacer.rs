@@ -1,11 +1,9 @@
-//! [`Pacer`]: a controller's periodic loop on a grid of CLOCK_MONOTONIC, at a chosen offset into
-//! every period, that skips the slots it has missed instead of catching up in a burst.
+//! [`Pacer`]: a periodic loop on a grid of CLOCK_MONOTONIC, at a chosen offset into every
+//! period, that skips the slots it has missed instead of catching up in a burst.
 
 use std::time::Duration;
 
-use rustix::time::{ClockId, Timespec};
-
-use crate::monotonic_ns;
+use crate::clock::{monotonic_ns, sleep_until_ns, sleep_until_ns_or_signal, spin_until_ns};
 
 /// Why a [`Pacer`] could not be made.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
@@ -41,11 +39,12 @@ pub struct Tick {
 /// else periodic: on a kernel without `nohz_full` the scheduler tick takes the cores away at one
 /// phase of CLOCK_MONOTONIC, and `cik-bench jitter --period-us P --window-us W --json` tells
 /// which offset keeps a window of `W` after the slot clear of it. A slot that has passed
-/// when [`Pacer::sleep`] or [`Pacer::spin`] is called is skipped and counted, never served late.
+/// when [`Pacer::sleep`] or [`Pacer::spin`] is called is skipped and counted, never served late:
+/// after an overrun or a stall the loop stays on its grid.
 ///
 /// ```no_run
 /// use std::time::Duration;
-/// use cik_client::Pacer;
+/// use cik_rt::Pacer;
 ///
 /// let mut pacer = Pacer::new(1000.0, Duration::from_micros(600))?;
 /// for _ in 0..1000 {
@@ -54,7 +53,7 @@ pub struct Tick {
 ///     # let _ = tick;
 /// }
 /// println!("{} slots skipped", pacer.skipped_total());
-/// # Ok::<(), cik_client::PacerError>(())
+/// # Ok::<(), cik_rt::PacerError>(())
 /// ```
 #[derive(Debug, Clone)]
 pub struct Pacer {
@@ -62,6 +61,8 @@ pub struct Pacer {
     offset_ns: u64,
     next_ns: u64,
     skipped_total: u64,
+    /// Skipped slots not yet reported by a [`Tick`] (a sleep cut short by a signal).
+    skipped_unreported: u64,
 }
 
 impl Pacer {
@@ -80,17 +81,34 @@ impl Pacer {
                 period_ns,
             });
         }
-        let now = monotonic_ns();
-        let mut next_ns = now / period_ns * period_ns + offset_ns;
-        if next_ns <= now {
+        Ok(Self::on_grid(period_ns, offset_ns, monotonic_ns()))
+    }
+
+    /// A loop at `rate_hz` whose grid is anchored now: its first slot is one period from now.
+    /// For a loop with no phase to choose, such as the service's fixed-rate loop.
+    ///
+    /// # Errors
+    /// [`PacerError::Rate`] for a rate outside 0.001-100000 Hz.
+    pub fn starting_now(rate_hz: f64) -> Result<Self, PacerError> {
+        let period_ns = Self::period_ns_for(rate_hz)?;
+        let now_ns = monotonic_ns();
+        Ok(Self::on_grid(period_ns, now_ns % period_ns, now_ns))
+    }
+
+    /// The pacer on the grid `k * period_ns + offset_ns` whose first slot is the first one
+    /// after `now_ns`.
+    fn on_grid(period_ns: u64, offset_ns: u64, now_ns: u64) -> Self {
+        let mut next_ns = now_ns / period_ns * period_ns + offset_ns;
+        if next_ns <= now_ns {
             next_ns += period_ns;
         }
-        Ok(Self {
+        Self {
             period_ns,
             offset_ns,
             next_ns,
             skipped_total: 0,
-        })
+            skipped_unreported: 0,
+        }
     }
 
     /// The period a pacer at `rate_hz` runs with (to the nearest nanosecond).
@@ -126,46 +144,52 @@ impl Pacer {
         self.skipped_total
     }
 
-    /// Sleeps until the next slot (an absolute-deadline sleep: no drift). The sleep ends late
-    /// by the kernel's timer slack and a wake-up; the [`Tick`] says how late.
+    /// Sleeps until the next slot (an absolute-deadline sleep: no drift), sleeping on after a
+    /// signal. The sleep ends late by the kernel's timer slack and a wake-up; the [`Tick`] says
+    /// how late.
     pub fn sleep(&mut self) -> Tick {
-        self.turn(|slot_ns| {
-            let deadline = Timespec {
-                tv_sec: (slot_ns / 1_000_000_000) as i64,
-                tv_nsec: (slot_ns % 1_000_000_000) as _,
-            };
-            // Interrupted by a signal: sleep again for what is left.
-            while rustix::thread::clock_nanosleep_absolute(ClockId::Monotonic, &deadline).is_err()
-                && monotonic_ns() < slot_ns
-            {}
-        })
+        self.turn(sleep_until_ns)
+    }
+
+    /// As [`Pacer::sleep`], but `None` when a signal handler cut the sleep short (so that the
+    /// caller can look for a termination request); the slot stays due, and the next call
+    /// sleeps for it again.
+    pub fn sleep_or_signal(&mut self) -> Option<Tick> {
+        let slot_ns = self.due(monotonic_ns());
+        sleep_until_ns_or_signal(slot_ns).then(|| self.served(monotonic_ns()))
     }
 
     /// Spins until the next slot: on time to a microsecond, one core busy. Not at SCHED_FIFO on
     /// a kernel with RT throttling: a spinning real-time thread is throttled.
     pub fn spin(&mut self) -> Tick {
-        self.turn(|slot_ns| {
-            while monotonic_ns() < slot_ns {
-                std::hint::spin_loop();
-            }
-        })
+        self.turn(spin_until_ns)
     }
 
-    fn turn(&mut self, wait_until: impl FnOnce(u64)) -> Tick {
-        let now = monotonic_ns();
-        let mut skipped = 0;
-        if self.next_ns <= now {
-            skipped = (now - self.next_ns) / self.period_ns + 1;
+    fn turn(&mut self, wait_until_ns: impl FnOnce(u64)) -> Tick {
+        wait_until_ns(self.due(monotonic_ns()));
+        self.served(monotonic_ns())
+    }
+
+    /// The slot to wait for at `now_ns`: the next one, once every slot that has passed (or is
+    /// now) is skipped and counted.
+    fn due(&mut self, now_ns: u64) -> u64 {
+        if self.next_ns <= now_ns {
+            let skipped = (now_ns - self.next_ns) / self.period_ns + 1;
             self.next_ns += skipped * self.period_ns;
             self.skipped_total += skipped;
+            self.skipped_unreported += skipped;
         }
+        self.next_ns
+    }
+
+    /// The turn for the slot [`Pacer::due`] gave, reached at `now_ns`.
+    fn served(&mut self, now_ns: u64) -> Tick {
         let slot_ns = self.next_ns;
-        wait_until(slot_ns);
         self.next_ns += self.period_ns;
         Tick {
             slot_ns,
-            late_ns: monotonic_ns().saturating_sub(slot_ns),
-            skipped,
+            late_ns: now_ns.saturating_sub(slot_ns),
+            skipped: std::mem::take(&mut self.skipped_unreported),
         }
     }
 }
@@ -174,6 +198,8 @@ impl Pacer {
 mod tests {
     use super::*;
 
+    const MS: u64 = 1_000_000;
+
     #[test]
     fn rates_and_offsets_outside_their_range_are_typed_errors() {
         for bad in [0.0, -5.0, f64::NAN, f64::INFINITY, 1e6] {
@@ -181,6 +207,7 @@ mod tests {
                 Pacer::new(bad, Duration::ZERO),
                 Err(PacerError::Rate(_))
             ));
+            assert!(matches!(Pacer::starting_now(bad), Err(PacerError::Rate(_))));
         }
         assert_eq!(
             Pacer::new(1000.0, Duration::from_millis(1)).err(),
@@ -226,5 +253,65 @@ mod tests {
         );
         assert_eq!(next.slot_ns % 1_000_000, 400_000);
         assert_eq!(next.slot_ns - first.slot_ns, 1_000_000 * (1 + next.skipped));
+    }
+
+    // The schedule itself, on an injected clock: exact, whatever the host does.
+
+    #[test]
+    fn the_first_slot_is_the_first_one_after_now() {
+        let mut p = Pacer::on_grid(MS, 400_000, 7 * MS + 500_000);
+        assert_eq!(p.due(7 * MS + 500_000), 8 * MS + 400_000);
+        // A slot that is exactly now has passed.
+        let mut p = Pacer::on_grid(MS, 400_000, 7 * MS + 400_000);
+        assert_eq!(p.due(7 * MS + 400_000), 8 * MS + 400_000);
+    }
+
+    #[test]
+    fn a_grid_anchored_now_starts_one_period_later() {
+        let now = 123_456_789;
+        let mut p = Pacer::on_grid(10 * MS, now % (10 * MS), now);
+        assert_eq!(p.due(now), now + 10 * MS);
+        assert_eq!(p.served(now + 10 * MS).skipped, 0);
+        assert_eq!(p.due(now + 10 * MS + 1), now + 20 * MS);
+    }
+
+    #[test]
+    fn after_a_stall_the_missed_slots_are_counted_once_and_the_grid_is_kept() {
+        let period = 10 * MS;
+        let mut p = Pacer::on_grid(period, 3 * MS, 0);
+        let mut slot = p.due(0);
+        assert_eq!(slot, 3 * MS);
+        let tick = p.served(slot + 50_000);
+        assert_eq!(
+            (tick.slot_ns, tick.late_ns, tick.skipped),
+            (slot, 50_000, 0)
+        );
+        // The loop (or the whole process) stalls for 200.5 ms after that slot: the 20 slots
+        // that passed meanwhile are skipped, and the next one is on the old grid.
+        let resumed = slot + 200 * MS + 500_000;
+        slot = p.due(resumed);
+        assert_eq!(slot, 3 * MS + 21 * period);
+        let tick = p.served(slot);
+        assert_eq!((tick.slot_ns, tick.late_ns, tick.skipped), (slot, 0, 20));
+        assert_eq!(p.skipped_total(), 20);
+        // Later turns follow one another, period after period, and skip nothing.
+        for k in 1..=100 {
+            assert_eq!(p.due(slot + (k - 1) * period + 1), slot + k * period);
+            assert_eq!(p.served(slot + k * period).skipped, 0);
+        }
+        assert_eq!(p.skipped_total(), 20);
+    }
+
+    #[test]
+    fn slots_skipped_before_a_sleep_cut_short_are_reported_by_the_next_tick() {
+        let mut p = Pacer::on_grid(MS, 0, 0);
+        // Three slots passed; the sleep for the fourth is cut short by a signal (no `served`).
+        assert_eq!(p.due(3 * MS + 10), 4 * MS);
+        // Sleeping again for it skips nothing more, and its tick tells of the three.
+        assert_eq!(p.due(3 * MS + 20), 4 * MS);
+        let tick = p.served(4 * MS);
+        assert_eq!((tick.slot_ns, tick.skipped), (4 * MS, 3));
+        assert_eq!(p.skipped_total(), 3);
+        assert_eq!(p.served(5 * MS).skipped, 0);
     }
 }
