@@ -45,7 +45,7 @@ pub struct FkArgs {
 pub fn run(args: &FkArgs) -> anyhow::Result<()> {
     let (model, label) = match (&args.robot, &args.urdf) {
         (Some(name), None) => {
-            let robot = Robot::load(name)?;
+            let robot = Robot::load(name, &crate::robot_search_path())?;
             (robot.model, name.clone())
         }
         (None, Some(path)) => {

@@ -47,6 +47,14 @@ enum Command {
     Solve(solve::SolveArgs),
 }
 
+/// Where a robot given by name is looked for: `$CIK_ROBOTS_DIR`, `./robots`, then the
+/// `robots/` folder of the source tree this binary was built from.
+pub(crate) fn robot_search_path() -> cik_engine::RobotSearchPath {
+    cik_engine::RobotSearchPath::from_env([
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots").into()
+    ])
+}
+
 fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Fk(args) => fk::run(&args),

@@ -34,7 +34,7 @@ pub struct SceneArgs {
 }
 
 pub fn run(args: &SceneArgs) -> anyhow::Result<()> {
-    let robot = Robot::load(&args.robot)?;
+    let robot = Robot::load(&args.robot, &crate::robot_search_path())?;
     let mut rows = Vec::new();
     for &count in &args.counts {
         let mut settings = SolverSettings {

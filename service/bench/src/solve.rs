@@ -84,7 +84,7 @@ pub fn run(args: &SolveArgs) -> anyhow::Result<()> {
 
 /// Runs the benchmark and returns its JSON record.
 pub fn measure(args: &SolveArgs) -> anyhow::Result<serde_json::Value> {
-    let robot = Robot::load(&args.robot)?;
+    let robot = Robot::load(&args.robot, &crate::robot_search_path())?;
     let mode = match args.mode.parse::<ModeMsg>()? {
         ModeMsg::Keep => Mode::default(),
         m => Mode::ALL[m as usize - 1],

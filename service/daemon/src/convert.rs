@@ -161,7 +161,7 @@ pub fn robot_info(robot: &Robot) -> RobotInfo {
             tip: NameMsg::new(&model.links()[c.tip].name),
         };
     }
-    let weights = Weights::from_config(&robot.config.weights);
+    let weights = robot.config.weights.to_weights();
     for term in Term::ALL {
         info.term_names[term as usize] = NameMsg::new(term.name());
         info.default_weights[term as usize] = weights.get(term);
@@ -198,6 +198,17 @@ mod tests {
             assert_eq!(format!("{wire:?}"), format!("{mode:?}"));
         }
         assert_eq!(ModeMsg::from_wire(Mode::ALL.len() as u32 + 1), None);
+    }
+
+    #[test]
+    fn robot_info_names_every_term_with_the_robots_weight() {
+        let robot = Robot::load("ur5", &crate::robot_search_path()).expect("robots/ur5 loads");
+        let info = robot_info(&robot);
+        let weights = robot.config.weights.to_weights();
+        for term in Term::ALL {
+            assert_eq!(info.term_names[term as usize].as_str(), term.name());
+            assert_eq!(info.default_weights[term as usize], weights.get(term));
+        }
     }
 
     #[test]

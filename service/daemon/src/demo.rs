@@ -158,7 +158,7 @@ fn drive(args: &DemoArgs, instance: &str) -> anyhow::Result<()> {
 
 /// Tip position of the robot's starting configuration (base frame), to place the sphere.
 fn start_tip(robot: &str) -> anyhow::Result<[f64; 3]> {
-    let robot = cik_engine::Robot::load(robot)?;
+    let robot = cik_engine::Robot::load(robot, &crate::robot_search_path())?;
     let mut kin = cik_engine::Kinematics::new(&robot.model);
     kin.update(&robot.model, &robot.config.start)?;
     Ok(kin

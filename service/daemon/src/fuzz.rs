@@ -4,7 +4,7 @@
 
 use cik_engine::glam::{DQuat, DVec3};
 use cik_engine::{EeGoal, GoalFrame, HullSettings, ObstacleShape};
-use cik_schemas::{ChainGoal, Goal, MAX_CHAINS, PoseMsg, ShapeCommand, TERM_COUNT};
+use cik_schemas::{ChainGoal, Goal, MAX_CHAINS, PoseMsg, ShapeCommand};
 use proptest::prelude::*;
 
 use crate::convert::{build_obstacle, read_goal, read_pose};
@@ -49,7 +49,8 @@ fn pose() -> impl Strategy<Value = PoseMsg> {
 fn goal() -> impl Strategy<Value = Goal> {
     (
         (any::<u64>(), int(), int(), int()),
-        prop::array::uniform9(float()),
+        // One weight per term: the length follows `Goal::weights` (TERM_COUNT).
+        prop::array::uniform(float()),
         prop::array::uniform4((pose(), int())),
     )
         .prop_map(|((seq, chain_count, mode, has_weights), weights, chains)| {
@@ -75,8 +76,6 @@ fn goal() -> impl Strategy<Value = Goal> {
 fn finite_unit(q: DQuat) -> bool {
     q.is_finite() && (q.length() - 1.0).abs() < 1e-9
 }
-
-const _: () = assert!(TERM_COUNT == 9);
 
 proptest! {
     #![proptest_config(ProptestConfig { cases: 1024, ..ProptestConfig::default() })]

@@ -152,6 +152,14 @@ fn describe(robot: &Robot) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Where a robot given by name is looked for: `$CIK_ROBOTS_DIR`, `./robots`, then the
+/// `robots/` folder of the source tree this binary was built from.
+pub(crate) fn robot_search_path() -> cik_engine::RobotSearchPath {
+    cik_engine::RobotSearchPath::from_env([
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../../robots").into()
+    ])
+}
+
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
     set_log_level(LogLevel::Error);
@@ -165,7 +173,7 @@ fn main() -> anyhow::Result<()> {
             args.tip.as_deref(),
         )?
     } else {
-        Robot::load(&args.robot)?
+        Robot::load(&args.robot, &robot_search_path())?
     };
     if args.describe {
         return describe(&robot);

@@ -13,9 +13,11 @@
 //!
 //! # Layers
 //!
-//! `robot` (model, forward kinematics, Jacobians) is at the bottom; the robot package
-//! (`cik.toml`, [`Robot`]) sits on it; `objective` (one file per term) reads the kinematics;
-//! `optimizer` sees only slices and callbacks; `solver` ties them together.
+//! `robot` (model, forward kinematics, Jacobians) is at the bottom; `objective` (one table
+//! of terms, one file per term) reads the kinematics; the robot package (`cik.toml`,
+//! [`Robot`]) sits on both (its `[weights]` keys are the terms' names); `optimizer` sees only
+//! slices and callbacks; `solver` ties them together. Where robots are found by name is the
+//! caller's choice ([`RobotSearchPath`]): the library knows no folder of its own.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -28,15 +30,13 @@ mod scene;
 mod solver;
 
 pub use config::{
-    CONFIG_FILE, ChainConfig, CollisionConfig, Robot, RobotConfig, RobotLoadError, SceneConfig,
-    SphereConfig, WeightsConfig, resolve_robot_dir, robot_search_path,
+    CONFIG_FILE, ChainConfig, CollisionConfig, Robot, RobotConfig, RobotLoadError, RobotSearchPath,
+    SceneConfig, SphereConfig, WeightsConfig,
 };
 pub use glam;
 pub use groove::Groove;
-pub use objective::{
-    EeOrientation, EePosition, EnvCollision, JointLimits, MinAcceleration, MinJerk, MinVelocity,
-    Objective, SelfCollision, Singularity, Term, TermValues, Weights,
-};
+// The objective, its term list and every term's type (one per row of the term table).
+pub use objective::*;
 pub use optimizer::{BoxOptimizer, Budget, OptimizerReport, ProjectedLbfgs, Termination};
 pub use robot::{
     Chain, ChainSpec, DofMismatchError, Joint, JointKind, Kinematics, Link, LinkCollision,

@@ -8,15 +8,26 @@ use common::{ROBOTS, error_and_scale, fourth_order_gradient, random_q, robot};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-const TERMS: [Term; 7] = [
-    Term::EePosition,
-    Term::EeOrientation,
-    Term::MinVelocity,
-    Term::MinAcceleration,
-    Term::MinJerk,
-    Term::JointLimits,
-    Term::Singularity,
+/// Terms whose gradient this file does not check, each with the file that does: every other
+/// term of [`Term::ALL`] is checked here, so a new term is covered without editing this list.
+const CHECKED_ELSEWHERE: [Term; 2] = [
+    // Needs link capsules and self-collision pairs: tests/collision.rs.
+    Term::SelfCollision,
+    // Needs obstacles and active environment pairs: tests/collision.rs.
+    Term::EnvCollision,
 ];
+
+/// The weights of the check: the defaults, with 1 for a term that is off by default (a term
+/// at weight 0 is skipped and would pass with a zero gradient).
+fn check_weights() -> Weights {
+    let mut w = Weights::default();
+    for term in Term::ALL {
+        if w.get(term) == 0.0 {
+            w.set(term, 1.0);
+        }
+    }
+    w
+}
 
 fn near_limits(model: &cik_engine::RobotModel, rng: &mut ChaCha8Rng) -> Vec<f64> {
     // Inside the 10% band next to a limit, so the joint-limit term is active.
@@ -40,6 +51,11 @@ fn near_limits(model: &cik_engine::RobotModel, rng: &mut ChaCha8Rng) -> Vec<f64>
 
 #[test]
 fn every_term_gradient_matches_central_differences_on_every_robot() {
+    let terms: Vec<Term> = Term::ALL
+        .into_iter()
+        .filter(|t| !CHECKED_ELSEWHERE.contains(t))
+        .collect();
+    let mut active = [false; Term::COUNT];
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     for name in ROBOTS {
         let model = robot(name).model;
@@ -60,7 +76,7 @@ fn every_term_gradient_matches_central_differences_on_every_robot() {
                 .collect();
             // A floor above the manipulability everywhere keeps the singularity term active.
             let floors = vec![5.0; model.chains().len()];
-            let mut obj = Objective::new(&model, &hist[2], Weights::default(), floors);
+            let mut obj = Objective::new(&model, &hist[2], check_weights(), floors);
             obj.record(&hist[1]);
             obj.record(&hist[0]);
             for c in 0..model.chains().len() {
@@ -77,7 +93,7 @@ fn every_term_gradient_matches_central_differences_on_every_robot() {
                 );
                 obj.set_goal(c, p, DMat3::from_quat(r));
             }
-            for term in TERMS {
+            for &term in &terms {
                 let mut grad = vec![0.0; n];
                 let value = obj.evaluate_terms(&model, &q, &mut grad, &[term]);
                 assert!(value.is_finite());
@@ -88,6 +104,7 @@ fn every_term_gradient_matches_central_differences_on_every_robot() {
                     obj.evaluate_terms(&model, qd, &mut scratch, &[term])
                 });
                 let (diff, scale) = error_and_scale(&grad, &fd);
+                active[term as usize] |= scale > 0.0;
                 let rel = diff / scale.max(1e-6);
                 assert!(
                     rel <= 1e-5,
@@ -101,5 +118,11 @@ fn every_term_gradient_matches_central_differences_on_every_robot() {
                 }
             }
         }
+    }
+    for term in terms {
+        assert!(
+            active[term as usize],
+            "{term:?}: zero gradient on every robot and trial, so its check proves nothing"
+        );
     }
 }

@@ -3,7 +3,8 @@
 use std::path::{Path, PathBuf};
 
 use cik_engine::{
-    ChainSpec, DofMismatchError, Kinematics, Robot, RobotLoadError, RobotModel, UrdfLoadError,
+    ChainSpec, DofMismatchError, Kinematics, Robot, RobotLoadError, RobotModel, RobotSearchPath,
+    UrdfLoadError,
 };
 
 fn robots_dir() -> PathBuf {
@@ -254,13 +255,43 @@ fn replace_line(toml: &str, key: &str, new_line: &str) -> String {
 
 #[test]
 fn config_not_found_and_unreadable() {
-    let e = Robot::load("no-such-robot").unwrap_err();
+    let search = RobotSearchPath::new([robots_dir()]);
+    let e = Robot::load("no-such-robot", &search).unwrap_err();
     assert!(
-        matches!(e, RobotLoadError::NotFound { ref name, .. } if name == "no-such-robot"),
+        matches!(e, RobotLoadError::NotFound { ref name, ref searched } if name == "no-such-robot" && searched == &robots_dir().display().to_string()),
         "{e}"
     );
     let e = Robot::from_dir(Path::new("/nonexistent")).unwrap_err();
     assert!(matches!(e, RobotLoadError::ConfigUnreadable { .. }), "{e}");
+}
+
+#[test]
+fn robots_are_found_by_name_in_the_callers_search_path_or_by_path() {
+    let by_name = Robot::load("ur5", &RobotSearchPath::new([robots_dir()])).unwrap();
+    assert_eq!(by_name.dir, robots_dir().join("ur5"));
+    let nowhere = RobotSearchPath::new([]);
+    let folder = robots_dir().join("ur5");
+    let by_folder = Robot::load(folder.to_str().unwrap(), &nowhere).unwrap();
+    let file = folder.join("cik.toml");
+    let by_file = Robot::load(file.to_str().unwrap(), &nowhere).unwrap();
+    assert_eq!(by_folder.dir, folder);
+    assert_eq!(by_file.dir, folder);
+    assert!(matches!(
+        Robot::load("ur5", &nowhere),
+        Err(RobotLoadError::NotFound { .. })
+    ));
+}
+
+#[test]
+fn the_environment_folders_come_first_then_robots_then_the_fallback() {
+    let env = std::env::join_paths(["/a", "/b"]).unwrap();
+    let search = RobotSearchPath::with_env_value(Some(env), [PathBuf::from("/tree/robots")]);
+    let dirs: Vec<PathBuf> = ["/a", "/b", "robots", "/tree/robots"]
+        .map(PathBuf::from)
+        .into();
+    assert_eq!(search.dirs(), dirs);
+    let unset = RobotSearchPath::with_env_value(None, []);
+    assert_eq!(unset.dirs(), [PathBuf::from("robots")]);
 }
 
 #[test]

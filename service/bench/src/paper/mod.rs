@@ -161,7 +161,7 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let robots: Vec<Robot> = names
         .iter()
-        .map(|n| Robot::load(n).with_context(|| format!("robot {n}")))
+        .map(|n| Robot::load(n, &crate::robot_search_path()).with_context(|| format!("robot {n}")))
         .collect::<anyhow::Result<_>>()?;
     // Where every task of a robot is placed: its start pose and arm, computed once.
     let anchors: Vec<Anchor> = robots

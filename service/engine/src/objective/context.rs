@@ -1,4 +1,5 @@
-//! What every term reads: configuration, kinematics, tip Jacobians, history and goals.
+//! What every term is built from and reads (configuration, kinematics, tip Jacobians, history,
+//! goals), and the interface every term implements.
 
 use glam::{DMat3, DVec3};
 
@@ -65,4 +66,22 @@ pub(crate) struct EvalContext<'a> {
     pub capsules: &'a [LinkCapsule],
     pub self_pairs: &'a [(usize, usize)],
     pub env_pairs: &'a [EnvPair],
+}
+
+/// What every term is built from, so that the table builds them all the same way.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct TermBuild<'a> {
+    /// Joints of the robot.
+    pub dof: usize,
+    /// `ln m_min` per chain: the singularity floors.
+    pub log_manipulability_floor: &'a [f64],
+}
+
+/// An objective term: built once from a [`TermBuild`], then evaluated without allocating.
+pub(crate) trait ObjectiveTerm {
+    /// The term for a robot. May allocate (its scratch buffers): called at set-up.
+    fn build(build: &TermBuild<'_>) -> Self;
+
+    /// Adds `weight * d value / dq` to `grad` and returns the unweighted value.
+    fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64;
 }

@@ -4,7 +4,7 @@ use glam::{DMat3, DQuat, DVec3};
 
 use crate::groove::Groove;
 
-use super::EvalContext;
+use super::context::{EvalContext, ObjectiveTerm, TermBuild};
 
 /// End-effector orientation error, summed over chains: `groove(angle(R_tip R_goal^T))`.
 ///
@@ -41,9 +41,12 @@ pub(crate) fn rotation_error(r: DMat3) -> DVec3 {
     v * (angle / s)
 }
 
-impl EeOrientation {
-    /// Adds `weight * d value / dq` to `grad` and returns the unweighted value.
-    pub(crate) fn eval(&self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
+impl ObjectiveTerm for EeOrientation {
+    fn build(_: &TermBuild<'_>) -> Self {
+        Self::default()
+    }
+
+    fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
         let mut value = 0.0;
         for chain in ctx.chains {
             let e = rotation_error(chain.rotation * chain.goal_rotation.transpose());

@@ -2,7 +2,7 @@
 
 use crate::groove::Groove;
 
-use super::EvalContext;
+use super::context::{EvalContext, ObjectiveTerm, TermBuild};
 
 /// End-effector position error, summed over chains: `groove(|p_tip - p_goal|)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -19,9 +19,12 @@ impl Default for EePosition {
     }
 }
 
-impl EePosition {
-    /// Adds `weight * d value / dq` to `grad` and returns the unweighted value.
-    pub(crate) fn eval(&self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
+impl ObjectiveTerm for EePosition {
+    fn build(_: &TermBuild<'_>) -> Self {
+        Self::default()
+    }
+
+    fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
         let mut value = 0.0;
         for chain in ctx.chains {
             let e = chain.position - chain.goal_position;

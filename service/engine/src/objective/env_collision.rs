@@ -3,7 +3,7 @@
 use crate::groove::Groove;
 use crate::scene::pair_cost;
 
-use super::EvalContext;
+use super::context::{EvalContext, ObjectiveTerm, TermBuild};
 
 /// `groove(chi_c)`, `chi_c = sum over active pairs of (5 eps)^2 / dis^2` (continued linearly
 /// through contact, see [`pair_cost`](crate::pair_cost)), with the paper's groove `n = 1,
@@ -30,9 +30,14 @@ impl EnvCollision {
             scratch: vec![0.0; dof],
         }
     }
+}
 
-    /// Adds `weight * d value / dq` to `grad` and returns the unweighted value.
-    pub(crate) fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
+impl ObjectiveTerm for EnvCollision {
+    fn build(build: &TermBuild<'_>) -> Self {
+        Self::new(build.dof)
+    }
+
+    fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
         if ctx.env_pairs.is_empty() {
             return 0.0;
         }

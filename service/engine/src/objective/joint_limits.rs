@@ -1,6 +1,6 @@
 //! `JointLimits`: a soft penalty that rises in the band next to each joint's limits.
 
-use super::EvalContext;
+use super::context::{EvalContext, ObjectiveTerm, TermBuild};
 
 /// `sum_i u_i^2`, where `u_i` in `[0, 1]` is how far joint `i` has entered the band of width
 /// `band` (a fraction of its range) next to either limit. Zero in the interior and 1 per joint
@@ -17,9 +17,12 @@ impl Default for JointLimits {
     }
 }
 
-impl JointLimits {
-    /// Adds `weight * d value / dq` to `grad` and returns the unweighted value.
-    pub(crate) fn eval(&self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
+impl ObjectiveTerm for JointLimits {
+    fn build(_: &TermBuild<'_>) -> Self {
+        Self::default()
+    }
+
+    fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
         let mut value = 0.0;
         for ((joint, &q), g) in ctx.model.joints().iter().zip(ctx.q).zip(grad.iter_mut()) {
             let range = joint.upper - joint.lower;

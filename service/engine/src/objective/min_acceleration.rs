@@ -2,7 +2,7 @@
 
 use crate::groove::Groove;
 
-use super::EvalContext;
+use super::context::{EvalContext, ObjectiveTerm, TermBuild};
 
 /// Joint acceleration as the second difference over the history.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -19,9 +19,12 @@ impl Default for MinAcceleration {
     }
 }
 
-impl MinAcceleration {
-    /// Adds `weight * d value / dq` to `grad` and returns the unweighted value.
-    pub(crate) fn eval(&self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
+impl ObjectiveTerm for MinAcceleration {
+    fn build(_: &TermBuild<'_>) -> Self {
+        Self::default()
+    }
+
+    fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
         let h = ctx.history;
         let d = |i: usize| ctx.q[i] - 2.0 * h.q1[i] + h.q2[i];
         difference_term(&self.groove, ctx.q.len(), d, weight, grad)

@@ -2,7 +2,7 @@
 
 use crate::groove::Groove;
 
-use super::EvalContext;
+use super::context::{EvalContext, ObjectiveTerm, TermBuild};
 
 /// Joint velocity as the first difference over the history, `groove(|q - q1|)`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -19,9 +19,12 @@ impl Default for MinVelocity {
     }
 }
 
-impl MinVelocity {
-    /// Adds `weight * d value / dq` to `grad` and returns the unweighted value.
-    pub(crate) fn eval(&self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
+impl ObjectiveTerm for MinVelocity {
+    fn build(_: &TermBuild<'_>) -> Self {
+        Self::default()
+    }
+
+    fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
         let h = ctx.history;
         let d = |i: usize| ctx.q[i] - h.q1[i];
         super::min_acceleration::difference_term(&self.groove, ctx.q.len(), d, weight, grad)

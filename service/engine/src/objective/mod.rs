@@ -1,10 +1,23 @@
-//! Objective terms: each scores one goal of the per-instant problem, with an analytic gradient.
+//! Objective terms: the one table that declares them, one file per term.
 //!
-//! One file per term. Every term reads an [`EvalContext`] (the configuration, its forward
-//! kinematics and tip Jacobians, the motion history and the goals) and adds its weighted
-//! gradient into a slice, without allocating.
+//! Every term reads an `EvalContext` (the configuration, its forward kinematics and tip
+//! Jacobians, the motion history and the goals) and adds its weighted gradient into a slice,
+//! without allocating. Each is built from a `TermBuild` and implements `ObjectiveTerm`.
+//!
+//! # Adding a term
+//!
+//! Write its file (a type implementing `ObjectiveTerm`, its formula in the doc), declare the
+//! file's `mod` below (rustfmt does not follow modules declared inside a macro, so the `mod`
+//! lines stay outside the table) and add its row to the table in `term.rs`. Everything that
+//! lists the terms derives from that row: [`Term`] and its names, the `cik.toml` `[weights]`
+//! keys, the default [`Weights`], the storage in [`Objective`], the dispatch, the wire's term
+//! names (a compile-time check in the daemon asks the wire's `TERM_COUNT` to follow).
 
 mod context;
+mod declare;
+mod term;
+mod total;
+
 mod ee_orientation;
 mod ee_position;
 mod env_collision;
@@ -14,19 +27,7 @@ mod min_jerk;
 mod min_velocity;
 mod self_collision;
 mod singularity;
-mod term;
-mod total;
 
-pub(crate) use context::{ChainState, EvalContext, History};
-pub use term::{Term, TermValues, Weights};
+// `Term`, `Terms`, `Weights`, `TermValues` and every term's type.
+pub use term::*;
 pub use total::Objective;
-
-pub use ee_orientation::EeOrientation;
-pub use ee_position::EePosition;
-pub use env_collision::EnvCollision;
-pub use joint_limits::JointLimits;
-pub use min_acceleration::MinAcceleration;
-pub use min_jerk::MinJerk;
-pub use min_velocity::MinVelocity;
-pub use self_collision::SelfCollision;
-pub use singularity::Singularity;

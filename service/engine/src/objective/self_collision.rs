@@ -4,7 +4,7 @@ use glam::DVec3;
 
 use crate::scene::closest_between_segments;
 
-use super::EvalContext;
+use super::context::{EvalContext, ObjectiveTerm, TermBuild};
 
 /// `sum over checked pairs of u^2`, `u = max(0, margin - dis) / margin`, where `dis` is the
 /// exact distance between the two capsules at each evaluation. Zero while every pair is
@@ -21,9 +21,12 @@ impl Default for SelfCollision {
     }
 }
 
-impl SelfCollision {
-    /// Adds `weight * d value / dq` to `grad` and returns the unweighted value.
-    pub(crate) fn eval(&self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
+impl ObjectiveTerm for SelfCollision {
+    fn build(_: &TermBuild<'_>) -> Self {
+        Self::default()
+    }
+
+    fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
         let mut value = 0.0;
         for &(i, j) in ctx.self_pairs {
             let (ci, cj) = (&ctx.capsules[i], &ctx.capsules[j]);

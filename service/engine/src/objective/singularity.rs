@@ -11,7 +11,7 @@
 use glam::DVec3;
 use nalgebra::{Cholesky, Matrix6, U6, Vector6};
 
-use super::EvalContext;
+use super::context::{EvalContext, ObjectiveTerm, TermBuild};
 use crate::robot::JointKind;
 
 /// Manipulability floor per chain.
@@ -26,16 +26,6 @@ pub struct Singularity {
 }
 
 impl Singularity {
-    /// A term with one threshold per chain (`ln m_min`), for `dof` joints.
-    #[must_use]
-    pub(crate) fn new(log_threshold: Vec<f64>, dof: usize) -> Self {
-        Self {
-            log_threshold,
-            damping: 1e-9,
-            scratch: vec![[0.0; 6]; dof],
-        }
-    }
-
     /// `ln m` of a tip Jacobian and the Cholesky factor of `A = J J^T + damping I`;
     /// `None` if `A` is not positive definite.
     pub(crate) fn log_manipulability(
@@ -53,9 +43,19 @@ impl Singularity {
         let log_m = (0..6).map(|i| l[(i, i)]).product::<f64>().ln();
         Some((log_m, chol))
     }
+}
 
-    /// Adds `weight * d value / dq` to `grad` and returns the unweighted value.
-    pub(crate) fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
+impl ObjectiveTerm for Singularity {
+    /// One threshold per chain (`ln m_min`, the build's floors), scratch for every joint.
+    fn build(build: &TermBuild<'_>) -> Self {
+        Self {
+            log_threshold: build.log_manipulability_floor.to_vec(),
+            damping: 1e-9,
+            scratch: vec![[0.0; 6]; build.dof],
+        }
+    }
+
+    fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
         let mut value = 0.0;
         for (c, chain) in ctx.chains.iter().enumerate() {
             if self.log_threshold[c] == f64::NEG_INFINITY {

@@ -1,62 +1,41 @@
-//! The list of objective terms, their weights and their values, as fixed-size arrays.
+//! The table of objective terms, and what is indexed by term: weights and values.
 
-use crate::config::WeightsConfig;
+use super::context::{EvalContext, ObjectiveTerm, TermBuild};
+use super::declare::declare_terms;
 
-/// An objective term.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-#[repr(usize)]
-pub enum Term {
+// The default weights: pose terms dominate, smoothness terms are light (the original
+// weighted velocity 7x the pose, which made it lag far behind slow goals). The environment
+// weight is small because its groove is steep: at contact a single pair's gradient already
+// dwarfs the pose term's largest pull at this weight, while farther away a small weight lets
+// the arm pass close to obstacles instead of being held off them (on `cik-bench solve
+// --scene spheres4` the mean position error grows with this weight).
+declare_terms! {
+    // Type,          module (file),    cik.toml key,         weight, reads tip Jacobians;
     /// End-effector position error per chain.
-    EePosition = 0,
+    EePosition,       ee_position,      "ee-position",        50.0,   true;
     /// End-effector orientation error per chain.
-    EeOrientation,
+    EeOrientation,    ee_orientation,   "ee-orientation",     40.0,   true;
     /// Joint velocity (first difference over the history).
-    MinVelocity,
+    MinVelocity,      min_velocity,     "min-velocity",       0.7,    false;
     /// Joint acceleration (second difference).
-    MinAcceleration,
+    MinAcceleration,  min_acceleration, "min-acceleration",   0.5,    false;
     /// Joint jerk (third difference).
-    MinJerk,
+    MinJerk,          min_jerk,         "min-jerk",           0.3,    false;
     /// Soft penalty near the joint limits.
-    JointLimits,
+    JointLimits,      joint_limits,     "joint-limits",       0.5,    false;
     /// Singularity avoidance (manipulability).
-    Singularity,
+    Singularity,      singularity,      "singularity",        0.2,    true;
     /// Self-collision between link capsules.
-    SelfCollision,
+    SelfCollision,    self_collision,   "self-collision",     50.0,   false;
     /// Environment collision.
-    EnvCollision,
+    EnvCollision,     env_collision,    "env-collision",      0.001,  false;
 }
 
 impl Term {
-    /// Number of terms.
-    pub const COUNT: usize = 9;
-
-    /// Every term, in index order.
-    pub const ALL: [Self; Self::COUNT] = [
-        Self::EePosition,
-        Self::EeOrientation,
-        Self::MinVelocity,
-        Self::MinAcceleration,
-        Self::MinJerk,
-        Self::JointLimits,
-        Self::Singularity,
-        Self::SelfCollision,
-        Self::EnvCollision,
-    ];
-
-    /// The kebab-case name used in `cik.toml` and reports.
+    /// The term of a kebab-case name (see [`Term::name`]), if any.
     #[must_use]
-    pub const fn name(self) -> &'static str {
-        match self {
-            Self::EePosition => "ee-position",
-            Self::EeOrientation => "ee-orientation",
-            Self::MinVelocity => "min-velocity",
-            Self::MinAcceleration => "min-acceleration",
-            Self::MinJerk => "min-jerk",
-            Self::JointLimits => "joint-limits",
-            Self::Singularity => "singularity",
-            Self::SelfCollision => "self-collision",
-            Self::EnvCollision => "env-collision",
-        }
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|t| t.name() == name)
     }
 }
 
@@ -65,24 +44,9 @@ impl Term {
 pub struct Weights(pub [f64; Term::COUNT]);
 
 impl Default for Weights {
-    /// Our defaults: pose terms dominate, smoothness terms are light (the original weighted
-    /// velocity 7x the pose, which made it lag far behind slow goals). The environment
-    /// weight is small because its groove is steep: at contact a single pair's gradient is
-    /// about 15x the pose term's largest pull even at 0.001, while farther away it lets the
-    /// arm pass close to obstacles instead of being held off them (measured on BENCH.md's
-    /// spheres4 scene: 3.5 cm mean position error at 0.001, 11 cm at 0.02, 29 cm at 5).
+    /// The default weights of the term table ([`Term::DEFAULT_WEIGHTS`]).
     fn default() -> Self {
-        let mut w = [0.0; Term::COUNT];
-        w[Term::EePosition as usize] = 50.0;
-        w[Term::EeOrientation as usize] = 40.0;
-        w[Term::MinVelocity as usize] = 0.7;
-        w[Term::MinAcceleration as usize] = 0.5;
-        w[Term::MinJerk as usize] = 0.3;
-        w[Term::JointLimits as usize] = 0.5;
-        w[Term::Singularity as usize] = 0.2;
-        w[Term::SelfCollision as usize] = 50.0;
-        w[Term::EnvCollision as usize] = 0.001;
-        Self(w)
+        Self(Term::DEFAULT_WEIGHTS)
     }
 }
 
@@ -96,29 +60,6 @@ impl Weights {
     /// Sets the weight of a term.
     pub fn set(&mut self, term: Term, weight: f64) {
         self.0[term as usize] = weight;
-    }
-
-    /// The defaults with `cik.toml`'s values laid over them.
-    #[must_use]
-    pub fn from_config(config: &WeightsConfig) -> Self {
-        let mut w = Self::default();
-        let given = [
-            config.ee_position,
-            config.ee_orientation,
-            config.min_velocity,
-            config.min_acceleration,
-            config.min_jerk,
-            config.joint_limits,
-            config.singularity,
-            config.self_collision,
-            config.env_collision,
-        ];
-        for (slot, value) in w.0.iter_mut().zip(given) {
-            if let Some(v) = value {
-                *slot = v;
-            }
-        }
-        w
     }
 
     /// Whether every weight is finite and non-negative.

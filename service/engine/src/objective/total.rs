@@ -2,10 +2,9 @@
 
 use glam::{DMat3, DVec3};
 
-use super::{
-    ChainState, EeOrientation, EePosition, EnvCollision, EvalContext, History, JointLimits,
-    MinAcceleration, MinJerk, MinVelocity, SelfCollision, Singularity, Term, TermValues, Weights,
-};
+use super::context::{ChainState, EvalContext, History, TermBuild};
+use super::ee_orientation::rotation_error;
+use super::term::{Term, TermValues, Terms, Weights};
 use crate::robot::{Kinematics, RobotModel};
 use crate::scene::{EnvPair, LinkCapsule};
 
@@ -21,24 +20,8 @@ pub struct Objective {
     pub(crate) weights: Weights,
     /// Values of the last evaluation.
     pub(crate) values: TermValues,
-    /// End-effector position term.
-    pub ee_position: EePosition,
-    /// End-effector orientation term.
-    pub ee_orientation: EeOrientation,
-    /// Joint velocity term.
-    pub min_velocity: MinVelocity,
-    /// Joint acceleration term.
-    pub min_acceleration: MinAcceleration,
-    /// Joint jerk term.
-    pub min_jerk: MinJerk,
-    /// Soft joint-limit term.
-    pub joint_limits: JointLimits,
-    /// Singularity term.
-    pub singularity: Singularity,
-    /// Self-collision term.
-    pub self_collision: SelfCollision,
-    /// Environment-collision term.
-    pub env_collision: EnvCollision,
+    /// Every term's object (its parameters, e.g. a groove), one field per term.
+    pub terms: Terms,
     capsules: Vec<LinkCapsule>,
     self_pairs: Vec<(usize, usize)>,
     env_pairs: Vec<EnvPair>,
@@ -79,15 +62,10 @@ impl Objective {
             history: History::new(q0),
             weights,
             values: TermValues::default(),
-            ee_position: EePosition::default(),
-            ee_orientation: EeOrientation::default(),
-            min_velocity: MinVelocity::default(),
-            min_acceleration: MinAcceleration::default(),
-            min_jerk: MinJerk::default(),
-            joint_limits: JointLimits::default(),
-            singularity: Singularity::new(log_manipulability_floor, n),
-            self_collision: SelfCollision::default(),
-            env_collision: EnvCollision::new(n),
+            terms: Terms::new(&TermBuild {
+                dof: n,
+                log_manipulability_floor: &log_manipulability_floor,
+            }),
             capsules: Vec::new(),
             self_pairs: Vec::new(),
             env_pairs: Vec::new(),
@@ -175,7 +153,7 @@ impl Objective {
     #[must_use]
     pub fn chain_error(&self, c: usize) -> (f64, f64) {
         let s = &self.chains[c];
-        let e = super::ee_orientation::rotation_error(s.rotation * s.goal_rotation.transpose());
+        let e = rotation_error(s.rotation * s.goal_rotation.transpose());
         ((s.position - s.goal_position).length(), e.length())
     }
 
@@ -204,9 +182,9 @@ impl Objective {
         self.kin
             .update(model, q)
             .expect("q has one value per dof (checked above)");
-        let need_jacobian = [Term::EePosition, Term::EeOrientation, Term::Singularity]
+        let need_jacobian = terms
             .iter()
-            .any(|t| terms.contains(t) && self.weights.get(*t) > 0.0);
+            .any(|t| t.reads_tip_jacobians() && self.weights.get(*t) > 0.0);
         for chain in &mut self.chains {
             let pose = self.kin.link_pose(chain.tip);
             chain.position = pose.translation;
@@ -234,17 +212,7 @@ impl Objective {
             if w <= 0.0 {
                 continue;
             }
-            let v = match term {
-                Term::EePosition => self.ee_position.eval(&ctx, w, grad),
-                Term::EeOrientation => self.ee_orientation.eval(&ctx, w, grad),
-                Term::MinVelocity => self.min_velocity.eval(&ctx, w, grad),
-                Term::MinAcceleration => self.min_acceleration.eval(&ctx, w, grad),
-                Term::MinJerk => self.min_jerk.eval(&ctx, w, grad),
-                Term::JointLimits => self.joint_limits.eval(&ctx, w, grad),
-                Term::Singularity => self.singularity.eval(&ctx, w, grad),
-                Term::SelfCollision => self.self_collision.eval(&ctx, w, grad),
-                Term::EnvCollision => self.env_collision.eval(&ctx, w, grad),
-            };
+            let v = self.terms.eval(term, &ctx, w, grad);
             self.values.0[term as usize] = v;
             total += w * v;
         }

@@ -168,7 +168,7 @@ impl<O: BoxOptimizer> Solver<O> {
         mut settings: SolverSettings,
         optimizer: O,
     ) -> Result<Self, SolverCreateError> {
-        settings.weights = Weights::from_config(&robot.config.weights);
+        settings.weights = robot.config.weights.to_weights();
         let config = &robot.config;
         let capsules = fit_link_capsules(
             &robot.model,
