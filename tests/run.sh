@@ -6,6 +6,7 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 venv="${CIK_VENV:-$root/.venv}"
+target="${CARGO_TARGET_DIR:-$root/target}"
 
 step() { printf '\n==> %s\n' "$*"; }
 
@@ -27,8 +28,8 @@ RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --quiet
 
 step "release binaries (the end-to-end tests run the real cik-service)"
 cargo build --release -p cik-bench -p cik-service
-export CIK_BENCH="$root/target/release/cik-bench"
-export CIK_SERVICE_BIN="$root/target/release/cik-service"
+export CIK_BENCH="$target/release/cik-bench"
+export CIK_SERVICE_BIN="$target/release/cik-service"
 
 step "cargo test"
 cargo test --workspace
@@ -36,6 +37,9 @@ cargo test --workspace
 step "benchmark smoke runs"
 "$CIK_BENCH" fk --robot ur5 --calls 20000 --json > /dev/null
 "$CIK_BENCH" solve --robot ur5 --scene spheres4 --period 400 --instants 400 --json > /dev/null
+
+step "the live demo (README command 1), 3 s"
+cargo run --release --quiet -p cik-client --example live_demo -- --seconds 3
 
 step "soak: 30 s at 1 kHz (fails on RSS growth > 1 MiB after warm-up or a lost goal)"
 mkdir -p target/soak

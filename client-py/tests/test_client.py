@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import collisionik
-from conftest import Service
+from collisionik import ServiceProcess
 
 
 def check(info: collisionik.RobotInfo, sol: collisionik.Solution) -> None:
@@ -21,7 +21,7 @@ def check(info: collisionik.RobotInfo, sol: collisionik.Solution) -> None:
     assert np.all(q >= info.lower - 1e-12) and np.all(q <= info.upper + 1e-12)
 
 
-def test_connect_and_robot_info(service: Service) -> None:
+def test_connect_and_robot_info(service: ServiceProcess) -> None:
     with collisionik.Client(service.instance) as c:
         info = c.robot_info()
         assert info.name == "ur5"
@@ -33,7 +33,7 @@ def test_connect_and_robot_info(service: Service) -> None:
         assert np.all(info.velocity > 0)
 
 
-def test_goal_is_reached_within_tolerance(service: Service) -> None:
+def test_goal_is_reached_within_tolerance(service: ServiceProcess) -> None:
     with collisionik.Client(service.instance) as c:
         info = c.robot_info()
         sol = None
@@ -49,7 +49,7 @@ def test_goal_is_reached_within_tolerance(service: Service) -> None:
         assert sol.solve_time_s > 0
 
 
-def test_sphere_added_moved_removed_and_avoided(service_1khz: Service) -> None:
+def test_sphere_added_moved_removed_and_avoided(service_1khz: ServiceProcess) -> None:
     with collisionik.Client(service_1khz.instance) as c:
         info = c.robot_info()
         c.set_goal([0.0, 0.0, 0.0], relative=True)
@@ -75,7 +75,7 @@ def test_sphere_added_moved_removed_and_avoided(service_1khz: Service) -> None:
             c.remove_obstacle(5)  # already gone
 
 
-def test_point_cloud_from_numpy(service_1khz: Service) -> None:
+def test_point_cloud_from_numpy(service_1khz: ServiceProcess) -> None:
     rng = np.random.default_rng(3)
     cloud = rng.normal(size=(5000, 3)) * 0.05
     with collisionik.Client(service_1khz.instance) as c:
@@ -111,7 +111,7 @@ def test_missing_service_raises_service_absent() -> None:
         collisionik.Client("bad/name")
 
 
-def test_bad_arguments_raise_the_right_exception(service: Service) -> None:
+def test_bad_arguments_raise_the_right_exception(service: ServiceProcess) -> None:
     with collisionik.Client(service.instance) as c:
         with pytest.raises(collisionik.GoalError):
             c.set_goal([0.1, 0.2])  # 2 values
@@ -133,7 +133,7 @@ def test_bad_arguments_raise_the_right_exception(service: Service) -> None:
             c.wait_solution(timeout=-1.0)
 
 
-def test_context_manager_closes_the_client(service: Service) -> None:
+def test_context_manager_closes_the_client(service: ServiceProcess) -> None:
     with collisionik.Client(service.instance) as c:
         assert c.is_open
     assert not c.is_open

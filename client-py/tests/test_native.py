@@ -10,6 +10,28 @@ def test_topic_names_are_namespaced() -> None:
     assert collisionik.SCHEMA_VERSION >= 1
 
 
+def test_every_service_of_an_instance_has_a_topic() -> None:
+    # The README's list of an instance's services; the binding derives its own from the
+    # schema, so a kind missing there fails here.
+    kinds = [
+        "version",
+        "goal",
+        "obstacle-transforms",
+        "obstacle-shapes",
+        "solution",
+        "status",
+        "wake",
+        "shapes-ready",
+        "solution-ready",
+    ]
+    for kind in kinds:
+        assert collisionik.topic("ur5", kind) == f"cik/ur5/{kind}"
+    with pytest.raises(ValueError) as e:
+        collisionik.topic("ur5", "nope")
+    for kind in kinds:
+        assert kind in str(e.value)
+
+
 def test_bad_instance_raises_value_error() -> None:
     with pytest.raises(ValueError, match="instance names"):
         collisionik.topic("a/b", "goal")

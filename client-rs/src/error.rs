@@ -1,10 +1,14 @@
 //! Errors of the client, one enum per operation.
 
+use std::path::PathBuf;
+use std::process::ExitStatus;
+use std::time::Duration;
+
 /// Why [`Client::connect`](crate::Client::connect) failed.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum ConnectError {
     /// The instance name is not valid.
-    #[error("invalid instance name `{0}`: 1 to 64 characters of A-Z, a-z, 0-9, '_' and '-'")]
+    #[error("invalid instance name `{0}`: {rule}", rule = cik_schemas::ServiceNameError)]
     InvalidInstance(String),
     /// No service of that instance is running.
     #[error("no CollisionIK service `{0}` is running (start it with `cik-service --instance {0}`)")]
@@ -84,7 +88,7 @@ pub enum ObstacleError {
     /// The service's shape queue stayed full for the whole send timeout (it builds hulls
     /// one after another); nothing was sent, try again.
     #[error("the service did not take the shape command within {0:?}")]
-    Busy(std::time::Duration),
+    Busy(Duration),
     /// The service went away; the client reconnects on the next call.
     #[error("the service is gone")]
     Disconnected,
@@ -99,4 +103,83 @@ pub enum WaitError {
     /// The service went away; the client reconnects on the next call.
     #[error("the service is gone")]
     Disconnected,
+}
+
+/// A weight was named after no objective term of the robot.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown objective term `{name}`: the terms are {}", .terms.join(", "))]
+pub struct TermNameError {
+    /// The name given.
+    pub name: String,
+    /// The robot's terms, in weight order.
+    pub terms: Vec<String>,
+}
+
+/// Why [`ServiceProcess`](crate::ServiceProcess) could not start a service.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ServiceStartError {
+    /// No `cik-service` binary was found.
+    #[error(
+        "cik-service not found (looked at {}); build it with `cargo build --release -p cik-service` or set CIK_SERVICE_BIN",
+        paths(.looked_in)
+    )]
+    NotFound {
+        /// Every place looked at, in order.
+        looked_in: Vec<PathBuf>,
+    },
+    /// The instance name is not valid.
+    #[error("invalid instance name `{0}`: {rule}", rule = cik_schemas::ServiceNameError)]
+    InvalidInstance(String),
+    /// The process could not be started.
+    #[error("cannot start {}: {reason}", .exe.display())]
+    Spawn {
+        /// The binary.
+        exe: PathBuf,
+        /// The operating system's error.
+        reason: String,
+    },
+    /// The service exited before it published its status.
+    #[error("{} exited before it was ready ({status}); its last output:\n{output}", .exe.display())]
+    Exited {
+        /// The binary.
+        exe: PathBuf,
+        /// Its exit status.
+        status: ExitStatus,
+        /// The last lines it wrote (standard error and output), its error message among them.
+        output: String,
+    },
+    /// The service published no status in time; it has been stopped.
+    #[error("{} published no status within {waited:?}; its last output:\n{output}", .exe.display())]
+    Timeout {
+        /// The binary.
+        exe: PathBuf,
+        /// How long it was given.
+        waited: Duration,
+        /// The last lines it wrote.
+        output: String,
+    },
+    /// iceoryx2 refused the port that watches the service's status.
+    #[error("cannot watch the status of `{instance}`: {reason}")]
+    Port {
+        /// The instance.
+        instance: String,
+        /// iceoryx2's error.
+        reason: String,
+    },
+}
+
+fn paths(p: &[PathBuf]) -> String {
+    let shown: Vec<String> = p.iter().map(|p| p.display().to_string()).collect();
+    shown.join(", ")
+}
+
+/// Why stopping a [`ServiceProcess`](crate::ServiceProcess) failed.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ServiceStopError {
+    /// The process was still running when the time was up (it keeps running).
+    #[error("the service did not exit within {0:?}")]
+    StillRunning(Duration),
+    /// Waiting for the process failed.
+    #[error("cannot wait for the service: {0}")]
+    Wait(String),
 }

@@ -1,6 +1,54 @@
-//! Building a goal message from per-chain poses, with every value checked before it is sent.
+//! A goal's parts as the client takes them (a target per chain, options) and the goal
+//! message built from them, with every value checked before it is sent.
 
-use cik_schemas::{ChainGoal, Goal, GoalFrame, MAX_CHAINS, PoseError, PoseMsg};
+use cik_schemas::{
+    ChainGoal, Goal, GoalFrame, MAX_CHAINS, ModeMsg, PoseError, PoseMsg, TERM_COUNT,
+};
+
+/// A chain goal: tip position (m) and quaternion `[x, y, z, w]`, in a frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ChainTarget {
+    /// Position (m), or offset for [`GoalFrame::RelativeToStart`].
+    pub position_m: [f64; 3],
+    /// Orientation `[x, y, z, w]` (normalised by the client).
+    pub quaternion_xyzw: [f64; 4],
+    /// Frame of the two.
+    pub frame: GoalFrame,
+}
+
+impl ChainTarget {
+    /// An absolute target in the base frame.
+    #[must_use]
+    pub fn absolute(position_m: [f64; 3], quaternion_xyzw: [f64; 4]) -> Self {
+        Self {
+            position_m,
+            quaternion_xyzw,
+            frame: GoalFrame::Base,
+        }
+    }
+
+    /// A target relative to the tip pose at the starting configuration.
+    #[must_use]
+    pub fn relative(offset_m: [f64; 3], quaternion_xyzw: [f64; 4]) -> Self {
+        Self {
+            position_m: offset_m,
+            quaternion_xyzw,
+            frame: GoalFrame::RelativeToStart,
+        }
+    }
+}
+
+/// Optional parts of a goal.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct GoalOptions {
+    /// Switch the service's mode.
+    pub mode: ModeMsg,
+    /// Replace the service's weights, in the order of
+    /// [`RobotDescription::term_names`](crate::RobotDescription::term_names);
+    /// [`RobotDescription::weights_with`](crate::RobotDescription::weights_with) sets them by
+    /// name.
+    pub weights: Option<[f64; TERM_COUNT]>,
+}
 
 /// Why a goal could not be built.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]

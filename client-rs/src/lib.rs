@@ -1,5 +1,6 @@
 //! Client library of the CollisionIK service: connect to an instance, send goals and obstacles,
-//! receive solutions and statistics, over iceoryx2 shared memory.
+//! receive solutions and statistics, over iceoryx2 shared memory; and start the real service
+//! as a child process for tests, demos and benchmarks.
 //!
 //! ```no_run
 //! use std::time::Duration;
@@ -14,18 +15,34 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+mod child_output;
 mod client;
+mod clock;
+mod connection;
 mod error;
 mod goal;
+mod obstacle;
 mod pacer;
+mod ports;
+mod robot;
+mod round_trip;
+mod service_process;
+mod shape_cache;
 
 pub use cik_schemas::{
     GoalFrame, MAX_CHAINS, MAX_OBSTACLE_POSES, ModeMsg, PoseMsg, SCHEMA_VERSION, ServiceKind,
-    ServiceName, ServiceNameError, Solution, SolutionFlags, Status,
+    ServiceName, ServiceNameError, Solution, SolutionFlags, Status, TERM_COUNT,
 };
-pub use client::{
-    ChainTarget, Client, GoalOptions, RobotDescription, SHAPE_SEND_TIMEOUT, monotonic_ns,
+pub use client::Client;
+pub use clock::monotonic_ns;
+pub use connection::SHAPE_SEND_TIMEOUT;
+pub use error::{
+    ConnectError, GoalError, ObstacleError, ServiceStartError, ServiceStopError, TermNameError,
+    WaitError,
 };
-pub use error::{ConnectError, GoalError, ObstacleError, WaitError};
-pub use goal::{GoalBuildError, GoalBuilder};
+pub use goal::{ChainTarget, GoalBuildError, GoalBuilder, GoalOptions};
 pub use pacer::{Pacer, PacerError, Tick};
+pub use robot::RobotDescription;
+pub use service_process::{
+    DEFAULT_START_TIMEOUT, SERVICE_BIN_ENV, ServiceProcess, ServiceProcessBuilder,
+};

@@ -2,45 +2,51 @@
 
 use core::fmt;
 
-/// The services of an instance.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ServiceKind {
-    /// Schema version (never changes layout), service -> clients.
-    Version,
-    /// Goals, client -> service.
-    Goal,
-    /// Solutions, service -> clients.
-    Solution,
-    /// Obstacle transforms, client -> service.
-    ObstacleTransforms,
-    /// Obstacle shapes (add/replace/remove), client -> service.
-    ObstacleShapes,
-    /// Robot description and loop statistics, service -> clients.
-    Status,
-    /// Event: a client published a goal or obstacle transforms for the solver.
-    Wake,
-    /// Event: the service published a solution.
-    SolutionReady,
-    /// Event: a client published a shape command (wakes the service's shape worker).
-    ShapesReady,
+/// Declares [`ServiceKind`] from one list of kinds with their name suffixes, so that
+/// [`ServiceKind::ALL`] and [`ServiceKind::suffix`] cannot leave a kind out.
+macro_rules! service_kinds {
+    ($($(#[doc = $doc:literal])+ $kind:ident => $suffix:literal,)+) => {
+        /// The services of an instance.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub enum ServiceKind {
+            $($(#[doc = $doc])+ $kind,)+
+        }
+
+        impl ServiceKind {
+            /// Every kind, in declaration order.
+            pub const ALL: [ServiceKind; [$(ServiceKind::$kind),+].len()] =
+                [$(ServiceKind::$kind),+];
+
+            /// The last component of the service name.
+            #[must_use]
+            pub const fn suffix(self) -> &'static str {
+                match self {
+                    $(Self::$kind => $suffix,)+
+                }
+            }
+        }
+    };
 }
 
-impl ServiceKind {
-    /// The last component of the service name.
-    #[must_use]
-    pub const fn suffix(self) -> &'static str {
-        match self {
-            Self::Version => "version",
-            Self::Goal => "goal",
-            Self::Solution => "solution",
-            Self::ObstacleTransforms => "obstacle-transforms",
-            Self::ObstacleShapes => "obstacle-shapes",
-            Self::Status => "status",
-            Self::Wake => "wake",
-            Self::SolutionReady => "solution-ready",
-            Self::ShapesReady => "shapes-ready",
-        }
-    }
+service_kinds! {
+    /// Schema version (never changes layout), service -> clients.
+    Version => "version",
+    /// Goals, client -> service.
+    Goal => "goal",
+    /// Solutions, service -> clients.
+    Solution => "solution",
+    /// Obstacle transforms, client -> service.
+    ObstacleTransforms => "obstacle-transforms",
+    /// Obstacle shapes (add/replace/remove), client -> service.
+    ObstacleShapes => "obstacle-shapes",
+    /// Robot description and loop statistics, service -> clients.
+    Status => "status",
+    /// Event: a client published a goal or obstacle transforms for the solver.
+    Wake => "wake",
+    /// Event: the service published a solution.
+    SolutionReady => "solution-ready",
+    /// Event: a client published a shape command (wakes the service's shape worker).
+    ShapesReady => "shapes-ready",
 }
 
 /// Event ids on the [`ServiceKind::Wake`] service.
@@ -112,5 +118,13 @@ mod tests {
         assert_eq!(ServiceName::new(""), Err(ServiceNameError));
         assert_eq!(ServiceName::new("a/b"), Err(ServiceNameError));
         assert_eq!(ServiceName::new(&"x".repeat(65)), Err(ServiceNameError));
+    }
+
+    #[test]
+    fn every_kind_is_listed_once_with_its_own_suffix() {
+        let suffixes: std::collections::BTreeSet<_> =
+            ServiceKind::ALL.iter().map(|k| k.suffix()).collect();
+        assert_eq!(suffixes.len(), ServiceKind::ALL.len());
+        assert_eq!(ServiceKind::ALL[0], ServiceKind::Version);
     }
 }

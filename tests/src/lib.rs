@@ -1,14 +1,12 @@
-//! Shared helpers of the end-to-end tests: the robots, the real `cik-service` binary started
-//! as a child process with a unique instance name, a watchdog, and the output invariants every
-//! test checks.
+//! Shared helpers of the end-to-end tests: the robots, the real `cik-service` started through
+//! `cik_client::ServiceProcess` on a unique instance name, a watchdog, and the output
+//! invariants every test checks.
 
-use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::{Duration, Instant};
 
-use cik_client::{RobotDescription, Solution};
+use cik_client::{RobotDescription, ServiceProcess, Solution};
 
 /// The repository's `robots/` folder.
 #[must_use]
@@ -31,33 +29,6 @@ pub fn robot_names() -> Vec<String> {
     names
 }
 
-/// The `cik-service` binary: `$CIK_SERVICE_BIN`, else the release build, else the debug build.
-///
-/// # Panics
-/// If none exists (tests/run.sh builds it first).
-#[must_use]
-pub fn service_bin() -> PathBuf {
-    if let Some(p) = std::env::var_os("CIK_SERVICE_BIN") {
-        let p = PathBuf::from(p);
-        // A relative path is taken from the workspace root, not from this crate's folder.
-        return if p.is_absolute() {
-            p
-        } else {
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("..").join(p)
-        };
-    }
-    let target = Path::new(env!("CARGO_MANIFEST_DIR")).join("../target");
-    for profile in ["release", "debug"] {
-        let p = target.join(profile).join("cik-service");
-        if p.is_file() {
-            return p;
-        }
-    }
-    panic!(
-        "cik-service is not built: run `cargo build --release -p cik-service` (tests/run.sh does)"
-    );
-}
-
 /// A unique instance name for one test.
 #[must_use]
 pub fn unique_instance(tag: &str) -> String {
@@ -70,123 +41,28 @@ pub fn unique_instance(tag: &str) -> String {
     )
 }
 
-/// A running `cik-service`, terminated when dropped.
-#[derive(Debug)]
-pub struct ServiceProcess {
-    /// The child process.
-    pub child: Child,
-    /// Its instance name.
-    pub instance: String,
-    /// The line it printed when ready (what the OS granted it).
-    pub ready_line: String,
+/// Starts the real `cik-service` with `args` on a fresh instance whose name carries `tag`
+/// (the binary as [`ServiceProcess`] finds it: `$CIK_SERVICE_BIN`, which tests/run.sh sets,
+/// else beside the test binaries, else on PATH); stopped when dropped.
+///
+/// # Panics
+/// If it does not start; the message names the binary and holds the service's last words.
+#[must_use]
+pub fn start_service(tag: &str, args: &[&str]) -> ServiceProcess {
+    start_service_as(&unique_instance(tag), args)
 }
 
-impl ServiceProcess {
-    /// Starts `cik-service --instance <unique> <args>` and waits (up to 30 s) for its ready line.
-    ///
-    /// # Panics
-    /// If it does not start or exits first.
-    #[must_use]
-    pub fn start(tag: &str, args: &[&str]) -> Self {
-        let instance = unique_instance(tag);
-        Self::start_as(&instance, args)
-    }
-
-    /// Starts the service under a given instance name.
-    ///
-    /// # Panics
-    /// If it does not start or exits first.
-    #[must_use]
-    pub fn start_as(instance: &str, args: &[&str]) -> Self {
-        let mut child = Command::new(service_bin())
-            .arg("--instance")
-            .arg(instance)
-            .args(args)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
-            .spawn()
-            .expect("spawning cik-service");
-        let stdout = child.stdout.take().expect("piped stdout");
-        let (tx, rx) = std::sync::mpsc::channel();
-        std::thread::spawn(move || {
-            let mut reader = BufReader::new(stdout);
-            let mut line = String::new();
-            let mut told = false;
-            while reader.read_line(&mut line).map(|n| n > 0).unwrap_or(false) {
-                if !told && line.contains("ready") {
-                    let _ = tx.send(line.clone());
-                    told = true;
-                }
-                line.clear();
-            }
-        });
-        match rx.recv_timeout(Duration::from_secs(30)) {
-            Ok(ready_line) => Self {
-                child,
-                instance: instance.to_string(),
-                ready_line,
-            },
-            Err(_) => {
-                let _ = child.kill();
-                panic!(
-                    "cik-service did not report ready within 30 s: {:?}",
-                    child.try_wait()
-                );
-            }
-        }
-    }
-
-    /// Sends SIGTERM and waits up to `timeout` for the exit; returns how long it took.
-    ///
-    /// # Panics
-    /// If it has not exited by then.
-    pub fn terminate(&mut self, timeout: Duration) -> Duration {
-        let started = Instant::now();
-        signal(&self.child, libc::SIGTERM);
-        loop {
-            if let Ok(Some(_)) = self.child.try_wait() {
-                return started.elapsed();
-            }
-            assert!(
-                started.elapsed() < timeout,
-                "cik-service did not exit within {timeout:?} of SIGTERM"
-            );
-            std::thread::sleep(Duration::from_millis(5));
-        }
-    }
-
-    /// Kills the service with SIGKILL (no cleanup) and reaps it.
-    pub fn kill(&mut self) {
-        let _ = self.child.kill();
-        let _ = self.child.wait();
-    }
-}
-
-impl Drop for ServiceProcess {
-    fn drop(&mut self) {
-        if let Ok(None) = self.child.try_wait() {
-            signal(&self.child, libc::SIGTERM);
-            let deadline = Instant::now() + Duration::from_secs(2);
-            while Instant::now() < deadline {
-                if let Ok(Some(_)) = self.child.try_wait() {
-                    return;
-                }
-                std::thread::sleep(Duration::from_millis(10));
-            }
-            let _ = self.child.kill();
-            let _ = self.child.wait();
-        }
-    }
-}
-
-/// Sends `sig` to a child.
-pub fn signal(child: &Child, sig: i32) {
-    let pid = i32::try_from(child.id()).expect("pid fits");
-    // SAFETY: kill() with a pid we spawned and a valid signal number has no memory effects.
-    #[allow(unsafe_code)]
-    unsafe {
-        libc::kill(pid, sig);
-    }
+/// [`start_service`] under a given instance name.
+///
+/// # Panics
+/// As [`start_service`].
+#[must_use]
+pub fn start_service_as(instance: &str, args: &[&str]) -> ServiceProcess {
+    ServiceProcess::builder()
+        .instance(instance)
+        .args(args)
+        .start()
+        .unwrap_or_else(|e| panic!("starting cik-service: {e}"))
 }
 
 /// Runs `f` on a thread and fails the test if it takes longer than `limit` (a watchdog for

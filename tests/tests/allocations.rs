@@ -5,13 +5,13 @@
 use std::time::{Duration, Instant};
 
 use cik_client::{ChainTarget, Client};
-use cik_tests::{IDENTITY, ServiceProcess, at, check_solution, wait_stats, with_timeout};
+use cik_tests::{IDENTITY, at, check_solution, start_service, wait_stats, with_timeout};
 
 #[test]
 fn the_solver_loop_allocates_nothing_over_10_s_at_1_khz() {
     with_timeout(Duration::from_secs(90), || {
-        let service = ServiceProcess::start("alloc", &["--robot", "ur5", "--rate-hz", "1000"]);
-        let mut c = Client::connect(&service.instance).unwrap();
+        let service = start_service("alloc", &["--robot", "ur5", "--rate-hz", "1000"]);
+        let mut c = service.connect().unwrap();
         let robot = c.robot_info().clone();
         c.add_sphere(1, 0.05, at([0.6, 0.4, 0.3])).unwrap();
         c.add_box(2, [0.05, 0.05, 0.05], at([-0.5, 0.4, 0.3]))

@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 use cik_client::{ChainTarget, Client, SolutionFlags};
 use cik_schemas::{ChainGoal, Goal, ObstaclePose, ObstacleTransforms, PoseMsg, ServiceKind, wake};
 use cik_tests::{
-    IDENTITY, ServiceProcess, check, check_solution, raw_node, topic, wait_stats, wake_notifier,
+    IDENTITY, check, check_solution, raw_node, start_service, topic, wait_stats, wake_notifier,
     with_timeout,
 };
 use iceoryx2::port::update_connections::UpdateConnections;
@@ -68,10 +68,10 @@ fn goal(seq: u64, position: [f64; 3], q: [f64; 4]) -> Goal {
 #[test]
 fn malformed_goals_are_flagged_and_the_previous_goal_kept() {
     with_timeout(Duration::from_secs(60), || {
-        let service = ServiceProcess::start("badgoal", &["--robot", "ur5"]);
-        let mut c = Client::connect(&service.instance).unwrap();
+        let service = start_service("badgoal", &["--robot", "ur5"]);
+        let mut c = service.connect().unwrap();
         let robot = c.robot_info().clone();
-        let r = raw(&service.instance);
+        let r = raw(service.instance());
         // A good goal first, so there is a previous goal to keep.
         let mut good = None;
         for _ in 0..200 {
@@ -163,8 +163,8 @@ fn malformed_goals_are_flagged_and_the_previous_goal_kept() {
 #[test]
 fn obstacle_poses_with_unknown_ids_bad_values_or_huge_counts_are_refused() {
     with_timeout(Duration::from_secs(60), || {
-        let service = ServiceProcess::start("badpose", &["--robot", "ur5", "--rate-hz", "500"]);
-        let mut c = Client::connect(&service.instance).unwrap();
+        let service = start_service("badpose", &["--robot", "ur5", "--rate-hz", "500"]);
+        let mut c = service.connect().unwrap();
         c.add_sphere(
             1,
             0.05,
@@ -175,7 +175,7 @@ fn obstacle_poses_with_unknown_ids_bad_values_or_huge_counts_are_refused() {
         )
         .unwrap();
         wait_stats(&mut c, Duration::from_secs(3), |s| s.obstacles == 1);
-        let r = raw(&service.instance);
+        let r = raw(service.instance());
         let mut t = ObstacleTransforms {
             count: u32::MAX,
             ..ObstacleTransforms::default()
@@ -227,8 +227,8 @@ fn obstacle_poses_with_unknown_ids_bad_values_or_huge_counts_are_refused() {
 #[test]
 fn every_goal_of_a_fast_stream_is_answered_or_reported_superseded() {
     with_timeout(Duration::from_secs(120), || {
-        let service = ServiceProcess::start("flood", &["--robot", "ur5", "--rate-hz", "1000"]);
-        let mut c = Client::connect(&service.instance).unwrap();
+        let service = start_service("flood", &["--robot", "ur5", "--rate-hz", "1000"]);
+        let mut c = service.connect().unwrap();
         // 100k goals as fast as the client can send them: most are superseded (latest wins),
         // some overflow the buffer and show up as sequence gaps; none may vanish.
         let n = 100_000u64;
@@ -275,10 +275,10 @@ fn answer(r: &Raw, c: &mut Client, g: Goal) -> cik_client::Solution {
 #[test]
 fn non_unit_quaternions_are_normalised_and_far_goals_flagged() {
     with_timeout(Duration::from_secs(60), || {
-        let service = ServiceProcess::start("normq", &["--robot", "ur5"]);
-        let mut c = Client::connect(&service.instance).unwrap();
+        let service = start_service("normq", &["--robot", "ur5"]);
+        let mut c = service.connect().unwrap();
         let robot = c.robot_info().clone();
-        let r = raw(&service.instance);
+        let r = raw(service.instance());
         // The identity scaled by 3 and by 1e-3: sound, normalised, accepted and reached.
         let mut prev: Option<cik_client::Solution> = None;
         let mut seq = 1;

@@ -6,10 +6,9 @@
 
 use std::time::Duration;
 
-use cik_client::Client;
 use cik_schemas::{ServiceKind, ShapeCommand, ShapeKind, ShapeOp};
 use cik_tests::{
-    IDENTITY, ServiceProcess, at, check, event_notifier, raw_node, topic, wait_stats, with_timeout,
+    IDENTITY, at, check, event_notifier, raw_node, start_service, topic, wait_stats, with_timeout,
 };
 
 /// A cube's corners plus its centre: a cloud with a proper hull.
@@ -28,14 +27,14 @@ fn cube(h: f64) -> Vec<[f64; 3]> {
 #[test]
 fn bad_shape_commands_are_refused_and_the_scene_kept() {
     with_timeout(Duration::from_secs(60), || {
-        let service = ServiceProcess::start("badshape", &["--robot", "ur5", "--rate-hz", "500"]);
-        let mut c = Client::connect(&service.instance).unwrap();
+        let service = start_service("badshape", &["--robot", "ur5", "--rate-hz", "500"]);
+        let mut c = service.connect().unwrap();
         c.add_sphere(1, 0.05, at([0.6, 0.5, 0.3])).unwrap();
         wait_stats(&mut c, Duration::from_secs(3), |s| s.obstacles == 1);
 
         let node = raw_node();
         let shapes = node
-            .service_builder(&topic(&service.instance, ServiceKind::ObstacleShapes))
+            .service_builder(&topic(service.instance(), ServiceKind::ObstacleShapes))
             .publish_subscribe::<[[f64; 3]]>()
             .user_header::<ShapeCommand>()
             .open()
@@ -44,7 +43,7 @@ fn bad_shape_commands_are_refused_and_the_scene_kept() {
             .initial_max_slice_len(64)
             .create()
             .unwrap();
-        let shapes_ready = event_notifier(&node, &service.instance, ServiceKind::ShapesReady);
+        let shapes_ready = event_notifier(&node, service.instance(), ServiceKind::ShapesReady);
         let cmd = |seq: u64, op: u32, id: u32, kind: u32, size: [f64; 4]| ShapeCommand {
             seq,
             op,
@@ -119,8 +118,8 @@ fn bad_shape_commands_are_refused_and_the_scene_kept() {
 #[test]
 fn more_obstacles_than_the_capacity_are_refused_and_none_is_lost() {
     with_timeout(Duration::from_secs(90), || {
-        let service = ServiceProcess::start("capacity", &["--robot", "ur5"]);
-        let mut c = Client::connect(&service.instance).unwrap();
+        let service = start_service("capacity", &["--robot", "ur5"]);
+        let mut c = service.connect().unwrap();
         let capacity = 256u32; // SceneSettings::default().capacity
         let extra = 6;
         // Back to back, far faster than the worker drains its queue: the client waits for

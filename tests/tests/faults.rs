@@ -4,8 +4,8 @@
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use cik_client::{ChainTarget, Client};
-use cik_tests::{IDENTITY, ServiceProcess, check, wait_stats, with_timeout};
+use cik_client::ChainTarget;
+use cik_tests::{IDENTITY, check, start_service, wait_stats, with_timeout};
 
 /// The `roundtrip` example of cik-client, built beside this test binary by `cargo test`.
 fn roundtrip_example() -> std::path::PathBuf {
@@ -23,13 +23,13 @@ fn roundtrip_example() -> std::path::PathBuf {
 #[test]
 fn a_client_killed_mid_stream_leaves_the_service_serving_others() {
     with_timeout(Duration::from_secs(60), || {
-        let service = ServiceProcess::start("killc", &["--robot", "ur5"]);
+        let service = start_service("killc", &["--robot", "ur5"]);
         let mut victim = Command::new(roundtrip_example())
-            .args([service.instance.as_str(), "100000000"])
+            .args([service.instance(), "100000000"])
             .stdout(Stdio::null())
             .spawn()
             .unwrap();
-        let mut c = Client::connect(&service.instance).unwrap();
+        let mut c = service.connect().unwrap();
         let before = wait_stats(&mut c, Duration::from_secs(5), |s| s.goals_answered > 200);
         victim.kill().unwrap(); // SIGKILL, mid-stream
         victim.wait().unwrap();
@@ -59,7 +59,7 @@ fn a_client_killed_mid_stream_leaves_the_service_serving_others() {
             after.goals_answered + after.goals_superseded
         );
         // A new client can connect after the dead one (its resources are cleaned).
-        let mut d = Client::connect(&service.instance).unwrap();
+        let mut d = service.connect().unwrap();
         let seq = d
             .set_goal(ChainTarget::relative([0.0; 3], IDENTITY))
             .unwrap();
@@ -71,10 +71,10 @@ fn a_client_killed_mid_stream_leaves_the_service_serving_others() {
 #[test]
 fn a_stalled_subscriber_never_blocks_the_service() {
     with_timeout(Duration::from_secs(60), || {
-        let service = ServiceProcess::start("stall", &["--robot", "ur5", "--rate-hz", "1000"]);
+        let service = start_service("stall", &["--robot", "ur5", "--rate-hz", "1000"]);
         // Connects, then never reads a sample: its buffers fill within milliseconds.
-        let _stalled = Client::connect(&service.instance).unwrap();
-        let mut c = Client::connect(&service.instance).unwrap();
+        let _stalled = service.connect().unwrap();
+        let mut c = service.connect().unwrap();
         c.set_goal(ChainTarget::relative([0.0; 3], IDENTITY))
             .unwrap();
         let started = Instant::now();
@@ -101,9 +101,9 @@ fn a_stalled_subscriber_never_blocks_the_service() {
 #[test]
 fn two_clients_publishing_goals_latest_wins_and_every_goal_is_counted() {
     with_timeout(Duration::from_secs(60), || {
-        let service = ServiceProcess::start("two", &["--robot", "ur5"]);
-        let mut a = Client::connect(&service.instance).unwrap();
-        let mut b = Client::connect(&service.instance).unwrap();
+        let service = start_service("two", &["--robot", "ur5"]);
+        let mut a = service.connect().unwrap();
+        let mut b = service.connect().unwrap();
         assert_ne!(a.client_id(), b.client_id());
         let ids = [a.client_id(), b.client_id()];
         let (mut own_a, mut own_b) = (0, 0);
@@ -169,15 +169,15 @@ fn node_pids() -> Vec<(i64, bool)> {
 #[test]
 fn clients_killed_one_after_another_leave_nothing_behind() {
     with_timeout(Duration::from_secs(120), || {
-        let service = ServiceProcess::start("reap", &["--robot", "ur5"]);
-        let mut c = Client::connect(&service.instance).unwrap();
+        let service = start_service("reap", &["--robot", "ur5"]);
+        let mut c = service.connect().unwrap();
         let mut killed = Vec::new();
         // More clients than the service has publisher slots (8): without cleanup the later
         // ones could not even connect.
         for k in 0..10u64 {
             let before = wait_stats(&mut c, Duration::from_secs(5), |_| true).goals_answered;
             let mut victim = Command::new(roundtrip_example())
-                .args([service.instance.as_str(), "100000000"])
+                .args([service.instance(), "100000000"])
                 .stdout(Stdio::null())
                 .spawn()
                 .unwrap();
@@ -210,7 +210,7 @@ fn clients_killed_one_after_another_leave_nothing_behind() {
             std::thread::sleep(Duration::from_millis(100));
         }
         // And the service serves a new client as before.
-        let mut d = Client::connect(&service.instance).unwrap();
+        let mut d = service.connect().unwrap();
         let seq = d
             .set_goal(ChainTarget::relative([0.01, 0.0, 0.0], IDENTITY))
             .unwrap();

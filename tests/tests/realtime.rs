@@ -2,10 +2,10 @@
 //! runs, and the set-ups it refuses with a clear message.
 
 use std::path::Path;
-use std::process::{Command, Stdio};
 use std::time::Duration;
 
-use cik_tests::{ServiceProcess, service_bin, unique_instance, with_timeout};
+use cik_client::{ServiceProcess, ServiceStartError};
+use cik_tests::{start_service, with_timeout};
 
 const DEVICE: &str = "/dev/cpu_dma_latency";
 
@@ -25,9 +25,9 @@ fn the_service_holds_a_cpu_wakeup_latency_request_while_it_runs() {
         // and says it was refused. (The bound in force, readable from the device, is the
         // minimum over every holder, other tests' services included: it cannot show ours.)
         let may_request = std::fs::OpenOptions::new().write(true).open(DEVICE).is_ok();
-        let mut service = ServiceProcess::start("pmqos", &["--robot", "ur5"]);
+        let mut service = start_service("pmqos", &["--robot", "ur5"]);
         assert_eq!(
-            holds_latency_request(service.child.id()),
+            holds_latency_request(service.pid()),
             may_request,
             "the service should hold {DEVICE} open exactly when it may write it"
         );
@@ -37,40 +37,31 @@ fn the_service_holds_a_cpu_wakeup_latency_request_while_it_runs() {
         } else {
             "CPU latency refused"
         };
+        let ready = service.ready_line().unwrap_or_default();
         assert!(
-            service.ready_line.contains(said),
-            "ready line should say `{said}`: {}",
-            service.ready_line
+            ready.contains(said),
+            "ready line should say `{said}`: {ready}"
         );
-        service.terminate(Duration::from_secs(1));
+        service.terminate(Duration::from_secs(10)).unwrap();
 
-        let service =
-            ServiceProcess::start("pmqos-off", &["--robot", "ur5", "--cpu-latency-us", "off"]);
+        let service = start_service("pmqos-off", &["--robot", "ur5", "--cpu-latency-us", "off"]);
         assert!(
-            !holds_latency_request(service.child.id()),
+            !holds_latency_request(service.pid()),
             "--cpu-latency-us off must not request anything"
         );
-        assert!(
-            service.ready_line.contains("CPU latency off"),
-            "{}",
-            service.ready_line
-        );
+        let ready = service.ready_line().unwrap_or_default();
+        assert!(ready.contains("CPU latency off"), "{ready}");
     });
 }
 
-/// Runs the service with `args` and returns its exit status and standard error.
+/// Starts the service with `args`, which it must refuse; returns its exit status and its
+/// last output, as the launcher reports them.
 fn run_refused(args: &[&str]) -> (std::process::ExitStatus, String) {
-    let out = Command::new(service_bin())
-        .arg("--instance")
-        .arg(unique_instance("refused"))
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .expect("running cik-service");
-    (
-        out.status,
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    match ServiceProcess::builder().args(args).start() {
+        Err(ServiceStartError::Exited { status, output, .. }) => (status, output),
+        Err(e) => panic!("the service should have exited at once: {e}"),
+        Ok(service) => panic!("the service started with {args:?} (pid {})", service.pid()),
+    }
 }
 
 #[test]

@@ -5,8 +5,8 @@ use std::os::unix::fs::{MetadataExt, PermissionsExt};
 use std::path::Path;
 use std::time::{Duration, SystemTime};
 
-use cik_client::{ChainTarget, Client};
-use cik_tests::{ServiceProcess, with_timeout};
+use cik_client::ChainTarget;
+use cik_tests::{start_service, with_timeout};
 
 /// Files (not directories) under `dir` whose names start with `prefix`, changed since `since`.
 fn recent_files(dir: &Path, prefix: &str, since: SystemTime, out: &mut Vec<std::path::PathBuf>) {
@@ -36,13 +36,13 @@ fn shared_memory_and_service_files_are_owner_only() {
         #[allow(unsafe_code)]
         let old = unsafe { libc::umask(0) };
         let since = SystemTime::now() - Duration::from_secs(1);
-        let service = ServiceProcess::start("perm", &["--robot", "ur5"]);
+        let service = start_service("perm", &["--robot", "ur5"]);
         // SAFETY: as above.
         #[allow(unsafe_code)]
         unsafe {
             libc::umask(old);
         }
-        let mut c = Client::connect(&service.instance).unwrap();
+        let mut c = service.connect().unwrap();
         let seq = c
             .set_goal(ChainTarget::relative([0.0; 3], [0.0, 0.0, 0.0, 1.0]))
             .unwrap();

@@ -5,13 +5,13 @@ use std::collections::BTreeSet;
 use std::time::{Duration, Instant};
 
 use cik_client::{ChainTarget, Client, ConnectError, SolutionFlags};
-use cik_tests::{IDENTITY, ServiceProcess, at, check_solution, wait_stats, with_timeout};
+use cik_tests::{IDENTITY, at, check_solution, start_service, wait_stats, with_timeout};
 
 #[test]
 fn goals_are_answered_in_sequence_and_reached() {
     with_timeout(Duration::from_secs(60), || {
-        let service = ServiceProcess::start("goal", &["--robot", "ur5"]);
-        let mut c = Client::connect(&service.instance).expect("connect");
+        let service = start_service("goal", &["--robot", "ur5"]);
+        let mut c = Client::connect(service.instance()).expect("connect");
         let robot = c.robot_info().clone();
         assert_eq!(robot.dof(), 6);
         assert_eq!(robot.joint_names[0], "shoulder_pan_joint");
@@ -58,8 +58,8 @@ fn goals_are_answered_in_sequence_and_reached() {
 #[test]
 fn a_sphere_moved_into_the_arm_is_avoided() {
     with_timeout(Duration::from_secs(60), || {
-        let service = ServiceProcess::start("move", &["--robot", "ur5", "--rate-hz", "500"]);
-        let mut c = Client::connect(&service.instance).expect("connect");
+        let service = start_service("move", &["--robot", "ur5", "--rate-hz", "500"]);
+        let mut c = Client::connect(service.instance()).expect("connect");
         let robot = c.robot_info().clone();
         // The forearm of the UR5 at its start passes near (0.35, -0.02, 0.48).
         let target = [0.35, -0.02, 0.48];
@@ -118,7 +118,7 @@ fn blob(n: usize) -> Vec<[f64; 3]> {
 #[test]
 fn point_clouds_are_added_and_removed_at_1khz_without_missed_cycles() {
     with_timeout(Duration::from_secs(90), || {
-        let service = ServiceProcess::start(
+        let service = start_service(
             "cloud",
             &[
                 "--robot",
@@ -131,7 +131,7 @@ fn point_clouds_are_added_and_removed_at_1khz_without_missed_cycles() {
                 "20",
             ],
         );
-        let mut c = Client::connect(&service.instance).expect("connect");
+        let mut c = Client::connect(service.instance()).expect("connect");
         c.set_goal(ChainTarget::relative([0.0; 3], IDENTITY))
             .unwrap();
         std::thread::sleep(Duration::from_millis(300));
@@ -207,17 +207,15 @@ fn sigterm_stops_the_service_within_a_second() {
             vec!["--robot", "ur5"],
             vec!["--robot", "ur5", "--rate-hz", "1000"],
         ] {
-            let mut service = ServiceProcess::start("term", &args);
-            let mut c = Client::connect(&service.instance).unwrap();
+            let mut service = start_service("term", &args);
+            let mut c = Client::connect(service.instance()).unwrap();
             c.set_goal(ChainTarget::relative([0.0; 3], IDENTITY))
                 .unwrap();
             std::thread::sleep(Duration::from_millis(100));
-            let took = service.terminate(Duration::from_secs(1));
-            assert!(took < Duration::from_secs(1), "{took:?}");
-            assert!(
-                service.child.wait().unwrap().success(),
-                "non-zero exit after SIGTERM"
-            );
+            let status = service
+                .terminate(Duration::from_secs(1))
+                .expect("exits within a second of SIGTERM");
+            assert!(status.success(), "non-zero exit after SIGTERM: {status}");
         }
     });
 }
@@ -241,7 +239,7 @@ fn connecting_to_an_absent_service_is_a_typed_error() {
 fn clients_reconnect_by_themselves_when_the_service_restarts() {
     with_timeout(Duration::from_secs(90), || {
         let instance = cik_tests::unique_instance("restart");
-        let mut first = ServiceProcess::start_as(&instance, &["--robot", "ur5"]);
+        let mut first = cik_tests::start_service_as(&instance, &["--robot", "ur5"]);
         let mut c = Client::connect(&instance).expect("connect");
         c.add_sphere(3, 0.05, at([0.6, 0.4, 0.3])).unwrap();
         let seq = c
@@ -249,8 +247,8 @@ fn clients_reconnect_by_themselves_when_the_service_restarts() {
             .unwrap();
         let s = c.wait_for_goal(seq, Duration::from_secs(2)).unwrap();
         cik_tests::check(&c, &s);
-        first.kill(); // SIGKILL: no cleanup at all
-        let _second = ServiceProcess::start_as(&instance, &["--robot", "ur5"]);
+        first.kill().unwrap(); // SIGKILL: no cleanup at all
+        let _second = cik_tests::start_service_as(&instance, &["--robot", "ur5"]);
         // The same client object resumes: goals are answered again, and the obstacle it had
         // added is back in the new service's scene.
         let deadline = Instant::now() + Duration::from_secs(20);

@@ -5,8 +5,8 @@
 
 use std::time::{Duration, Instant};
 
-use cik_client::{ChainTarget, Client};
-use cik_tests::{IDENTITY, ServiceProcess, at, check, wait_stats, with_timeout};
+use cik_client::ChainTarget;
+use cik_tests::{IDENTITY, at, check, start_service, wait_stats, with_timeout};
 
 /// Context switches so far of the thread named `name` in process `pid` (Linux /proc).
 fn switches(pid: u32, name: &str) -> u64 {
@@ -28,9 +28,9 @@ fn switches(pid: u32, name: &str) -> u64 {
 #[test]
 fn the_shape_worker_sleeps_through_a_goal_stream_and_wakes_for_a_shape() {
     with_timeout(Duration::from_secs(60), || {
-        let service = ServiceProcess::start("wakeups", &["--robot", "ur5"]);
-        let pid = service.child.id();
-        let mut c = Client::connect(&service.instance).unwrap();
+        let service = start_service("wakeups", &["--robot", "ur5"]);
+        let pid = service.pid();
+        let mut c = service.connect().unwrap();
         // Connected and answering.
         let seq = c
             .set_goal(ChainTarget::relative([0.01, 0.0, 0.0], IDENTITY))

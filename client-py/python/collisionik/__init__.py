@@ -10,6 +10,11 @@ goals and obstacles, and receive collision-free joint solutions::
         sol = c.wait_for_goal(seq, timeout=0.1)
         print(sol.q, sol.min_distance_m)
 
+``ServiceProcess`` starts a service of one's own (for tests and demos)::
+
+    with collisionik.ServiceProcess("ur5", args=["--rate-hz", "1000"]) as svc:
+        c = svc.connect()
+
 Units are SI (metres, radians, seconds), quaternions are (x, y, z, w), poses are in the
 robot's base frame, joints in the order of ``Client.robot_info().joint_names``.
 """
@@ -17,6 +22,7 @@ robot's base frame, joints in the order of ``Client.robot_info().joint_names``.
 from collisionik._native import (
     MAX_CHAINS,
     SCHEMA_VERSION,
+    TERM_COUNT,
     CikError,
     Client,
     ConnectError,
@@ -27,6 +33,8 @@ from collisionik._native import (
     RobotInfo,
     SchemaMismatchError,
     ServiceAbsentError,
+    ServiceProcess,
+    ServiceStartError,
     Solution,
     Tick,
     WaitTimeoutError,
@@ -36,6 +44,7 @@ from collisionik._native import (
 __all__ = [
     "MAX_CHAINS",
     "SCHEMA_VERSION",
+    "TERM_COUNT",
     "CikError",
     "Client",
     "ConnectError",
@@ -46,6 +55,8 @@ __all__ = [
     "RobotInfo",
     "SchemaMismatchError",
     "ServiceAbsentError",
+    "ServiceProcess",
+    "ServiceStartError",
     "Solution",
     "Tick",
     "WaitTimeoutError",

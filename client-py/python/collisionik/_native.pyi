@@ -1,7 +1,8 @@
 """Type stubs of the native module of ``collisionik``."""
 
 from types import TracebackType
-from typing import Any, Optional, Sequence, final
+from os import PathLike
+from typing import Any, Mapping, Optional, Sequence, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -9,12 +10,14 @@ import numpy.typing as npt
 __all__ = [
     "SCHEMA_VERSION",
     "MAX_CHAINS",
+    "TERM_COUNT",
     "topic",
     "Client",
     "Solution",
     "RobotInfo",
     "Pacer",
     "Tick",
+    "ServiceProcess",
     "CikError",
     "ConnectError",
     "ServiceAbsentError",
@@ -23,6 +26,7 @@ __all__ = [
     "ObstacleError",
     "WaitTimeoutError",
     "DisconnectedError",
+    "ServiceStartError",
 ]
 
 SCHEMA_VERSION: int
@@ -31,8 +35,17 @@ SCHEMA_VERSION: int
 MAX_CHAINS: int
 """Most end-effector chains a goal can carry."""
 
+TERM_COUNT: int
+"""Objective terms whose weights a goal may set (see ``RobotInfo.term_names``)."""
+
+_Weights = Union[Sequence[float], Mapping[str, float]]
+
 def topic(instance: str, kind: str) -> str:
-    """Full service name of one topic of a service instance, e.g. ``cik/ur5/goal``."""
+    """Full service name of one topic of a service instance, e.g. ``cik/ur5/goal``.
+
+    ``kind`` is any of the instance's services (``goal``, ``solution``, ``status``, ``wake``,
+    ...); ValueError names them all for another.
+    """
 
 class CikError(Exception):
     """Base class of every CollisionIK client error."""
@@ -57,6 +70,9 @@ class WaitTimeoutError(CikError):
 
 class DisconnectedError(CikError):
     """The service went away (the client reconnects on the next call)."""
+
+class ServiceStartError(CikError):
+    """The service process could not be started, or exited or stayed silent before it was ready."""
 
 @final
 class Tick:
@@ -160,6 +176,12 @@ class RobotInfo:
     def dof(self) -> int:
         """Degrees of freedom."""
     @property
+    def term_names(self) -> list[str]:
+        """Names of the objective terms, in the order of a goal's ``weights``."""
+    @property
+    def default_weights(self) -> npt.NDArray[np.float64]:
+        """The weights the service started with, in the order of ``term_names``."""
+    @property
     def lower(self) -> npt.NDArray[np.float64]:
         """Lower joint limits (rad or m)."""
     @property
@@ -195,15 +217,19 @@ class Client:
         quaternion: Sequence[float] = ...,
         relative: bool = False,
         mode: Optional[str] = None,
-        weights: Optional[Sequence[float]] = None,
+        weights: Optional[_Weights] = None,
     ) -> int:
-        """Sends the goal of a single-chain robot; returns its sequence number."""
+        """Sends the goal of a single-chain robot; returns its sequence number.
+
+        ``weights``: ``TERM_COUNT`` values in the order of ``RobotInfo.term_names``, or a
+        dict {term name: weight} laid over ``RobotInfo.default_weights``.
+        """
     def set_goals(
         self,
         targets: Sequence[tuple[Sequence[float], Sequence[float]]],
         relative: bool = False,
         mode: Optional[str] = None,
-        weights: Optional[Sequence[float]] = None,
+        weights: Optional[_Weights] = None,
     ) -> int:
         """Sends one goal per chain; returns the sequence number."""
     def wait_for_goal(self, seq: int, timeout: float = 1.0) -> Solution:
@@ -234,3 +260,45 @@ class Client:
         """Removes an obstacle this client added."""
     def stats(self) -> dict[str, Any]:
         """The service's latest statistics."""
+
+@final
+class ServiceProcess:
+    """A running ``cik-service`` child on its own instance (a context manager).
+
+    ``with collisionik.ServiceProcess("ur5") as svc: c = svc.connect()``; on exit the service
+    is stopped (SIGTERM, then SIGKILL if it lingers).
+    """
+
+    def __new__(
+        cls,
+        robot: str = "ur5",
+        args: Optional[Sequence[str]] = None,
+        instance: Optional[str] = None,
+        exe: Optional[Union[str, PathLike[str]]] = None,
+        timeout: float = 30.0,
+    ) -> "ServiceProcess":
+        """Starts the service and waits until its status sample names the child.
+
+        Raises ServiceStartError, with the service's last output, if it is not found, exits
+        first or stays silent for ``timeout`` seconds.
+        """
+    def __enter__(self) -> "ServiceProcess":
+        """Returns the service."""
+    def __exit__(self, *_args: Any) -> bool:
+        """Stops the service."""
+    def stop(self) -> None:
+        """Stops the service and reaps it."""
+    def connect(self, timeout: float = 5.0) -> Client:
+        """A client connected to the service."""
+    @property
+    def instance(self) -> str:
+        """The instance name."""
+    @property
+    def pid(self) -> int:
+        """The service's process id."""
+    @property
+    def is_running(self) -> bool:
+        """Whether the service runs."""
+    @property
+    def ready_line(self) -> Optional[str]:
+        """The service's ``cik-service: ready ...`` line, or None."""

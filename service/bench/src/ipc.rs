@@ -5,11 +5,11 @@ use std::io::Write as _;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
-use cik_client::{ChainTarget, Pacer, monotonic_ns};
+use cik_client::{ChainTarget, Pacer, ServiceProcess, monotonic_ns};
 use rand::{Rng, SeedableRng};
 use serde_json::json;
 
-use crate::spawn::{Service, pin_to};
+use crate::spawn::pin_to;
 use crate::stats::{Summary, cpu_model, percentile as pct};
 
 /// When in its period the client sends each goal.
@@ -60,7 +60,8 @@ pub struct IpcArgs {
     /// read by the service, published, received; and the solve time).
     #[arg(long)]
     samples: Option<std::path::PathBuf>,
-    /// The cik-service binary (default: next to this one).
+    /// The cik-service binary (default: `$CIK_SERVICE_BIN`, else next to this one, else on
+    /// PATH).
     #[arg(long)]
     service: Option<std::path::PathBuf>,
     /// Print JSON (the only format).
@@ -114,7 +115,11 @@ pub fn run(args: &IpcArgs) -> anyhow::Result<()> {
         (Phase::Fixed, None) => quiet.quietest_offset_ns,
         (Phase::Random, _) => 0,
     };
-    let service = Service::start(args.service.as_ref(), "ipc", &service_args)?;
+    let mut service = ServiceProcess::builder().args(&service_args);
+    if let Some(exe) = &args.service {
+        service = service.exe(exe);
+    }
+    let service = service.start()?;
     let mut out = measure(args, &service, busy, period_ns, offset_ns)?;
     out["machine_jitter"] = jitter;
     out["service_ready_line"] = json!(service.ready_line());
@@ -133,7 +138,7 @@ pub fn run(args: &IpcArgs) -> anyhow::Result<()> {
 
 fn measure(
     args: &IpcArgs,
-    service: &Service,
+    service: &ServiceProcess,
     busy: bool,
     period_ns: u64,
     offset_ns: u64,

@@ -5,11 +5,11 @@
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
-use cik_client::{ChainTarget, PoseMsg};
+use cik_client::{ChainTarget, PoseMsg, ServiceProcess};
 use rand::{Rng, SeedableRng};
 use serde_json::json;
 
-use crate::spawn::{Service, pin_to};
+use crate::spawn::pin_to;
 use crate::stats::{cpu_model, percentile};
 
 /// Arguments of `cik-bench soak`.
@@ -36,7 +36,8 @@ pub struct SoakArgs {
     /// SCHED_FIFO priority asked of the service's solver thread (0: none).
     #[arg(long, default_value_t = 20)]
     rt_priority: u32,
-    /// The cik-service binary (default: next to this one).
+    /// The cik-service binary (default: `$CIK_SERVICE_BIN`, else next to this one, else on
+    /// PATH).
     #[arg(long)]
     service: Option<std::path::PathBuf>,
     /// Print JSON (the only format).
@@ -73,7 +74,11 @@ pub fn run(args: &SoakArgs) -> anyhow::Result<()> {
     if args.rt_priority > 0 {
         service_args.extend(["--rt-priority", &priority]);
     }
-    let service = Service::start(args.service.as_ref(), "soak", &service_args)?;
+    let mut service = ServiceProcess::builder().args(&service_args);
+    if let Some(exe) = &args.service {
+        service = service.exe(exe);
+    }
+    let service = service.start()?;
     let mut c = service.connect()?;
     pin_to(0);
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);

@@ -4,11 +4,13 @@
 mod alloc_count;
 mod convert;
 mod daemon;
-mod demo;
 #[cfg(test)]
 mod fuzz;
 mod histogram;
 mod ports;
+// `rt::terminate` served the demo, which moved to cik-client's `live_demo` example; rt.rs is
+// being reworked elsewhere and drops it there (this expectation then fails: remove it).
+#[expect(dead_code, reason = "rt::terminate, left by the demo's move")]
 mod rt;
 mod stats;
 mod worker;
@@ -54,10 +56,8 @@ fn parse_cpu_latency(s: &str) -> Result<CpuLatency, String> {
 
 /// The CollisionIK real-time solver process.
 #[derive(Debug, Parser)]
-#[command(name = "cik-service", version, args_conflicts_with_subcommands = true)]
+#[command(name = "cik-service", version)]
 struct Args {
-    #[command(subcommand)]
-    command: Option<Cmd>,
     /// Robot name (searched in ./robots and the source tree), a robot folder, or a URDF file.
     #[arg(long, default_value = "ur5")]
     robot: String,
@@ -99,13 +99,6 @@ struct Args {
     /// Print the robot model and the forward kinematics of its start, then exit.
     #[arg(long)]
     describe: bool,
-}
-
-#[derive(Debug, clap::Subcommand)]
-enum Cmd {
-    /// Live demo: the service on a robot at 1 kHz and a client driving it past a moving
-    /// sphere, with a line of figures until Ctrl-C.
-    Demo(demo::DemoArgs),
 }
 
 fn describe(robot: &Robot) -> anyhow::Result<()> {
@@ -155,9 +148,6 @@ fn describe(robot: &Robot) -> anyhow::Result<()> {
 fn main() -> anyhow::Result<()> {
     let args = Args::parse();
     set_log_level(LogLevel::Error);
-    if let Some(Cmd::Demo(demo)) = &args.command {
-        return demo::run(demo);
-    }
     let robot = if args.robot.ends_with(".urdf") {
         Robot::from_urdf(
             std::path::Path::new(&args.robot),

@@ -1,0 +1,230 @@
+//! Obstacles: adding spheres, boxes, capsules and point clouds, moving and removing them,
+//! each value checked before it is sent; the cache keeps what a restarted service must get
+//! again.
+
+use cik_schemas::{
+    MAX_CLOUD_POINTS, MAX_OBSTACLE_POSES, ObstaclePose, ObstacleTransforms, PoseMsg, ShapeCommand,
+    ShapeKind, ShapeOp, wake,
+};
+
+use crate::client::Client;
+use crate::clock::monotonic_ns;
+use crate::error::ObstacleError;
+use crate::ports::publish_and_wake;
+
+impl Client {
+    /// Sends the next shape command (numbered here) to the service; returns its number.
+    fn send_command(
+        &mut self,
+        mut cmd: ShapeCommand,
+        points: &[[f64; 3]],
+    ) -> Result<u64, ObstacleError> {
+        cmd.seq = self.shape_seq;
+        if !self.ensure_connected() {
+            return Err(ObstacleError::Disconnected);
+        }
+        self.connection.send_shape(cmd, points)?;
+        self.shape_seq += 1;
+        Ok(cmd.seq)
+    }
+
+    fn add_shape(
+        &mut self,
+        id: u32,
+        kind: ShapeKind,
+        size: [f64; 4],
+        pose: PoseMsg,
+        points: &[[f64; 3]],
+    ) -> Result<u64, ObstacleError> {
+        let pose = checked_pose(id, &pose)?;
+        if points.len() > MAX_CLOUD_POINTS {
+            return Err(ObstacleError::Capacity {
+                found: points.len(),
+                capacity: MAX_CLOUD_POINTS,
+            });
+        }
+        let cmd = ShapeCommand {
+            seq: 0,
+            op: ShapeOp::Replace as u32,
+            id,
+            kind: kind as u32,
+            reserved: 0,
+            size,
+            pose,
+        };
+        let seq = self.send_command(cmd, points)?;
+        self.shapes.added(ShapeCommand { seq, ..cmd }, points);
+        Ok(seq)
+    }
+
+    /// Adds (or replaces) a sphere of `radius_m` at `pose`. Returns the command's number.
+    ///
+    /// # Errors
+    /// [`ObstacleError`] for a bad size or pose, or a vanished service.
+    pub fn add_sphere(
+        &mut self,
+        id: u32,
+        radius_m: f64,
+        pose: PoseMsg,
+    ) -> Result<u64, ObstacleError> {
+        if !(radius_m.is_finite() && radius_m > 0.0) {
+            return Err(ObstacleError::Invalid {
+                id,
+                reason: "radius must be a positive number",
+            });
+        }
+        self.add_shape(id, ShapeKind::Sphere, [radius_m, 0.0, 0.0, 0.0], pose, &[])
+    }
+
+    /// Adds (or replaces) a box with `half_extents_m` at `pose`.
+    ///
+    /// # Errors
+    /// As [`Client::add_sphere`].
+    pub fn add_box(
+        &mut self,
+        id: u32,
+        half_extents_m: [f64; 3],
+        pose: PoseMsg,
+    ) -> Result<u64, ObstacleError> {
+        if !half_extents_m.iter().all(|v| v.is_finite() && *v > 0.0) {
+            return Err(ObstacleError::Invalid {
+                id,
+                reason: "half extents must be positive numbers",
+            });
+        }
+        let [x, y, z] = half_extents_m;
+        self.add_shape(id, ShapeKind::Box, [x, y, z, 0.0], pose, &[])
+    }
+
+    /// Adds (or replaces) a capsule along local z: core half length and radius (m).
+    ///
+    /// # Errors
+    /// As [`Client::add_sphere`].
+    pub fn add_capsule(
+        &mut self,
+        id: u32,
+        half_length_m: f64,
+        radius_m: f64,
+        pose: PoseMsg,
+    ) -> Result<u64, ObstacleError> {
+        if !(half_length_m.is_finite()
+            && half_length_m >= 0.0
+            && radius_m.is_finite()
+            && radius_m > 0.0)
+        {
+            return Err(ObstacleError::Invalid {
+                id,
+                reason: "half length must be >= 0 and radius > 0",
+            });
+        }
+        self.add_shape(
+            id,
+            ShapeKind::Capsule,
+            [half_length_m, radius_m, 0.0, 0.0],
+            pose,
+            &[],
+        )
+    }
+
+    /// Adds (or replaces) a point cloud (obstacle frame, m), which the service turns into a
+    /// convex hull. Degenerate clouds are refused by the service (see `LoopStats`).
+    ///
+    /// # Errors
+    /// [`ObstacleError`] for non-finite points, too many points, or a vanished service.
+    pub fn add_point_cloud(
+        &mut self,
+        id: u32,
+        points: &[[f64; 3]],
+        pose: PoseMsg,
+    ) -> Result<u64, ObstacleError> {
+        if points.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(ObstacleError::Invalid {
+                id,
+                reason: "a point is not finite",
+            });
+        }
+        if points.len() < 4 {
+            return Err(ObstacleError::Invalid {
+                id,
+                reason: "a point cloud needs at least 4 points",
+            });
+        }
+        self.add_shape(id, ShapeKind::PointCloud, [0.0; 4], pose, points)
+    }
+
+    /// Removes an obstacle this client added.
+    ///
+    /// # Errors
+    /// [`ObstacleError::UnknownId`] or [`ObstacleError::Disconnected`].
+    pub fn remove_obstacle(&mut self, id: u32) -> Result<u64, ObstacleError> {
+        if !self.shapes.knows(id) {
+            return Err(ObstacleError::UnknownId(id));
+        }
+        let cmd = ShapeCommand {
+            op: ShapeOp::Remove as u32,
+            id,
+            ..ShapeCommand::default()
+        };
+        let seq = self.send_command(cmd, &[])?;
+        self.shapes.removed(id);
+        Ok(seq)
+    }
+
+    /// Moves one obstacle.
+    ///
+    /// # Errors
+    /// As [`Client::move_obstacles`].
+    pub fn move_obstacle(&mut self, id: u32, pose: PoseMsg) -> Result<(), ObstacleError> {
+        self.move_obstacles(&[(id, pose)])
+    }
+
+    /// Moves many obstacles in one sample (at most [`MAX_OBSTACLE_POSES`]).
+    ///
+    /// # Errors
+    /// [`ObstacleError`] for too many poses, a pose that is not finite, an unknown id, or a
+    /// vanished service.
+    pub fn move_obstacles(&mut self, poses: &[(u32, PoseMsg)]) -> Result<(), ObstacleError> {
+        if poses.len() > MAX_OBSTACLE_POSES {
+            return Err(ObstacleError::Capacity {
+                found: poses.len(),
+                capacity: MAX_OBSTACLE_POSES,
+            });
+        }
+        let mut msg = ObstacleTransforms {
+            seq: self.transforms_seq,
+            stamp_ns: monotonic_ns(),
+            count: poses.len() as u32,
+            ..ObstacleTransforms::default()
+        };
+        for (slot, (id, pose)) in msg.poses.iter_mut().zip(poses) {
+            let pose = checked_pose(*id, pose)?;
+            if !self.shapes.knows(*id) {
+                return Err(ObstacleError::UnknownId(*id));
+            }
+            *slot = ObstaclePose {
+                id: *id,
+                reserved: 0,
+                pose,
+            };
+        }
+        if !self.ensure_connected() {
+            return Err(ObstacleError::Disconnected);
+        }
+        let ports = &self.connection.ports;
+        if !publish_and_wake(&ports.transforms, &ports.wake, msg, wake::TRANSFORMS) {
+            return Err(ObstacleError::Disconnected);
+        }
+        self.transforms_seq += 1;
+        // Remember the poses for re-adding after a reconnect.
+        self.shapes.moved(msg.poses());
+        Ok(())
+    }
+}
+
+/// An obstacle's pose, normalised, or the reason it is refused.
+fn checked_pose(id: u32, p: &PoseMsg) -> Result<PoseMsg, ObstacleError> {
+    p.normalized().map_err(|_| ObstacleError::Invalid {
+        id,
+        reason: "pose is not finite, beyond 1e6 m, or its quaternion is zero",
+    })
+}

@@ -1,0 +1,114 @@
+//! The robot a service solves for, as the client hands it out: names, limits, chains and the
+//! objective's terms with their default weights.
+
+use cik_schemas::{MAX_CHAINS, NameMsg, RobotInfo, TERM_COUNT};
+
+use crate::error::TermNameError;
+
+/// The robot a service solves for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotDescription {
+    /// Robot name.
+    pub name: String,
+    /// Joint names in configuration order.
+    pub joint_names: Vec<String>,
+    /// Lower limits (rad or m).
+    pub lower: Vec<f64>,
+    /// Upper limits (rad or m).
+    pub upper: Vec<f64>,
+    /// Velocity limits (rad/s or m/s).
+    pub velocity: Vec<f64>,
+    /// Starting configuration.
+    pub start: Vec<f64>,
+    /// Chains as (base link, tip link).
+    pub chains: Vec<(String, String)>,
+    /// Names of the objective terms (kebab-case, as in `cik.toml`'s `[weights]`), in the
+    /// order of [`GoalOptions::weights`](crate::GoalOptions::weights).
+    pub term_names: Vec<String>,
+    /// The weights the service started with, in the same order.
+    pub default_weights: [f64; TERM_COUNT],
+}
+
+fn text(n: &NameMsg) -> String {
+    n.as_str().to_string()
+}
+
+impl RobotDescription {
+    /// The description in a status message; counts beyond the capacities are clamped.
+    pub(crate) fn from_wire(r: &RobotInfo) -> Self {
+        let n = (r.dof as usize).min(r.lower.len());
+        let c = (r.chain_count as usize).min(MAX_CHAINS);
+        Self {
+            name: text(&r.name),
+            joint_names: r.joint_names[..n].iter().map(text).collect(),
+            lower: r.lower[..n].to_vec(),
+            upper: r.upper[..n].to_vec(),
+            velocity: r.velocity[..n].to_vec(),
+            start: r.start[..n].to_vec(),
+            chains: r.chains[..c]
+                .iter()
+                .map(|ch| (text(&ch.base), text(&ch.tip)))
+                .collect(),
+            term_names: r.term_names.iter().map(text).collect(),
+            default_weights: r.default_weights,
+        }
+    }
+
+    /// Degrees of freedom.
+    #[must_use]
+    pub fn dof(&self) -> usize {
+        self.joint_names.len()
+    }
+
+    /// The default weights with the named ones replaced, for
+    /// [`GoalOptions::weights`](crate::GoalOptions::weights): `[("min-velocity", 2.0)]`
+    /// changes that term only.
+    ///
+    /// # Errors
+    /// [`TermNameError`] for a name that is not one of [`RobotDescription::term_names`].
+    pub fn weights_with<'a>(
+        &self,
+        named: impl IntoIterator<Item = (&'a str, f64)>,
+    ) -> Result<[f64; TERM_COUNT], TermNameError> {
+        let mut weights = self.default_weights;
+        for (name, weight) in named {
+            let index = self
+                .term_names
+                .iter()
+                .position(|t| t == name)
+                .filter(|&i| i < TERM_COUNT)
+                .ok_or_else(|| TermNameError {
+                    name: name.to_string(),
+                    terms: self.term_names.clone(),
+                })?;
+            weights[index] = weight;
+        }
+        Ok(weights)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn robot() -> RobotDescription {
+        let mut info = RobotInfo::default();
+        for (i, slot) in info.term_names.iter_mut().enumerate() {
+            *slot = NameMsg::new(&format!("term-{i}"));
+        }
+        info.default_weights = [1.0; TERM_COUNT];
+        RobotDescription::from_wire(&info)
+    }
+
+    #[test]
+    fn named_weights_are_laid_over_the_defaults() {
+        let r = robot();
+        assert_eq!(r.term_names.len(), TERM_COUNT);
+        let w = r.weights_with([("term-2", 5.0)]).unwrap();
+        assert_eq!(w[2], 5.0);
+        assert_eq!(w.iter().filter(|v| **v == 1.0).count(), TERM_COUNT - 1);
+        let e = r.weights_with([("nope", 1.0)]).unwrap_err();
+        assert_eq!(e.name, "nope");
+        assert!(e.to_string().contains("term-0, term-1"), "{e}");
+    }
+}
