@@ -4,7 +4,7 @@
 use std::time::Duration;
 
 use cik_client::{Client, monotonic_ns};
-use cik_tests::{ServiceProcess, signal, wait_status, with_timeout};
+use cik_tests::{signal, start_service, wait_status, with_timeout};
 
 /// The loop's rate (Hz) and period (ns).
 const RATE_HZ: &str = "100";
@@ -19,16 +19,16 @@ const STATUS_TIMEOUT: Duration = Duration::from_secs(20);
 #[test]
 fn a_stalled_loop_skips_and_counts_the_missed_slots_and_keeps_its_grid() {
     with_timeout(Duration::from_secs(60), || {
-        let mut service = ServiceProcess::start("grid", &["--robot", "ur5", "--rate-hz", RATE_HZ]);
-        let mut c = Client::connect(&service.instance).expect("connect");
+        let mut service = start_service("grid", &["--robot", "ur5", "--rate-hz", RATE_HZ]);
+        let mut c = Client::connect(service.instance()).expect("connect");
         // A status of the running loop (the one at start-up comes before its first cycle).
         let before = wait_status(&mut c, STATUS_TIMEOUT, |s| s.stats.cycles > 0);
         assert_eq!(before.stats.period_ns, PERIOD_NS);
 
         // Stop the whole process for 100 periods: every slot in that time passes unserved.
-        signal(&service.child, libc::SIGSTOP);
+        signal(&service, libc::SIGSTOP);
         std::thread::sleep(STALL);
-        signal(&service.child, libc::SIGCONT);
+        signal(&service, libc::SIGCONT);
         let resumed_ns = monotonic_ns();
 
         // The first turn after the stall serves the slot it was sleeping for; the next one
@@ -59,6 +59,8 @@ fn a_stalled_loop_skips_and_counts_the_missed_slots_and_keeps_its_grid() {
              ({} cycles, {skipped} skipped)",
             after.stats.cycles - before.stats.cycles
         );
-        service.terminate(Duration::from_secs(5));
+        service
+            .terminate(Duration::from_secs(5))
+            .expect("the service stops on SIGTERM");
     });
 }

@@ -11,7 +11,6 @@ mod path;
 mod scene;
 mod soak;
 mod solve;
-mod spawn;
 mod stats;
 
 use clap::{Parser, Subcommand};
