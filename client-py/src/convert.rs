@@ -3,7 +3,7 @@
 
 use std::time::Duration;
 
-use cik_client::{ModeMsg, PoseMsg, RobotDescription, TERM_COUNT};
+use cik_client::{MAX_TERMS, ModeMsg, PoseMsg, RobotDescription};
 use numpy::PyArray1;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -71,13 +71,13 @@ pub(crate) fn mode(mode: Option<&str>) -> PyResult<ModeMsg> {
     })
 }
 
-/// The `weights` argument: None (keep the service's), a sequence of [`TERM_COUNT`] weights in
-/// the order of `RobotInfo.term_names`, or a mapping {term name: weight} laid over the
+/// The `weights` argument: None (keep the service's), a sequence of one weight per term of
+/// `RobotInfo.term_names`, in that order, or a mapping {term name: weight} laid over the
 /// service's default weights.
 pub(crate) fn weights(
     robot: &RobotDescription,
     weights: Option<&Bound<'_, PyAny>>,
-) -> PyResult<Option<[f64; TERM_COUNT]>> {
+) -> PyResult<Option<[f64; MAX_TERMS]>> {
     let Some(weights) = weights else {
         return Ok(None);
     };
@@ -90,17 +90,19 @@ pub(crate) fn weights(
             .map(Some)
             .map_err(py_err);
     }
+    let terms = robot.term_names.len();
     let w: Vec<f64> = weights.extract().map_err(|_| {
         GoalError::new_err(format!(
-            "weights must be {TERM_COUNT} numbers or a dict {{term name: weight}}"
+            "weights must be {terms} numbers or a dict {{term name: weight}}"
         ))
     })?;
-    <[f64; TERM_COUNT]>::try_from(w.as_slice())
-        .map(Some)
-        .map_err(|_| {
-            GoalError::new_err(format!(
-                "weights must have {TERM_COUNT} values, got {}",
-                w.len()
-            ))
-        })
+    if w.len() != terms {
+        return Err(GoalError::new_err(format!(
+            "weights must have {terms} values (one per term of RobotInfo.term_names), got {}",
+            w.len()
+        )));
+    }
+    let mut all = [0.0; MAX_TERMS];
+    all[..terms].copy_from_slice(&w);
+    Ok(Some(all))
 }

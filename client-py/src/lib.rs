@@ -2,7 +2,7 @@
 //!
 //! Exports, all in one place (the module function below; see `_native.pyi`): `Client`,
 //! `Solution`, `RobotInfo`, `Pacer`, `Tick`, `ServiceProcess`, `SCHEMA_VERSION`, `MAX_CHAINS`,
-//! `TERM_COUNT`, `topic`, and the exceptions declared in `error.rs` (`CikError`,
+//! `MAX_TERMS`, `topic`, and the exceptions declared in `error.rs` (`CikError`,
 //! `ConnectError`, `ServiceAbsentError`, `SchemaMismatchError`, `GoalError`, `ObstacleError`,
 //! `WaitTimeoutError`, `DisconnectedError`, `ServiceStartError`).
 
@@ -22,7 +22,7 @@ use pyo3::prelude::*;
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SCHEMA_VERSION", cik_client::SCHEMA_VERSION)?;
     m.add("MAX_CHAINS", cik_client::MAX_CHAINS)?;
-    m.add("TERM_COUNT", cik_client::TERM_COUNT)?;
+    m.add("MAX_TERMS", cik_client::MAX_TERMS)?;
     m.add_function(wrap_pyfunction!(topic::topic, m)?)?;
     m.add_class::<client::Client>()?;
     m.add_class::<solution::Solution>()?;

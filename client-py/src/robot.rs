@@ -18,6 +18,10 @@ pub(crate) struct RobotInfo {
     /// Chains as (base link, tip link).
     #[pyo3(get)]
     chains: Vec<(String, String)>,
+    /// Pose of each chain's tip at the starting configuration (base frame), as (position
+    /// [x, y, z] in m, quaternion [x, y, z, w]): what relative goals are offsets from.
+    #[pyo3(get)]
+    start_tip_poses: Vec<([f64; 3], [f64; 4])>,
     /// Lower joint limits (rad or m).
     #[pyo3(get)]
     lower: F64Array,
@@ -44,12 +48,17 @@ impl From<RobotDescription> for RobotInfo {
             name: r.name,
             joint_names: r.joint_names,
             chains: r.chains,
+            start_tip_poses: r
+                .start_tip_poses
+                .iter()
+                .map(|p| (p.position_m, p.quaternion_xyzw))
+                .collect(),
             lower: F64Array(r.lower),
             upper: F64Array(r.upper),
             velocity: F64Array(r.velocity),
             start: F64Array(r.start),
             term_names: r.term_names,
-            default_weights: F64Array(r.default_weights.to_vec()),
+            default_weights: F64Array(r.default_weights),
         }
     }
 }

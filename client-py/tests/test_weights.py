@@ -1,5 +1,5 @@
 """Objective weights against the real service: the term names and default weights in
-``RobotInfo``, weights as a sequence of ``TERM_COUNT`` values or by name over the defaults,
+``RobotInfo``, weights as a sequence of one value per term or by name over the defaults,
 and typed errors that name what is valid."""
 
 from __future__ import annotations
@@ -35,11 +35,12 @@ def track(
 def test_robot_info_names_every_term_with_its_default_weight(service: ServiceProcess) -> None:
     with service.connect() as c:
         info = c.robot_info()
-        assert len(info.term_names) == collisionik.TERM_COUNT
-        assert len(set(info.term_names)) == collisionik.TERM_COUNT
+        n = len(info.term_names)
+        assert 0 < n <= collisionik.MAX_TERMS
+        assert len(set(info.term_names)) == n
         assert "ee-position" in info.term_names and "min-velocity" in info.term_names
         w = info.default_weights
-        assert w.dtype == np.float64 and w.shape == (collisionik.TERM_COUNT,)
+        assert w.dtype == np.float64 and w.shape == (n,)
         assert np.all(np.isfinite(w)) and np.all(w >= 0.0)
         # ur5's cik.toml
         assert w[info.term_names.index("ee-position")] == 50.0
@@ -50,9 +51,10 @@ def test_weights_as_a_full_sequence(service: ServiceProcess) -> None:
         info = c.robot_info()
         sol = track(c, weights=list(info.default_weights))
         assert sol.position_error_m < 1e-3, sol
-        with pytest.raises(collisionik.GoalError, match=f"{collisionik.TERM_COUNT} values, got 3"):
+        n = len(info.term_names)
+        with pytest.raises(collisionik.GoalError, match=f"{n} values .*, got 3"):
             c.set_goal(OFFSET, relative=True, weights=[1.0, 2.0, 3.0])
-        with pytest.raises(collisionik.GoalError, match=f"{collisionik.TERM_COUNT} numbers"):
+        with pytest.raises(collisionik.GoalError, match=f"{n} numbers"):
             c.set_goal(OFFSET, relative=True, weights="ee-position")  # type: ignore[arg-type]
 
 

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::{Duration, Instant};
 
-use cik_client::{ChainTarget, PoseMsg, SERVICE_BIN_ENV, ServiceProcess};
+use cik_client::{ChainTarget, Pacer, PoseMsg, SERVICE_BIN_ENV, ServiceProcess};
 use clap::Parser;
 use iceoryx2::node::NodeWaitFailure;
 use iceoryx2::prelude::*;
@@ -133,15 +133,15 @@ fn drive(
         args.rate_hz
     );
     // The sphere crosses the path in the base frame, near the start pose of the tip.
-    let tip0 = start_tip(&args.robot)?;
+    let tip0 = robot.start_tip_poses[0].position_m;
     let seq = client.set_goal(ChainTarget::relative([0.0; 3], [0.0, 0.0, 0.0, 1.0]))?;
     let _ = client.wait_for_goal(seq, Duration::from_secs(1))?;
     client.add_sphere(1, 0.05, pose([tip0[0] + 0.1, tip0[1] - 0.3, tip0[2]]))?;
     let t0 = Instant::now();
     let mut last_print = Instant::now();
     let (mut err_sum, mut err_n, mut clearance) = (0.0, 0u64, f64::INFINITY);
-    let tick = Duration::from_millis(10);
-    let mut next = Instant::now();
+    // Goals at 100 Hz on a grid of CLOCK_MONOTONIC; a missed slot is skipped, not caught up.
+    let mut pacer = Pacer::starting_now(100.0)?;
     loop {
         if interrupt.requested()
             || args
@@ -200,26 +200,8 @@ fn drive(
             err_n = 0;
             clearance = f64::INFINITY;
         }
-        next += tick;
-        if let Some(d) = next.checked_duration_since(Instant::now()) {
-            std::thread::sleep(d);
-        }
+        pacer.sleep();
     }
     println!();
     Ok(())
-}
-
-/// Tip position of the robot's starting configuration (base frame), to place the sphere.
-fn start_tip(robot: &str) -> Result<[f64; 3], Box<dyn Error>> {
-    let path =
-        cik_engine::RobotSearchPath::from_env([
-            concat!(env!("CARGO_MANIFEST_DIR"), "/../robots").into()
-        ]);
-    let robot = cik_engine::Robot::load(robot, &path)?;
-    let mut kin = cik_engine::Kinematics::new(&robot.model);
-    kin.update(&robot.model, &robot.config.start)?;
-    Ok(kin
-        .link_pose(robot.model.chains()[0].tip)
-        .translation
-        .to_array())
 }

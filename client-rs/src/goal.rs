@@ -1,9 +1,7 @@
 //! A goal's parts as the client takes them (a target per chain, options) and the goal
 //! message built from them, with every value checked before it is sent.
 
-use cik_schemas::{
-    ChainGoal, Goal, GoalFrame, MAX_CHAINS, ModeMsg, PoseError, PoseMsg, TERM_COUNT,
-};
+use cik_schemas::{ChainGoal, Goal, GoalFrame, MAX_CHAINS, MAX_TERMS, ModeMsg, PoseError, PoseMsg};
 
 /// A chain goal: tip position (m) and quaternion `[x, y, z, w]`, in a frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,8 +44,8 @@ pub struct GoalOptions {
     /// Replace the service's weights, in the order of
     /// [`RobotDescription::term_names`](crate::RobotDescription::term_names);
     /// [`RobotDescription::weights_with`](crate::RobotDescription::weights_with) sets them by
-    /// name.
-    pub weights: Option<[f64; TERM_COUNT]>,
+    /// name. Entries past the service's term count are ignored.
+    pub weights: Option<[f64; MAX_TERMS]>,
 }
 
 /// Why a goal could not be built.

@@ -29,8 +29,8 @@ mod shape_cache;
 
 pub use cik_rt::{Pacer, PacerError, Tick, monotonic_ns};
 pub use cik_schemas::{
-    GoalFrame, MAX_CHAINS, MAX_OBSTACLE_POSES, ModeMsg, PoseMsg, SCHEMA_VERSION, ServiceKind,
-    ServiceName, ServiceNameError, Solution, SolutionFlags, Status, TERM_COUNT,
+    GoalFrame, MAX_CHAINS, MAX_OBSTACLE_POSES, MAX_TERMS, ModeMsg, PoseMsg, SCHEMA_VERSION,
+    ServiceKind, ServiceName, ServiceNameError, Solution, SolutionFlags, Status,
 };
 pub use client::Client;
 pub use connection::SHAPE_SEND_TIMEOUT;

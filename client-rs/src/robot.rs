@@ -1,7 +1,7 @@
 //! The robot a service solves for, as the client hands it out: names, limits, chains and the
 //! objective's terms with their default weights.
 
-use cik_schemas::{MAX_CHAINS, NameMsg, RobotInfo, TERM_COUNT};
+use cik_schemas::{MAX_CHAINS, MAX_TERMS, NameMsg, PoseMsg, RobotInfo};
 
 use crate::error::TermNameError;
 
@@ -22,11 +22,14 @@ pub struct RobotDescription {
     pub start: Vec<f64>,
     /// Chains as (base link, tip link).
     pub chains: Vec<(String, String)>,
+    /// Pose of each chain's tip at the starting configuration (base frame): what goals
+    /// relative to the start are offsets from.
+    pub start_tip_poses: Vec<PoseMsg>,
     /// Names of the objective terms (kebab-case, as in `cik.toml`'s `[weights]`), in the
     /// order of [`GoalOptions::weights`](crate::GoalOptions::weights).
     pub term_names: Vec<String>,
-    /// The weights the service started with, in the same order.
-    pub default_weights: [f64; TERM_COUNT],
+    /// The weights the service started with, one per entry of `term_names`.
+    pub default_weights: Vec<f64>,
 }
 
 fn text(n: &NameMsg) -> String {
@@ -49,8 +52,9 @@ impl RobotDescription {
                 .iter()
                 .map(|ch| (text(&ch.base), text(&ch.tip)))
                 .collect(),
-            term_names: r.term_names.iter().map(text).collect(),
-            default_weights: r.default_weights,
+            start_tip_poses: r.chains[..c].iter().map(|ch| ch.start_tip_pose).collect(),
+            term_names: r.term_names().iter().map(text).collect(),
+            default_weights: r.default_weights().to_vec(),
         }
     }
 
@@ -62,21 +66,21 @@ impl RobotDescription {
 
     /// The default weights with the named ones replaced, for
     /// [`GoalOptions::weights`](crate::GoalOptions::weights): `[("min-velocity", 2.0)]`
-    /// changes that term only.
+    /// changes that term only (entries past the service's terms are 0).
     ///
     /// # Errors
     /// [`TermNameError`] for a name that is not one of [`RobotDescription::term_names`].
     pub fn weights_with<'a>(
         &self,
         named: impl IntoIterator<Item = (&'a str, f64)>,
-    ) -> Result<[f64; TERM_COUNT], TermNameError> {
-        let mut weights = self.default_weights;
+    ) -> Result<[f64; MAX_TERMS], TermNameError> {
+        let mut weights = [0.0; MAX_TERMS];
+        weights[..self.default_weights.len()].copy_from_slice(&self.default_weights);
         for (name, weight) in named {
             let index = self
                 .term_names
                 .iter()
                 .position(|t| t == name)
-                .filter(|&i| i < TERM_COUNT)
                 .ok_or_else(|| TermNameError {
                     name: name.to_string(),
                     terms: self.term_names.clone(),
@@ -92,21 +96,28 @@ mod tests {
     use super::*;
 
     fn robot() -> RobotDescription {
-        let mut info = RobotInfo::default();
+        let mut info = RobotInfo {
+            term_count: 9,
+            ..RobotInfo::default()
+        };
         for (i, slot) in info.term_names.iter_mut().enumerate() {
             *slot = NameMsg::new(&format!("term-{i}"));
         }
-        info.default_weights = [1.0; TERM_COUNT];
+        info.default_weights = [1.0; MAX_TERMS];
         RobotDescription::from_wire(&info)
     }
 
     #[test]
     fn named_weights_are_laid_over_the_defaults() {
         let r = robot();
-        assert_eq!(r.term_names.len(), TERM_COUNT);
+        assert_eq!(r.term_names.len(), 9);
+        assert_eq!(r.default_weights.len(), 9);
         let w = r.weights_with([("term-2", 5.0)]).unwrap();
         assert_eq!(w[2], 5.0);
-        assert_eq!(w.iter().filter(|v| **v == 1.0).count(), TERM_COUNT - 1);
+        assert_eq!(w.iter().filter(|v| **v == 1.0).count(), 8);
+        assert!(w[9..].iter().all(|v| *v == 0.0), "{w:?}");
+        let e = r.weights_with([("term-12", 1.0)]).unwrap_err();
+        assert_eq!(e.name, "term-12", "a name past term_count is no term");
         let e = r.weights_with([("nope", 1.0)]).unwrap_err();
         assert_eq!(e.name, "nope");
         assert!(e.to_string().contains("term-0, term-1"), "{e}");

@@ -17,9 +17,11 @@ pub const MAX_OBSTACLE_POSES: usize = 64;
 /// Bytes of a name (joint, link, robot) including its zero padding.
 pub const NAME_LEN: usize = 64;
 
-/// Objective terms whose weights a goal may set, in the service's term order (their names
-/// are in [`RobotInfo::term_names`](crate::RobotInfo::term_names)).
-pub const TERM_COUNT: usize = 9;
+/// Objective terms a service may have: the capacity of [`Goal::weights`](crate::Goal::weights)
+/// and [`RobotInfo::term_names`](crate::RobotInfo::term_names). A service tells its own count
+/// in [`RobotInfo::term_count`](crate::RobotInfo::term_count), so adding a term to the
+/// solver changes no layout.
+pub const MAX_TERMS: usize = 16;
 
 /// Largest position coordinate (m) a wire pose may have: anything farther is a unit or
 /// frame mistake, refused before it reaches the solver.

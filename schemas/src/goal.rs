@@ -3,7 +3,7 @@
 
 use iceoryx2::prelude::*;
 
-use crate::capacity::{MAX_CHAINS, TERM_COUNT};
+use crate::capacity::{MAX_CHAINS, MAX_TERMS};
 use crate::pose::PoseMsg;
 
 /// Frame a chain goal is expressed in (`ChainGoal::frame` on the wire).
@@ -119,7 +119,7 @@ pub struct ChainGoal {
 
 /// A goal for every chain, sampled at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("cik.Goal.v2")]
+#[type_name("cik.Goal.v3")]
 #[repr(C)]
 pub struct Goal {
     /// Sequence number chosen by the client, increasing; the solution answering it repeats it.
@@ -137,10 +137,11 @@ pub struct Goal {
     pub has_weights: u32,
     /// Padding, always zero.
     pub reserved: u32,
-    /// Weight per objective term, in the engine's term order (ee-position, ee-orientation,
-    /// min-velocity, min-acceleration, min-jerk, joint-limits, singularity, self-collision,
-    /// env-collision); read only when `has_weights` is set.
-    pub weights: [f64; TERM_COUNT],
+    /// Weight per objective term, in the order of the service's
+    /// [`RobotInfo::term_names`](crate::RobotInfo::term_names); read only when `has_weights`
+    /// is set, and then only the first [`RobotInfo::term_count`](crate::RobotInfo::term_count)
+    /// (the rest are ignored).
+    pub weights: [f64; MAX_TERMS],
     /// Per-chain goals; only the first `chain_count` are read.
     pub chains: [ChainGoal; MAX_CHAINS],
 }
@@ -155,7 +156,7 @@ impl Goal {
 }
 
 const _: () = assert!(size_of::<ChainGoal>() == 64);
-const _: () = assert!(size_of::<Goal>() == 40 + 8 * TERM_COUNT + 64 * MAX_CHAINS);
+const _: () = assert!(size_of::<Goal>() == 40 + 8 * MAX_TERMS + 64 * MAX_CHAINS);
 const _: () = assert!(align_of::<Goal>() == 8);
 
 #[cfg(test)]
@@ -196,6 +197,6 @@ mod tests {
         // SAFETY: `type_name` is unsafe only for implementors, who promise a unique name;
         // calling it has no precondition.
         let name = unsafe { <Goal as ZeroCopySend>::type_name() };
-        assert_eq!(name, "cik.Goal.v2");
+        assert_eq!(name, "cik.Goal.v3");
     }
 }

@@ -20,7 +20,7 @@ mod status;
 
 pub use capacity::{
     HISTOGRAM_BUCKETS, MAX_CHAINS, MAX_CLOUD_POINTS, MAX_COORDINATE_M, MAX_DOF, MAX_OBSTACLE_POSES,
-    NAME_LEN, SCHEMA_VERSION, TERM_COUNT,
+    MAX_TERMS, NAME_LEN, SCHEMA_VERSION,
 };
 pub use goal::{ChainGoal, Goal, GoalFrame, ModeMsg, ModeNameError};
 pub use name::NameMsg;

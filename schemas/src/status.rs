@@ -3,23 +3,27 @@
 
 use iceoryx2::prelude::*;
 
-use crate::capacity::{HISTOGRAM_BUCKETS, MAX_CHAINS, MAX_DOF, TERM_COUNT};
+use crate::capacity::{HISTOGRAM_BUCKETS, MAX_CHAINS, MAX_DOF, MAX_TERMS};
 use crate::name::NameMsg;
+use crate::pose::PoseMsg;
 
-/// One chain: base and tip link names.
+/// One chain: base and tip link names, and where its tip is at the starting configuration.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("cik.ChainInfo.v1")]
+#[type_name("cik.ChainInfo.v2")]
 #[repr(C)]
 pub struct ChainInfo {
     /// Base link.
     pub base: NameMsg,
     /// Tip link.
     pub tip: NameMsg,
+    /// Pose of the tip link at the starting configuration, base frame: what goals relative
+    /// to the start (`GoalFrame::RelativeToStart`) are offsets from.
+    pub start_tip_pose: PoseMsg,
 }
 
 /// The robot the service solves for.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
-#[type_name("cik.RobotInfo.v2")]
+#[type_name("cik.RobotInfo.v3")]
 #[repr(C)]
 pub struct RobotInfo {
     /// Robot name.
@@ -28,6 +32,11 @@ pub struct RobotInfo {
     pub dof: u32,
     /// Chains (valid entries of `chains`).
     pub chain_count: u32,
+    /// Objective terms of the service (valid entries of `term_names`, `default_weights` and
+    /// of every goal's `weights`).
+    pub term_count: u32,
+    /// Padding, always zero.
+    pub reserved: u32,
     /// Joint names in configuration order.
     pub joint_names: [NameMsg; MAX_DOF],
     /// Lower position limits (rad or m; `-inf` for continuous joints).
@@ -42,10 +51,24 @@ pub struct RobotInfo {
     pub chains: [ChainInfo; MAX_CHAINS],
     /// Name of each objective term, in the order of [`Goal::weights`](crate::Goal::weights)
     /// (kebab-case, as in `cik.toml`'s `[weights]`).
-    pub term_names: [NameMsg; TERM_COUNT],
+    pub term_names: [NameMsg; MAX_TERMS],
     /// The weights the service starts with (its robot's defaults), in the same order: a
     /// client that changes one weight sends these with that one changed.
-    pub default_weights: [f64; TERM_COUNT],
+    pub default_weights: [f64; MAX_TERMS],
+}
+
+impl RobotInfo {
+    /// The names of the service's objective terms; a `term_count` beyond capacity is clamped.
+    #[must_use]
+    pub fn term_names(&self) -> &[NameMsg] {
+        &self.term_names[..(self.term_count as usize).min(MAX_TERMS)]
+    }
+
+    /// The service's default weights, one per term of [`RobotInfo::term_names`].
+    #[must_use]
+    pub fn default_weights(&self) -> &[f64] {
+        &self.default_weights[..(self.term_count as usize).min(MAX_TERMS)]
+    }
 }
 
 impl Default for RobotInfo {
@@ -54,14 +77,16 @@ impl Default for RobotInfo {
             name: NameMsg::default(),
             dof: 0,
             chain_count: 0,
+            term_count: 0,
+            reserved: 0,
             joint_names: [NameMsg::default(); MAX_DOF],
             lower: [0.0; MAX_DOF],
             upper: [0.0; MAX_DOF],
             velocity: [0.0; MAX_DOF],
             start: [0.0; MAX_DOF],
             chains: [ChainInfo::default(); MAX_CHAINS],
-            term_names: [NameMsg::default(); TERM_COUNT],
-            default_weights: [0.0; TERM_COUNT],
+            term_names: [NameMsg::default(); MAX_TERMS],
+            default_weights: [0.0; MAX_TERMS],
         }
     }
 }

@@ -47,7 +47,24 @@ fn goals_are_answered_in_sequence_and_reached() {
             s.flags.contains(SolutionFlags::CONVERGED)
                 || s.flags.contains(SolutionFlags::ITERATION_CAP)
         );
-        let stats = wait_stats(&mut c, Duration::from_secs(3), |s| s.goals_answered >= 300);
+        // The status's start pose of the tip is what relative goals are offsets from: the same
+        // goal given in the base frame is already reached.
+        let start = robot.start_tip_poses[0];
+        let p = start.position_m;
+        let absolute = ChainTarget::absolute(
+            [p[0] + 0.05, p[1] - 0.04, p[2] + 0.03],
+            start.quaternion_xyzw,
+        );
+        let seq = c.set_goal(absolute).unwrap();
+        let s = c.wait_for_goal(seq, Duration::from_secs(2)).unwrap();
+        check_solution(&robot, prev.as_ref(), &s, 0.1);
+        assert!(
+            s.position_error_m < 1e-3 && s.rotation_error_rad < 1e-2,
+            "the absolute twin of the relative goal is {} m, {} rad away",
+            s.position_error_m,
+            s.rotation_error_rad
+        );
+        let stats = wait_stats(&mut c, Duration::from_secs(3), |s| s.goals_answered >= 301);
         assert_eq!(
             stats.goals_received,
             stats.goals_answered + stats.goals_superseded

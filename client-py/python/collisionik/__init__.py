@@ -21,8 +21,8 @@ robot's base frame, joints in the order of ``Client.robot_info().joint_names``.
 
 from collisionik._native import (
     MAX_CHAINS,
+    MAX_TERMS,
     SCHEMA_VERSION,
-    TERM_COUNT,
     CikError,
     Client,
     ConnectError,
@@ -43,8 +43,8 @@ from collisionik._native import (
 
 __all__ = [
     "MAX_CHAINS",
+    "MAX_TERMS",
     "SCHEMA_VERSION",
-    "TERM_COUNT",
     "CikError",
     "Client",
     "ConnectError",

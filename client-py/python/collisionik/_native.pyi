@@ -10,7 +10,7 @@ import numpy.typing as npt
 __all__ = [
     "SCHEMA_VERSION",
     "MAX_CHAINS",
-    "TERM_COUNT",
+    "MAX_TERMS",
     "topic",
     "Client",
     "Solution",
@@ -35,8 +35,8 @@ SCHEMA_VERSION: int
 MAX_CHAINS: int
 """Most end-effector chains a goal can carry."""
 
-TERM_COUNT: int
-"""Objective terms whose weights a goal may set (see ``RobotInfo.term_names``)."""
+MAX_TERMS: int
+"""Most objective terms a service may have; a service's own are ``RobotInfo.term_names``."""
 
 _Weights = Union[Sequence[float], Mapping[str, float]]
 
@@ -173,6 +173,10 @@ class RobotInfo:
     def chains(self) -> list[tuple[str, str]]:
         """Chains as (base link, tip link)."""
     @property
+    def start_tip_poses(self) -> list[tuple[list[float], list[float]]]:
+        """Pose of each chain's tip at the starting configuration (base frame), as (position
+        [x, y, z] in m, quaternion [x, y, z, w]): what relative goals are offsets from."""
+    @property
     def dof(self) -> int:
         """Degrees of freedom."""
     @property
@@ -221,7 +225,7 @@ class Client:
     ) -> int:
         """Sends the goal of a single-chain robot; returns its sequence number.
 
-        ``weights``: ``TERM_COUNT`` values in the order of ``RobotInfo.term_names``, or a
+        ``weights``: one value per term of ``RobotInfo.term_names``, in that order, or a
         dict {term name: weight} laid over ``RobotInfo.default_weights``.
         """
     def set_goals(

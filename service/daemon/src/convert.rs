@@ -2,14 +2,16 @@
 //! value checked: nothing read from shared memory reaches the solver unvalidated.
 
 use cik_engine::glam::{DQuat, DVec3};
-use cik_engine::{EeGoal, GoalFrame, Mode, Obstacle, ObstacleShape, Pose, Robot, Term, Weights};
+use cik_engine::{
+    EeGoal, GoalFrame, Kinematics, Mode, Obstacle, ObstacleShape, Pose, Robot, Term, Weights,
+};
 use cik_schemas::{
-    ChainInfo, Goal, GoalFrame as WireFrame, MAX_CHAINS, MAX_COORDINATE_M, MAX_DOF, ModeMsg,
-    NameMsg, PoseMsg, RobotInfo, ShapeCommand, ShapeKind, TERM_COUNT,
+    ChainInfo, Goal, GoalFrame as WireFrame, MAX_CHAINS, MAX_COORDINATE_M, MAX_DOF, MAX_TERMS,
+    ModeMsg, NameMsg, PoseMsg, RobotInfo, ShapeCommand, ShapeKind,
 };
 
-// The wire carries one weight per engine term, and bounds positions as the engine does.
-const _: () = assert!(TERM_COUNT == Term::COUNT);
+// The wire has room for a weight per engine term, and bounds positions as the engine does.
+const _: () = assert!(Term::COUNT <= MAX_TERMS);
 const _: () = assert!(MAX_COORDINATE_M == cik_engine::MAX_COORDINATE_M);
 
 /// Why a goal sample was rejected.
@@ -62,7 +64,8 @@ pub fn read_goal(goal: &Goal, out: &mut [EeGoal]) -> Result<GoalRequest, GoalRej
         None => return Err(GoalReject::Mode),
     };
     let weights = if goal.has_weights != 0 {
-        let w = Weights(goal.weights);
+        let mut w = Weights::default();
+        w.0.copy_from_slice(&goal.weights[..Term::COUNT]);
         if !w.is_valid() {
             return Err(GoalReject::Weights);
         }
@@ -146,6 +149,7 @@ pub fn robot_info(robot: &Robot) -> RobotInfo {
         name: NameMsg::new(&robot.config.name),
         dof: model.dof().min(MAX_DOF) as u32,
         chain_count: model.chains().len().min(MAX_CHAINS) as u32,
+        term_count: Term::COUNT as u32,
         ..RobotInfo::default()
     };
     for (i, j) in model.joints().iter().take(MAX_DOF).enumerate() {
@@ -155,10 +159,22 @@ pub fn robot_info(robot: &Robot) -> RobotInfo {
         info.velocity[i] = j.velocity_limit;
         info.start[i] = robot.config.start[i];
     }
+    let mut kin = Kinematics::new(model);
+    let at_start = kin.update(model, &robot.config.start).is_ok();
     for (i, c) in model.chains().iter().take(MAX_CHAINS).enumerate() {
+        let tip = kin.link_pose(c.tip);
+        let q = DQuat::from_mat3(&tip.rotation);
         info.chains[i] = ChainInfo {
             base: NameMsg::new(&model.links()[c.base].name),
             tip: NameMsg::new(&model.links()[c.tip].name),
+            start_tip_pose: if at_start {
+                PoseMsg {
+                    position_m: tip.translation.to_array(),
+                    quaternion_xyzw: [q.x, q.y, q.z, q.w],
+                }
+            } else {
+                PoseMsg::IDENTITY
+            },
         };
     }
     let weights = robot.config.weights.to_weights();
@@ -205,10 +221,18 @@ mod tests {
         let robot = Robot::load("ur5", &crate::robot_search_path()).expect("robots/ur5 loads");
         let info = robot_info(&robot);
         let weights = robot.config.weights.to_weights();
+        assert_eq!(info.term_names().len(), Term::COUNT);
         for term in Term::ALL {
-            assert_eq!(info.term_names[term as usize].as_str(), term.name());
-            assert_eq!(info.default_weights[term as usize], weights.get(term));
+            assert_eq!(info.term_names()[term as usize].as_str(), term.name());
+            assert_eq!(info.default_weights()[term as usize], weights.get(term));
         }
+        // The start pose of the tip is read off a configuration: a unit quaternion, and the
+        // UR5's tip is about 0.5-1 m from its base.
+        let start = info.chains[0].start_tip_pose;
+        let norm: f64 = start.quaternion_xyzw.iter().map(|v| v * v).sum();
+        assert!((norm - 1.0).abs() < 1e-9, "{start:?}");
+        let reach: f64 = start.position_m.iter().map(|v| v * v).sum::<f64>().sqrt();
+        assert!((0.3..1.2).contains(&reach), "{start:?}");
     }
 
     #[test]

@@ -49,7 +49,7 @@ fn pose() -> impl Strategy<Value = PoseMsg> {
 fn goal() -> impl Strategy<Value = Goal> {
     (
         (any::<u64>(), int(), int(), int()),
-        // One weight per term: the length follows `Goal::weights` (TERM_COUNT).
+        // One weight per term: the length follows `Goal::weights` (MAX_TERMS).
         prop::array::uniform(float()),
         prop::array::uniform4((pose(), int())),
     )

@@ -11,7 +11,8 @@
 //! lines stay outside the table) and add its row to the table in `term.rs`. Everything that
 //! lists the terms derives from that row: [`Term`] and its names, the `cik.toml` `[weights]`
 //! keys, the default [`Weights`], the storage in [`Objective`], the dispatch, the wire's term
-//! names (a compile-time check in the daemon asks the wire's `TERM_COUNT` to follow).
+//! names and count (the wire has room for `MAX_TERMS`; a compile-time check in the daemon
+//! says when a new term needs more).
 
 mod context;
 mod declare;
