@@ -4,7 +4,7 @@
 
 use cik_engine::glam::{DQuat, DVec3};
 use cik_engine::{EeGoal, GoalFrame, HullSettings, ObstacleShape};
-use cik_schemas::{ChainGoal, Goal, MAX_CHAINS, PoseMsg, ShapeCommand};
+use cik_schemas::{ChainGoal, Goal, MAX_CHAINS, MAX_TERMS, PoseMsg, ShapeCommand};
 use proptest::prelude::*;
 
 use crate::convert::{build_obstacle, read_goal, read_pose};
@@ -49,8 +49,9 @@ fn pose() -> impl Strategy<Value = PoseMsg> {
 fn goal() -> impl Strategy<Value = Goal> {
     (
         (any::<u64>(), int(), int(), int()),
-        // One weight per term: the length follows `Goal::weights` (MAX_TERMS).
-        prop::array::uniform(float()),
+        // One weight per slot of `Goal::weights` (MAX_TERMS); a vector, since a strategy per
+        // array element overflows the test thread's stack in debug builds.
+        prop::collection::vec(float(), MAX_TERMS),
         prop::array::uniform4((pose(), int())),
     )
         .prop_map(|((seq, chain_count, mode, has_weights), weights, chains)| {
@@ -59,9 +60,9 @@ fn goal() -> impl Strategy<Value = Goal> {
                 chain_count,
                 mode,
                 has_weights,
-                weights,
                 ..Goal::default()
             };
+            g.weights.copy_from_slice(&weights);
             for (slot, (pose, frame)) in g.chains.iter_mut().zip(chains) {
                 *slot = ChainGoal {
                     pose,
