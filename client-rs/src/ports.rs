@@ -40,12 +40,35 @@ pub(crate) struct Ports {
 
 impl Ports {
     /// Opens every port of instance `name`; returns them with the service's first status.
+    ///
+    /// Once the version topic has shown a live service, a `DoesNotExist` of one of its other
+    /// services is transient (iceoryx2 can report one while another process cleans up after
+    /// a dead node, iceoryx2 #1578): the ports are opened again until the deadline instead of
+    /// calling the service absent.
     pub(crate) fn open(
         node: &Node<S>,
         name: &ServiceName,
         timeout: Duration,
     ) -> Result<(Self, Status), ConnectError> {
         let deadline = Instant::now() + timeout;
+        loop {
+            let mut live = false;
+            match Self::open_once(node, name, deadline, &mut live) {
+                Err(ConnectError::ServiceAbsent(_)) if live && Instant::now() < deadline => {
+                    std::thread::sleep(Duration::from_millis(10));
+                }
+                opened => return opened,
+            }
+        }
+    }
+
+    /// One attempt of [`Ports::open`]; sets `live` once the service's version was read.
+    fn open_once(
+        node: &Node<S>,
+        name: &ServiceName,
+        deadline: Instant,
+        live: &mut bool,
+    ) -> Result<(Self, Status), ConnectError> {
         let open = Opener { node, name };
         let timed_out = || ConnectError::Timeout(name.instance().to_string());
         let version = open.subscriber::<SchemaVersionMsg>(ServiceKind::Version)?;
@@ -57,6 +80,7 @@ impl Ports {
                 service: v.version,
             });
         }
+        *live = true;
         let goal = open.publisher::<Goal>(ServiceKind::Goal)?;
         let transforms = open.publisher::<ObstacleTransforms>(ServiceKind::ObstacleTransforms)?;
         let shapes_kind = ServiceKind::ObstacleShapes;
