@@ -24,6 +24,7 @@ impl ObjectiveTerm for EePosition {
         Self::default()
     }
 
+    #[inline]
     fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
         let mut value = 0.0;
         for chain in ctx.chains {

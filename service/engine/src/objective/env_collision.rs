@@ -37,6 +37,7 @@ impl ObjectiveTerm for EnvCollision {
         Self::new(build.dof)
     }
 
+    #[inline]
     fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
         if ctx.env_pairs.is_empty() {
             return 0.0;

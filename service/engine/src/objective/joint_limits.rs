@@ -22,6 +22,7 @@ impl ObjectiveTerm for JointLimits {
         Self::default()
     }
 
+    #[inline]
     fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
         let mut value = 0.0;
         for ((joint, &q), g) in ctx.model.joints().iter().zip(ctx.q).zip(grad.iter_mut()) {

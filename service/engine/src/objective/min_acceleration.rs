@@ -24,6 +24,7 @@ impl ObjectiveTerm for MinAcceleration {
         Self::default()
     }
 
+    #[inline]
     fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
         let h = ctx.history;
         let d = |i: usize| ctx.q[i] - 2.0 * h.q1[i] + h.q2[i];

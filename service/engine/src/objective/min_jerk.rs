@@ -24,6 +24,7 @@ impl ObjectiveTerm for MinJerk {
         Self::default()
     }
 
+    #[inline]
     fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
         let h = ctx.history;
         let d = |i: usize| ctx.q[i] - 3.0 * h.q1[i] + 3.0 * h.q2[i] - h.q3[i];

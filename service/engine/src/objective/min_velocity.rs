@@ -24,6 +24,7 @@ impl ObjectiveTerm for MinVelocity {
         Self::default()
     }
 
+    #[inline]
     fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
         let h = ctx.history;
         let d = |i: usize| ctx.q[i] - h.q1[i];

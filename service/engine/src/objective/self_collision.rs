@@ -26,6 +26,7 @@ impl ObjectiveTerm for SelfCollision {
         Self::default()
     }
 
+    #[inline]
     fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
         let mut value = 0.0;
         for &(i, j) in ctx.self_pairs {

@@ -55,6 +55,7 @@ impl ObjectiveTerm for Singularity {
         }
     }
 
+    #[inline]
     fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
         let mut value = 0.0;
         for (c, chain) in ctx.chains.iter().enumerate() {
