@@ -22,7 +22,8 @@ impl SolutionFlags {
     pub const GOAL_REJECTED: u32 = 1 << 3;
     /// A link is within 5 cm of an obstacle.
     pub const NEAR_COLLISION: u32 = 1 << 4;
-    /// No new goal arrived since the last solution (fixed-rate mode).
+    /// No new goal arrived since the last solution: the held goal answered again (a
+    /// fixed-rate tick, a pursuit step toward it, or a change of the scene).
     pub const STALE_GOAL: u32 = 1 << 5;
     /// The goal is out of reach: best effort.
     pub const OUT_OF_REACH: u32 = 1 << 6;

@@ -96,7 +96,7 @@ impl Default for RobotInfo {
 #[type_name("cik.LoopStats.v2")]
 #[repr(C)]
 pub struct LoopStats {
-    /// Cycles run.
+    /// Cycles that solved (a wake-up with nothing to solve is none).
     pub cycles: u64,
     /// Solves run.
     pub solves: u64,
@@ -106,7 +106,7 @@ pub struct LoopStats {
     pub overruns: u64,
     /// Slots of the fixed-rate loop's grid skipped because the loop was behind them; it never
     /// serves a slot late and never restarts its grid, so `cycles + cycles_skipped` is the
-    /// number of slots since the loop began (0 when solving on every goal).
+    /// number of slots since the loop began (0 when solving on events).
     pub cycles_skipped: u64,
     /// Goal samples received.
     pub goals_received: u64,
@@ -130,7 +130,7 @@ pub struct LoopStats {
     pub last_shape_build_ns: u64,
     /// Solutions published.
     pub solutions_published: u64,
-    /// Cycle period in fixed-rate mode (ns); 0 when solving on every goal.
+    /// Cycle period in fixed-rate mode (ns); 0 when solving on events.
     pub period_ns: u64,
     /// Largest wake-up lateness of a cycle past its deadline during the last status interval
     /// (ns; fixed-rate mode).

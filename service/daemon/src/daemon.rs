@@ -22,6 +22,11 @@ use crate::worker::{SceneChange, ShapeResult};
 /// A link within this distance of an obstacle sets the near-collision flag (m).
 const NEAR_COLLISION_M: f64 = 0.05;
 
+/// Below this joint speed (rad/s, or m/s for a prismatic joint) a solution whose step the
+/// velocity bound did not cut has settled: the held goal is reached, or is as near as the
+/// scene lets it come, and pursuing it further would only spin.
+const SETTLED_SPEED: f64 = 1e-3;
+
 /// Solver state between cycles.
 pub struct Daemon {
     pub solver: Solver,
@@ -42,6 +47,15 @@ pub struct Daemon {
     cycle: u64,
     /// Fixed time step (s), or `None` to use the time since the last solve (event mode).
     fixed_dt_s: Option<f64>,
+    /// The configuration before the last solve, to tell whether that solve settled.
+    q_prev: Vec<f64>,
+    /// The last solve has not settled: solve again with the held goal when the pursuit
+    /// period has passed since it.
+    pursuing: bool,
+    /// Shortest time between two solves that pursue the held goal (ns).
+    pursuit_period_ns: u64,
+    /// Scene version the last solve saw.
+    solved_scene: u64,
 }
 
 impl std::fmt::Debug for Daemon {
@@ -54,7 +68,9 @@ impl std::fmt::Debug for Daemon {
 
 impl Daemon {
     /// Everything the loop needs, allocated once; `period` is the fixed-rate loop's (`None`
-    /// when solving on every goal).
+    /// when solving on events or busy polling), `pursuit_period` the shortest time between
+    /// two solves that pursue a held goal in those modes.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         robot: &Robot,
         solver: Solver,
@@ -62,6 +78,7 @@ impl Daemon {
         results: Receiver<ShapeResult>,
         garbage: SyncSender<Obstacle>,
         period: Option<Duration>,
+        pursuit_period: Duration,
         realtime: bool,
     ) -> anyhow::Result<Self> {
         let chains = solver.model().chains().len();
@@ -82,6 +99,10 @@ impl Daemon {
         stats.wire.period_ns = period.map_or(0, |p| p.as_nanos() as u64);
         let daemon = Self {
             q: solver.current().to_vec(),
+            q_prev: solver.current().to_vec(),
+            pursuing: false,
+            pursuit_period_ns: u64::try_from(pursuit_period.as_nanos()).unwrap_or(u64::MAX),
+            solved_scene: solver.scene().version(),
             solver,
             ports,
             results,
@@ -205,15 +226,24 @@ impl Daemon {
         latest
     }
 
-    /// One cycle. `solve_without_goal`: solve (and publish) even if no new goal came.
-    /// Returns whether a solution was published.
+    /// One cycle. `solve_without_goal`: solve (and publish) even if nothing changed (the
+    /// fixed-rate loop); otherwise solve for a new goal, a change of the scene, or a due
+    /// pursuit step toward the held goal. Returns whether a solution was published.
     pub fn cycle(&mut self, solve_without_goal: bool) -> bool {
-        self.cycle += 1;
-        self.stats.wire.cycles += 1;
         self.apply_scene_changes();
         self.apply_transforms();
-        let mut flags = 0u32;
         let new_goal = self.latest_goal();
+        let scene_changed = self.solver.scene().version() != self.solved_scene;
+        if new_goal.is_none()
+            && !solve_without_goal
+            && !scene_changed
+            && !self.pursuit_due(monotonic_ns())
+        {
+            return false;
+        }
+        self.cycle += 1;
+        self.stats.wire.cycles += 1;
+        let mut flags = 0u32;
         if let Some(goal) = &new_goal {
             self.goal_read_ns = monotonic_ns();
             match read_goal(goal, &mut self.scratch) {
@@ -234,9 +264,8 @@ impl Daemon {
             self.answered_seq = goal.seq;
             self.answered_client = goal.client_id;
             self.stats.wire.goals_answered += 1;
-        } else if !solve_without_goal {
-            return false;
         } else {
+            // The held goal, pursued or kept against a moved scene: answered already.
             flags |= SolutionFlags::STALE_GOAL;
         }
 
@@ -248,9 +277,12 @@ impl Daemon {
         };
         self.last_solve_ns = now;
         let _ = self.solver.set_dt(dt);
+        self.q_prev.copy_from_slice(&self.q);
         let started = monotonic_ns();
         let result = self.solver.solve(&self.goals, &mut self.q);
         let solve_ns = monotonic_ns() - started;
+        self.solved_scene = self.solver.scene().version();
+        self.pursuing = result.is_ok() && self.still_moving(dt);
         self.stats.record_solve(solve_ns);
         let mut solution = Solution {
             goal_seq: self.answered_seq,
@@ -302,6 +334,41 @@ impl Daemon {
         true
     }
 
+    /// Whether the last solve, of time step `dt` (s), has not settled: the velocity bound cut
+    /// a joint's step, or the configuration still moves faster than [`SETTLED_SPEED`].
+    fn still_moving(&self, dt: f64) -> bool {
+        let mut moved = 0.0f64;
+        let joints = self.solver.model().joints();
+        for ((joint, q), p) in joints.iter().zip(&self.q).zip(&self.q_prev) {
+            let step = (q - p).abs();
+            if step > 0.0 && step >= 0.999 * joint.velocity_limit * dt {
+                return true;
+            }
+            moved = moved.max(step);
+        }
+        moved > SETTLED_SPEED * dt
+    }
+
+    /// Whether a pursuit step toward the held goal is due at `now_ns`.
+    fn pursuit_due(&self, now_ns: u64) -> bool {
+        self.pursuing && now_ns >= self.last_solve_ns.saturating_add(self.pursuit_period_ns)
+    }
+
+    /// When the next pursuit step toward the held goal is due (ns of `CLOCK_MONOTONIC`), or
+    /// `None` when the last solve settled.
+    pub fn pursuit_deadline_ns(&self) -> Option<u64> {
+        self.pursuing
+            .then(|| self.last_solve_ns.saturating_add(self.pursuit_period_ns))
+    }
+
+    /// Whether a cycle has work (for busy polling): a goal or obstacle poses waiting, or a
+    /// pursuit step due. Shape changes are taken by the cycles the loop runs anyway.
+    pub fn has_work(&self) -> bool {
+        self.ports.goal.has_samples().unwrap_or(false)
+            || self.ports.transforms.has_samples().unwrap_or(false)
+            || self.pursuit_due(monotonic_ns())
+    }
+
     /// Publishes the status if one is due (about once a second).
     pub fn maybe_publish_status(&mut self, force: bool) {
         let now = monotonic_ns();
@@ -332,10 +399,5 @@ impl Daemon {
     /// Blocks until a client event or `timeout`; `false` on a signal.
     pub fn wait_for_wake(&self, timeout: Duration) -> bool {
         self.ports.wake.timed_wait(|_| {}, timeout).is_ok()
-    }
-
-    /// Whether a goal sample is waiting (for busy polling).
-    pub fn has_goal(&self) -> bool {
-        self.ports.goal.has_samples().unwrap_or(false)
     }
 }

@@ -72,9 +72,14 @@ struct Args {
     /// late, and the grid is kept.
     #[arg(long, conflicts_with = "on_goal")]
     rate_hz: Option<f64>,
-    /// Solve once for every new goal (the default).
+    /// Solve on events (the default): for every new goal and every change of the scene, and
+    /// while the arm has not reached the held goal, again at up to `--max-rate-hz`.
     #[arg(long)]
     on_goal: bool,
+    /// Without `--rate-hz`: the rate of the solves that pursue a held goal the last solve did
+    /// not reach (its step cut by the velocity bound, or the arm still moving).
+    #[arg(long, default_value_t = 1000.0, conflicts_with = "rate_hz")]
+    max_rate_hz: f64,
     /// Pin the solver thread to this CPU.
     #[arg(long)]
     cpu: Option<usize>,
@@ -191,6 +196,13 @@ fn main() -> anyhow::Result<()> {
     {
         bail!("--rate-hz must be between 1 and 20000, got {hz}");
     }
+    if !(args.max_rate_hz.is_finite() && (1.0..=20_000.0).contains(&args.max_rate_hz)) {
+        bail!(
+            "--max-rate-hz must be between 1 and 20000, got {}",
+            args.max_rate_hz
+        );
+    }
+    let pursuit_period = Pacer::period_for(args.max_rate_hz)?;
     let instance = args
         .instance
         .clone()
@@ -245,8 +257,16 @@ fn main() -> anyhow::Result<()> {
         let fallback = "idle cores may sleep, adding their wake-up to every event";
         granted(cik_rt::hold_cpu_latency(us), what, fallback)
     });
-    let mut daemon =
-        daemon::Daemon::new(&robot, solver, ports, results_rx, garbage_tx, period, fifo)?;
+    let mut daemon = daemon::Daemon::new(
+        &robot,
+        solver,
+        ports,
+        results_rx,
+        garbage_tx,
+        period,
+        pursuit_period,
+        fifo,
+    )?;
     // Locked once everything the loop uses exists (see `cik_rt::lock_memory`).
     let locked = !args.no_mlock
         && granted(
@@ -262,8 +282,10 @@ fn main() -> anyhow::Result<()> {
         "cik-service: ready: robot {} ({} dof), instance {instance}, {}, wait {:?}, pinned {}, SCHED_FIFO {}, mlock {}, CPU latency {}, stale nodes cleaned {cleaned}",
         robot.config.name,
         robot.model.dof(),
-        args.rate_hz
-            .map_or("on every goal".to_string(), |hz| format!("{hz} Hz")),
+        args.rate_hz.map_or(
+            format!("on events, pursuing at up to {} Hz", args.max_rate_hz),
+            |hz| format!("{hz} Hz")
+        ),
         args.wait,
         pinned,
         fifo,
@@ -309,12 +331,23 @@ fn main() -> anyhow::Result<()> {
             }
         }
         (None, WaitKind::Event) => loop {
-            let woke = daemon.wait_for_wake(Duration::from_millis(20));
+            // Idle: asleep on the wake event. Pursuing a held goal: asleep until the next
+            // pursuit step, by the clock (iceoryx2's timed wait rounds its timeout up to the
+            // scheduler's tick, 4 ms here); what arrives meanwhile is taken at that step.
+            let woke = match daemon.pursuit_deadline_ns() {
+                Some(deadline_ns) => {
+                    let slept = cik_rt::sleep_until_ns_or_signal(deadline_ns);
+                    daemon.drain_wake();
+                    slept
+                }
+                None => daemon.wait_for_wake(Duration::from_millis(20)),
+            };
             if terminate(&node) || (!woke && terminate(&node)) {
                 break;
             }
             daemon.refresh_connections();
-            // Solve once per wake-up for the newest goal; run again while goals keep coming.
+            // Solve for the newest goal, a scene change or a due pursuit step; run again while
+            // goals keep coming.
             while daemon.cycle(false) {}
             daemon.maybe_publish_status(false);
         },
@@ -325,11 +358,13 @@ fn main() -> anyhow::Result<()> {
             cik_rt::on_interrupt();
             let mut spins = 0u32;
             while !cik_rt::interrupted() {
-                if daemon.has_goal() {
+                if daemon.has_work() {
                     daemon.cycle(false);
                 }
                 spins = spins.wrapping_add(1);
                 if spins.is_multiple_of(4096) {
+                    // Takes in the shape worker's finished changes (and solves if one came).
+                    daemon.cycle(false);
                     daemon.drain_wake();
                     daemon.refresh_connections();
                     daemon.maybe_publish_status(false);
