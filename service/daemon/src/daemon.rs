@@ -2,6 +2,7 @@
 //! solves, publishes the solution, and accounts for every goal. Nothing in a cycle allocates,
 //! locks (beyond iceoryx2's own uncontended port state) or logs.
 
+use std::os::fd::BorrowedFd;
 use std::sync::mpsc::{Receiver, SyncSender};
 use std::time::Duration;
 
@@ -54,6 +55,11 @@ pub struct Daemon {
     pursuing: bool,
     /// Shortest time between two solves that pursue the held goal (ns).
     pursuit_period_ns: u64,
+    /// When the next pursuit step is due (ns of `CLOCK_MONOTONIC`, read while `pursuing`):
+    /// one pursuit period after a pursuit step, two after a solve that answered a new goal,
+    /// so that a controller streaming goals at the pursuit rate gets each one solved as it
+    /// arrives, not after a pursuit step that happened to fall just before it.
+    next_pursuit_ns: u64,
     /// Scene version the last solve saw.
     solved_scene: u64,
 }
@@ -102,6 +108,7 @@ impl Daemon {
             q_prev: solver.current().to_vec(),
             pursuing: false,
             pursuit_period_ns: u64::try_from(pursuit_period.as_nanos()).unwrap_or(u64::MAX),
+            next_pursuit_ns: 0,
             solved_scene: solver.scene().version(),
             solver,
             ports,
@@ -283,6 +290,8 @@ impl Daemon {
         let solve_ns = monotonic_ns() - started;
         self.solved_scene = self.solver.scene().version();
         self.pursuing = result.is_ok() && self.still_moving(dt);
+        let periods = if new_goal.is_some() { 2 } else { 1 };
+        self.next_pursuit_ns = now.saturating_add(periods * self.pursuit_period_ns);
         self.stats.record_solve(solve_ns);
         let mut solution = Solution {
             goal_seq: self.answered_seq,
@@ -351,14 +360,13 @@ impl Daemon {
 
     /// Whether a pursuit step toward the held goal is due at `now_ns`.
     fn pursuit_due(&self, now_ns: u64) -> bool {
-        self.pursuing && now_ns >= self.last_solve_ns.saturating_add(self.pursuit_period_ns)
+        self.pursuing && now_ns >= self.next_pursuit_ns
     }
 
     /// When the next pursuit step toward the held goal is due (ns of `CLOCK_MONOTONIC`), or
     /// `None` when the last solve settled.
     pub fn pursuit_deadline_ns(&self) -> Option<u64> {
-        self.pursuing
-            .then(|| self.last_solve_ns.saturating_add(self.pursuit_period_ns))
+        self.pursuing.then_some(self.next_pursuit_ns)
     }
 
     /// Whether a cycle has work (for busy polling): a goal or obstacle poses waiting, or a
@@ -399,5 +407,19 @@ impl Daemon {
     /// Blocks until a client event or `timeout`; `false` on a signal.
     pub fn wait_for_wake(&self, timeout: Duration) -> bool {
         self.ports.wake.timed_wait(|_| {}, timeout).is_ok()
+    }
+
+    /// Blocks until a client event or `deadline_ns` (`CLOCK_MONOTONIC`), to the precision of
+    /// the kernel's high-resolution timers (iceoryx2's timed wait rounds its timeout up to the
+    /// scheduler's tick): a goal that arrives while a held goal is pursued is served at once,
+    /// not at the next pursuit step. Drains the listener.
+    pub fn wait_for_wake_until_ns(&self, deadline_ns: u64) {
+        let fd = self.ports.wake.file_descriptor();
+        // SAFETY: the descriptor belongs to the wake listener, which `self` owns and keeps
+        // open for longer than this borrow (it ends with this call).
+        #[allow(unsafe_code)]
+        let fd = unsafe { BorrowedFd::borrow_raw(fd.native_handle()) };
+        cik_rt::wait_readable_until_ns(fd, deadline_ns);
+        self.drain_wake();
     }
 }

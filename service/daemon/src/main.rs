@@ -331,14 +331,12 @@ fn main() -> anyhow::Result<()> {
             }
         }
         (None, WaitKind::Event) => loop {
-            // Idle: asleep on the wake event. Pursuing a held goal: asleep until the next
-            // pursuit step, by the clock (iceoryx2's timed wait rounds its timeout up to the
-            // scheduler's tick, 4 ms here); what arrives meanwhile is taken at that step.
+            // Idle: asleep on the wake event. Pursuing a held goal: asleep on the wake event
+            // until the next pursuit step is due, whichever comes first.
             let woke = match daemon.pursuit_deadline_ns() {
                 Some(deadline_ns) => {
-                    let slept = cik_rt::sleep_until_ns_or_signal(deadline_ns);
-                    daemon.drain_wake();
-                    slept
+                    daemon.wait_for_wake_until_ns(deadline_ns);
+                    true
                 }
                 None => daemon.wait_for_wake(Duration::from_millis(20)),
             };

@@ -1,6 +1,9 @@
 //! The project's clock, `CLOCK_MONOTONIC` in nanoseconds, and the waits until an absolute time
 //! on it.
 
+use std::os::fd::BorrowedFd;
+
+use rustix::event::{PollFd, PollFlags};
 use rustix::time::{ClockId, Timespec};
 
 const NS_PER_S: u64 = 1_000_000_000;
@@ -40,6 +43,21 @@ pub fn spin_until_ns(deadline_ns: u64) {
     }
 }
 
+/// Sleeps until `fd` is readable (an event arrived) or `CLOCK_MONOTONIC` reaches
+/// `deadline_ns`, whichever comes first, to the precision of the kernel's high-resolution
+/// timers (`ppoll`); `true` when `fd` is readable. A signal ends the wait early (`false`), as
+/// does an error of the descriptor.
+pub fn wait_readable_until_ns(fd: BorrowedFd<'_>, deadline_ns: u64) -> bool {
+    let left_ns = deadline_ns.saturating_sub(monotonic_ns());
+    let timeout = Timespec {
+        tv_sec: (left_ns / 1_000_000_000) as _,
+        tv_nsec: (left_ns % 1_000_000_000) as _,
+    };
+    let mut fds = [PollFd::new(&fd, PollFlags::IN)];
+    matches!(rustix::event::poll(&mut fds, Some(&timeout)), Ok(n) if n > 0)
+        && fds[0].revents().contains(PollFlags::IN)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -54,5 +72,26 @@ mod tests {
         assert!(monotonic_ns() >= t1 + 500_000);
         // A deadline already passed returns at once, reached.
         assert!(sleep_until_ns_or_signal(t0));
+    }
+
+    #[test]
+    fn a_readable_descriptor_ends_the_wait_and_a_quiet_one_waits_to_the_deadline() {
+        use std::os::fd::AsFd;
+        let (a, b) = std::os::unix::net::UnixDatagram::pair().expect("a socket pair");
+        let start = monotonic_ns();
+        assert!(!wait_readable_until_ns(b.as_fd(), start + 2_000_000));
+        assert!(
+            monotonic_ns() >= start + 2_000_000,
+            "woke before the deadline"
+        );
+        a.send(&[1]).expect("send");
+        // Readable: returns at once, long before this far deadline.
+        assert!(wait_readable_until_ns(
+            b.as_fd(),
+            monotonic_ns() + 60_000_000_000
+        ));
+        // A deadline in the past only checks.
+        let (_c, d) = std::os::unix::net::UnixDatagram::pair().expect("a socket pair");
+        assert!(!wait_readable_until_ns(d.as_fd(), 0));
     }
 }

@@ -11,6 +11,9 @@
 //! The project's other unsafe code, none of it a real-time OS call:
 //! - `service/daemon/src/alloc_count.rs`: the service's global allocator, which counts (and
 //!   caches) the solver thread's allocations inside its loop (`unsafe impl GlobalAlloc`).
+//! - `service/daemon/src/daemon.rs` (`wait_for_wake_until_ns`): borrows the wake listener's
+//!   file descriptor (iceoryx2 hands it out only as a raw number) for the duration of one
+//!   [`wait_readable_until_ns`].
 //! - `service/engine/tests/no_alloc.rs`: a counting global allocator of that test.
 //! - `schemas/`: `#[derive(ZeroCopySend)]` (iceoryx2) generates an `unsafe impl ZeroCopySend`
 //!   for every message; the crate denies hand-written unsafe code, but for one test that calls
@@ -30,7 +33,9 @@ mod pacer;
 mod process;
 mod sched;
 
-pub use clock::{monotonic_ns, sleep_until_ns, sleep_until_ns_or_signal, spin_until_ns};
+pub use clock::{
+    monotonic_ns, sleep_until_ns, sleep_until_ns_or_signal, spin_until_ns, wait_readable_until_ns,
+};
 pub use latency::{CPU_LATENCY_DEVICE, hold_cpu_latency};
 pub use memory::lock_memory;
 pub use pacer::{Pacer, PacerError, Tick};
