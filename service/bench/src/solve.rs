@@ -4,15 +4,16 @@ use std::time::Instant;
 
 use anyhow::{Context, bail};
 use cik_client::ModeMsg;
-use cik_engine::glam::{DMat3, DVec3};
+use cik_engine::glam::{DMat3, DQuat, DVec3};
 use cik_engine::{
-    BoxOptimizer, ConvexHull, HullSettings, Mode, Obstacle, ObstacleShape, Pose, Robot, Solver,
-    SolverSettings, Term, Termination,
+    BoxOptimizer, ConvexHull, EeGoal, HullSettings, Kinematics, Mode, Obstacle, ObstacleShape,
+    Pose, Robot, Solver, SolverSettings, Term, Termination,
 };
 use serde_json::json;
 
 use crate::panoc::Panoc;
-use crate::path::PathKind;
+use crate::stats::derivatives;
+use crate::path::{GoalSequence, PathKind};
 use crate::stats::{Summary, cpu_model};
 
 /// Obstacle scene.
@@ -59,6 +60,19 @@ pub struct SolveArgs {
     /// Optimizer tolerance on the projected gradient.
     #[arg(long)]
     pub(crate) gradient_tolerance: Option<f64>,
+    /// Time cap per solve (us); 0 for none. Default: the solver's. A solve the machine
+    /// pre-empts past the cap returns early, so motion figures of runs on a loaded machine
+    /// differ; 0 makes them reproducible.
+    #[arg(long)]
+    pub(crate) max_time_us: Option<f64>,
+    /// Seed of the noise of `--path lissajous-noisy`.
+    #[arg(long, default_value_t = 1)]
+    pub(crate) seed: u64,
+    /// Write the goal sequence to this file, one CSV line per solve k = 1, 2, ...: k, the
+    /// goal given (x, y, z in m, quaternion qx, qy, qz, qw; base frame) and the noise-free
+    /// goal (same); a first line k = 0 holds the tip pose at the starting configuration.
+    #[arg(long)]
+    pub(crate) goals_out: Option<std::path::PathBuf>,
     /// Override a term weight, e.g. `--weight singularity=0` (repeatable).
     #[arg(long = "weight", value_name = "TERM=W")]
     pub(crate) weights: Vec<String>,
@@ -106,6 +120,11 @@ pub fn measure(args: &SolveArgs) -> anyhow::Result<serde_json::Value> {
     }
     if let Some(t) = args.gradient_tolerance {
         settings.gradient_tolerance = t;
+    }
+    match args.max_time_us {
+        Some(t) if t <= 0.0 => settings.max_time_s = None,
+        Some(t) => settings.max_time_s = Some(t * 1e-6),
+        None => {}
     }
     settings.scene.capacity = settings.scene.capacity.max(128);
     match args.optimizer.as_str() {
@@ -207,20 +226,48 @@ fn drive<O: BoxOptimizer>(
     let mut max_step = 0.0f64;
     let mut max_step_ratio = 0.0f64;
     let mut capped = 0usize;
+    let mut sequence = GoalSequence::new(args.path, start, args.period, args.seed);
     let mut goals = [args.path.goal(&start, 0, args.period)];
-    let mut trace = match &args.trace {
-        Some(p) => Some(std::io::BufWriter::new(
+    let create = |p: &std::path::PathBuf| -> anyhow::Result<_> {
+        Ok(std::io::BufWriter::new(
             std::fs::File::create(p).with_context(|| format!("creating {}", p.display()))?,
-        )),
-        None => None,
+        ))
     };
+    let mut trace = args.trace.as_ref().map(create).transpose()?;
+    let mut goals_out = args.goals_out.as_ref().map(create).transpose()?;
+    if let Some(w) = goals_out.as_mut() {
+        // Line k = 0: the tip pose at the starting configuration, before the first solve.
+        use std::io::Write;
+        let at_start = EeGoal::absolute(start.translation, DQuat::from_mat3(&start.rotation));
+        writeln!(w, "0,{},{}", goal_csv(&at_start), goal_csv(&at_start))?;
+    }
+    let tip = solver.model().chains()[0].tip;
+    let mut kin = Kinematics::new(solver.model());
+    let mut clean_pos_err = Vec::with_capacity(args.instants);
+    let mut clean_rot_err = Vec::with_capacity(args.instants);
+    let mut history = Vec::with_capacity(args.instants + 1);
+    history.push(robot.config.start.clone());
     for k in 0..args.instants {
-        goals[0] = args.path.goal(&start, k + 1, args.period);
+        let (given, clean) = sequence.next(k + 1);
+        goals[0] = given;
+        if let Some(w) = goals_out.as_mut() {
+            use std::io::Write;
+            writeln!(w, "{},{},{}", k + 1, goal_csv(&given), goal_csv(&clean))?;
+        }
         let t0 = Instant::now();
         let status = solver.solve(&goals, &mut q)?;
         times_us.push(t0.elapsed().as_secs_f64() * 1e6);
         pos_err.push(status.position_error_m);
         rot_err.push(status.rotation_error_rad);
+        kin.update(solver.model(), &q)?;
+        let reached = kin.link_pose(tip);
+        clean_pos_err.push((reached.translation - clean.position_m).length());
+        clean_rot_err.push(
+            DQuat::from_mat3(&reached.rotation)
+                .normalize()
+                .angle_between(clean.rotation.normalize()),
+        );
+        history.push(q.clone());
         iterations.push(status.iterations as f64);
         if status.min_distance_m < 0.0 {
             env_collisions += 1;
@@ -241,7 +288,7 @@ fn drive<O: BoxOptimizer>(
         prev.copy_from_slice(&q);
         if let Some(w) = trace.as_mut() {
             use std::io::Write;
-            let qs: Vec<String> = q.iter().map(|v| format!("{v:.6}")).collect();
+            let qs: Vec<String> = q.iter().map(|v| format!("{v:.12}")).collect();
             writeln!(
                 w,
                 "{k},{:.6e},{:.6e},{},{:?},{}",
@@ -253,7 +300,10 @@ fn drive<O: BoxOptimizer>(
             )?;
         }
     }
+    let (joint_vel, joint_acc, joint_jerk) = derivatives(&history, args.dt);
     let solve_us = Summary::of(&mut times_us);
+    let clean_pos = Summary::of(&mut clean_pos_err);
+    let clean_rot = Summary::of(&mut clean_rot_err);
     let pos = Summary::of(&mut pos_err);
     let rot = Summary::of(&mut rot_err);
     let iters = Summary::of(&mut iterations);
@@ -275,6 +325,14 @@ fn drive<O: BoxOptimizer>(
         "not_converged_instants": capped,
         "pos_err_m": {"mean": pos.mean, "median": pos.median, "max": pos.max},
         "rot_err_rad": {"mean": rot.mean, "median": rot.median, "max": rot.max},
+        "noise_free_pos_err_m": {"mean": clean_pos.mean, "median": clean_pos.median, "max": clean_pos.max},
+        "noise_free_rot_err_rad": {"mean": clean_rot.mean, "median": clean_rot.median, "max": clean_rot.max},
+        "joint_vel_rad_s": joint_vel,
+        "joint_acc_rad_s2": joint_acc,
+        "joint_jerk_rad_s3": joint_jerk,
+        "seed": args.seed,
+        "max_time_us": solver.settings().max_time_s.map(|t| t * 1e6),
+        "gradient_tolerance": solver.settings().gradient_tolerance,
         "max_joint_step_rad": max_step,
         "max_joint_step_over_limit": max_step_ratio,
         "env_collision_instants": env_collisions,
@@ -307,6 +365,9 @@ impl SolveArgs {
             optimizer: "lbfgs".into(),
             max_iterations: None,
             gradient_tolerance: None,
+            max_time_us: None,
+            seed: 1,
+            goals_out: None,
             weights: Vec::new(),
             cloud,
             cloud_scale: 2.0,
@@ -314,6 +375,15 @@ impl SolveArgs {
             json: true,
         }
     }
+}
+
+/// `x,y,z,qx,qy,qz,qw` of an absolute goal.
+fn goal_csv(g: &EeGoal) -> String {
+    let (p, r) = (g.position_m, g.rotation.normalize());
+    format!(
+        "{:.12},{:.12},{:.12},{:.12},{:.12},{:.12},{:.12}",
+        p.x, p.y, p.z, r.x, r.y, r.z, r.w
+    )
 }
 
 /// 100 poses on three rings around the base: 10 at 1.25 m (some within the 1 m margin of the

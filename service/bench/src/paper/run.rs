@@ -11,6 +11,7 @@ use serde::Serialize;
 use super::check::{Checker, obstacle_shapes};
 use super::mcc::{Mcc, MccStats};
 use super::task::{Anchor, DT_S, Task, TaskKind};
+use crate::stats::derivatives;
 
 /// A condition of the experiments.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -245,28 +246,6 @@ pub fn run(
     })
 }
 
-/// Mean norms of the joint velocity, acceleration and jerk by finite differences.
-pub fn derivatives(history: &[Vec<f64>], dt: f64) -> (f64, f64, f64) {
-    let diff = |xs: &[Vec<f64>]| -> Vec<Vec<f64>> {
-        xs.windows(2)
-            .map(|w| w[1].iter().zip(&w[0]).map(|(b, a)| (b - a) / dt).collect())
-            .collect()
-    };
-    let mean_norm = |xs: &[Vec<f64>]| -> f64 {
-        if xs.is_empty() {
-            return 0.0;
-        }
-        xs.iter()
-            .map(|x| x.iter().map(|v| v * v).sum::<f64>().sqrt())
-            .sum::<f64>()
-            / xs.len() as f64
-    };
-    let v = diff(history);
-    let a = diff(&v);
-    let j = diff(&a);
-    (mean_norm(&v), mean_norm(&a), mean_norm(&j))
-}
-
 /// Clearance (m) of the starting configuration from the task's obstacles at their first
 /// poses (a task that starts in collision says nothing about avoidance).
 pub fn start_clearance_m(robot: &Robot, task: &Task) -> anyhow::Result<f64> {
@@ -295,17 +274,6 @@ pub const EXPERIMENT_2: [Condition; 2] = [Condition::Cik, Condition::Mcc];
 mod tests {
     use super::*;
     use cik_engine::glam::DVec3;
-
-    #[test]
-    fn derivatives_of_a_known_motion() {
-        // q = t^3 on one joint: v = 3t^2, a = 6t, j = 6.
-        let dt = 0.01;
-        let hist: Vec<Vec<f64>> = (0..200).map(|k| vec![(k as f64 * dt).powi(3)]).collect();
-        let (_, _, j) = derivatives(&hist, dt);
-        assert!((j - 6.0).abs() < 1e-6, "jerk {j}");
-        let still: Vec<Vec<f64>> = (0..10).map(|_| vec![0.3, -0.2]).collect();
-        assert_eq!(derivatives(&still, dt), (0.0, 0.0, 0.0));
-    }
 
     #[test]
     fn rotation_error_is_the_angle_between() {
