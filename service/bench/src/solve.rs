@@ -223,6 +223,7 @@ fn drive<O: BoxOptimizer>(
     let mut pos_err = Vec::with_capacity(args.instants);
     let mut rot_err = Vec::with_capacity(args.instants);
     let mut iterations = Vec::with_capacity(args.instants);
+    let mut evaluations = Vec::with_capacity(args.instants);
     let mut max_step = 0.0f64;
     let mut max_step_ratio = 0.0f64;
     let mut capped = 0usize;
@@ -269,6 +270,7 @@ fn drive<O: BoxOptimizer>(
         );
         history.push(q.clone());
         iterations.push(status.iterations as f64);
+        evaluations.push(status.evaluations as f64);
         if status.min_distance_m < 0.0 {
             env_collisions += 1;
         }
@@ -307,6 +309,7 @@ fn drive<O: BoxOptimizer>(
     let pos = Summary::of(&mut pos_err);
     let rot = Summary::of(&mut rot_err);
     let iters = Summary::of(&mut iterations);
+    let evals = Summary::of(&mut evaluations);
     let out = json!({
         "robot": robot.config.name,
         "scene": match args.scene {
@@ -322,6 +325,7 @@ fn drive<O: BoxOptimizer>(
         "dt_s": args.dt,
         "solve_us": solve_us,
         "iterations": iters,
+        "evaluations": evals,
         "not_converged_instants": capped,
         "pos_err_m": {"mean": pos.mean, "median": pos.median, "max": pos.max},
         "rot_err_rad": {"mean": rot.mean, "median": rot.median, "max": rot.max},

@@ -60,4 +60,8 @@ pub trait BoxOptimizer {
     ) -> OptimizerReport
     where
         F: FnMut(&[f64], &mut [f64]) -> f64;
+
+    /// Drops whatever the optimizer carries from one call to the next (curvature memory), so
+    /// that the next call starts afresh; called when the problem jumps (a solver reset).
+    fn forget(&mut self) {}
 }

@@ -3,7 +3,9 @@
 //! Each iteration: fix the variables at a bound whose gradient pushes outward; take the
 //! L-BFGS direction on the free ones; backtrack along the projected path `P(x + a d)` until
 //! the Armijo condition holds. Curvature pairs with `s.y <= 0` are skipped, and a failed
-//! direction falls back to the projected gradient with the memory cleared.
+//! direction falls back to the projected gradient with the memory cleared. The memory is
+//! kept from one call to the next (`keep_memory`): the solver's problems change little from
+//! one instant to the next, and its first direction is then already a quasi-Newton one.
 
 // Index loops over the several parallel arrays of the method read better than zipped iterators.
 #![allow(clippy::needless_range_loop)]
@@ -21,6 +23,10 @@ pub struct ProjectedLbfgs {
     pub step_tolerance: f64,
     /// Largest first step per component, for a direction without curvature information.
     pub initial_step: f64,
+    /// Keep the curvature pairs from one call to the next (see [`BoxOptimizer::forget`]).
+    /// A sequence of nearby problems (one per instant) then starts each call with the last
+    /// one's curvature instead of a gradient step.
+    pub keep_memory: bool,
     s: Vec<f64>,
     y: Vec<f64>,
     rho: Vec<f64>,
@@ -45,6 +51,7 @@ impl ProjectedLbfgs {
             gradient_tolerance: 1e-6,
             step_tolerance: 1e-10,
             initial_step: 0.05,
+            keep_memory: true,
             s: vec![0.0; n * memory],
             y: vec![0.0; n * memory],
             rho: vec![0.0; memory],
@@ -145,6 +152,11 @@ fn dot_free(a: &[f64], b: &[f64], free: &[bool]) -> f64 {
 }
 
 impl BoxOptimizer for ProjectedLbfgs {
+    fn forget(&mut self) {
+        self.stored = 0;
+        self.head = 0;
+    }
+
     fn minimize<F>(
         &mut self,
         mut f: F,
@@ -160,8 +172,9 @@ impl BoxOptimizer for ProjectedLbfgs {
         for i in 0..self.n {
             x[i] = x[i].clamp(lower[i], upper[i]);
         }
-        self.stored = 0;
-        self.head = 0;
+        if !self.keep_memory {
+            self.forget();
+        }
         let mut value = f(x, &mut self.grad);
         let mut evaluations = 1;
         let mut iterations = 0;

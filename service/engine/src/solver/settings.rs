@@ -71,6 +71,9 @@ pub struct SolverSettings {
     pub gradient_tolerance: f64,
     /// Curvature pairs kept by the quasi-Newton method.
     pub lbfgs_memory: usize,
+    /// Warm start of each solve: the last solutions extrapolated at constant acceleration
+    /// (2), velocity (1), or the last solution itself (0).
+    pub warm_start_order: usize,
     /// Objective mode.
     pub mode: Mode,
     /// Base weights per term.
@@ -99,8 +102,9 @@ impl Default for SolverSettings {
             dt_s: 0.001,
             max_iterations: 60,
             max_time_s: Some(0.002),
-            gradient_tolerance: 1e-2,
+            gradient_tolerance: 1e-7,
             lbfgs_memory: 6,
+            warm_start_order: 2,
             mode: Mode::Cik,
             weights: Weights::default(),
             manipulability_floor_ratio: 0.1,
@@ -136,6 +140,9 @@ impl SolverSettings {
         }
         if !(self.gradient_tolerance.is_finite() && self.gradient_tolerance >= 0.0) {
             return bad("gradient_tolerance", "must be a non-negative number");
+        }
+        if self.warm_start_order > 2 {
+            return bad("warm_start_order", "must be 0, 1 or 2");
         }
         if self.lbfgs_memory == 0 || self.lbfgs_memory > 64 {
             return bad("lbfgs_memory", "must be between 1 and 64");

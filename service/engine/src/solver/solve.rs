@@ -8,7 +8,7 @@ use super::{
     EeGoal, GoalFrame, Mode, ResetError, SolveError, SolveStatus, SolverCreateError, SolverSettings,
 };
 use crate::config::Robot;
-use crate::objective::{Objective, Singularity, Weights};
+use crate::objective::{Objective, Singularity, Term, Weights};
 use crate::optimizer::{BoxOptimizer, Budget, ProjectedLbfgs, Termination};
 use crate::robot::{DofMismatchError, Kinematics, Pose, RobotModel};
 use crate::scene::{CollisionScene, LinkCapsule, fit_link_capsules, self_collision_pairs};
@@ -38,6 +38,8 @@ pub struct Solver<O = ProjectedLbfgs> {
     kin_prev: Kinematics,
     /// Scene version whose distances `scene` holds at `q`; `None` after a reset.
     scene_seen: Option<u64>,
+    /// Solutions since the last reset (or creation).
+    solves_since_reset: usize,
 }
 
 impl Solver<ProjectedLbfgs> {
@@ -155,6 +157,7 @@ impl<O: BoxOptimizer> Solver<O> {
             scene,
             kin_prev: kin,
             scene_seen: None,
+            solves_since_reset: 0,
             settings,
         })
     }
@@ -238,7 +241,9 @@ impl<O: BoxOptimizer> Solver<O> {
         check_configuration(&self.model, q)?;
         self.q.copy_from_slice(q);
         self.objective.history.reset(q);
+        self.optimizer.forget();
         self.scene_seen = None;
+        self.solves_since_reset = 0;
         Ok(())
     }
 
@@ -270,11 +275,20 @@ impl<O: BoxOptimizer> Solver<O> {
     }
 
     fn apply_mode(&mut self) {
-        let w = self.settings.mode.effective_weights(
+        let mut w = self.settings.mode.effective_weights(
             &self.settings.weights,
             &self.settings,
             self.min_distance_m,
         );
+        // A difference over the padded history would penalise a motion that never happened
+        // (the history of a reset is the same configuration three times, a robot at rest for
+        // ever): the acceleration term needs two solutions since the reset, the jerk term three.
+        if self.solves_since_reset < 1 {
+            w.set(Term::MinAcceleration, 0.0);
+        }
+        if self.solves_since_reset < 2 {
+            w.set(Term::MinJerk, 0.0);
+        }
         self.objective.set_weights(w);
     }
 
@@ -326,7 +340,7 @@ impl<O: BoxOptimizer> Solver<O> {
         }
         self.min_distance_m = self.scene.min_distance_m();
         self.objective.set_env_pairs(self.scene.pairs());
-        if self.settings.mode == Mode::CikA {
+        if self.settings.mode == Mode::CikA || self.solves_since_reset < 3 {
             self.apply_mode();
         }
 
@@ -340,7 +354,20 @@ impl<O: BoxOptimizer> Solver<O> {
             self.upper[i] = hi.max(self.q[i]);
         }
 
-        out.copy_from_slice(&self.q);
+        // Warm start: the motion so far extrapolated (constant acceleration, or velocity when
+        // the history is shorter), inside the box. The optimizer then starts at the smooth
+        // continuation, close to the optimum, instead of at the last solution, a whole step
+        // behind it; whatever residual it stops at is a residual from a smooth prediction.
+        let h = &self.objective.history;
+        let order = self.settings.warm_start_order.min(self.solves_since_reset);
+        for i in 0..n {
+            let x = match order {
+                0 => h.q1[i],
+                1 => 2.0 * h.q1[i] - h.q2[i],
+                _ => 3.0 * h.q1[i] - 3.0 * h.q2[i] + h.q3[i],
+            };
+            out[i] = x.clamp(self.lower[i], self.upper[i]);
+        }
         let budget = Budget {
             max_iterations: self.settings.max_iterations,
             max_time: self.settings.max_time_s.map(Duration::from_secs_f64),
@@ -380,6 +407,7 @@ impl<O: BoxOptimizer> Solver<O> {
         let self_distance_m = self.objective.self_distance_m();
         self.q.copy_from_slice(out);
         self.objective.history.push(out);
+        self.solves_since_reset = self.solves_since_reset.saturating_add(1);
         Ok(SolveStatus {
             termination: report.termination,
             iterations: report.iterations,
