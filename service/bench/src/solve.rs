@@ -12,8 +12,8 @@ use cik_engine::{
 use serde_json::json;
 
 use crate::panoc::Panoc;
-use crate::stats::derivatives;
 use crate::path::{GoalSequence, PathKind};
+use crate::stats::derivatives;
 use crate::stats::{Summary, cpu_model};
 
 /// Obstacle scene.

@@ -27,6 +27,10 @@ pub struct ProjectedLbfgs {
     /// A sequence of nearby problems (one per instant) then starts each call with the last
     /// one's curvature instead of a gradient step.
     pub keep_memory: bool,
+    /// A line search that fails while some projected-gradient component exceeds this
+    /// clears the memory and goes on along the projected gradient (below it, the failure is
+    /// the rounding of the objective near its minimum, and the method stops).
+    pub restart_gradient: f64,
     s: Vec<f64>,
     y: Vec<f64>,
     rho: Vec<f64>,
@@ -52,6 +56,7 @@ impl ProjectedLbfgs {
             step_tolerance: 1e-10,
             initial_step: 0.05,
             keep_memory: true,
+            restart_gradient: 1e-4,
             s: vec![0.0; n * memory],
             y: vec![0.0; n * memory],
             rho: vec![0.0; memory],
@@ -244,6 +249,13 @@ impl BoxOptimizer for ProjectedLbfgs {
                 step *= 0.5;
             }
             if !accepted {
+                if self.stored > 0 && pg_max > self.restart_gradient {
+                    // The quasi-Newton direction (perhaps from an earlier call's curvature)
+                    // found no decrease far from a stationary point: retry along the
+                    // projected gradient before stopping, rather than stop there.
+                    self.forget();
+                    continue;
+                }
                 break Termination::Converged;
             }
             // x_trial is the new point: record the curvature pair, then move it in.

@@ -358,16 +358,8 @@ impl<O: BoxOptimizer> Solver<O> {
         // the history is shorter), inside the box. The optimizer then starts at the smooth
         // continuation, close to the optimum, instead of at the last solution, a whole step
         // behind it; whatever residual it stops at is a residual from a smooth prediction.
-        let h = &self.objective.history;
         let order = self.settings.warm_start_order.min(self.solves_since_reset);
-        for i in 0..n {
-            let x = match order {
-                0 => h.q1[i],
-                1 => 2.0 * h.q1[i] - h.q2[i],
-                _ => 3.0 * h.q1[i] - 3.0 * h.q2[i] + h.q3[i],
-            };
-            out[i] = x.clamp(self.lower[i], self.upper[i]);
-        }
+        self.extrapolate(order, out);
         let budget = Budget {
             max_iterations: self.settings.max_iterations,
             max_time: self.settings.max_time_s.map(Duration::from_secs_f64),
@@ -422,6 +414,20 @@ impl<O: BoxOptimizer> Solver<O> {
             min_distance_m,
             self_distance_m,
         })
+    }
+
+    /// The last solutions extrapolated at constant acceleration (order 2), velocity (1) or
+    /// held (0), inside the box of this solve.
+    fn extrapolate(&self, order: usize, out: &mut [f64]) {
+        let h = &self.objective.history;
+        for i in 0..out.len() {
+            let x = match order {
+                0 => h.q1[i],
+                1 => 2.0 * h.q1[i] - h.q2[i],
+                _ => 3.0 * h.q1[i] - 3.0 * h.q2[i] + h.q3[i],
+            };
+            out[i] = x.clamp(self.lower[i], self.upper[i]);
+        }
     }
 
     fn evaluate_at(&mut self, q: &[f64]) -> f64 {
