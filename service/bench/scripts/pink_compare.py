@@ -58,6 +58,8 @@ CONFIGS = {
         "min-acceleration=0",
         "--weight",
         "min-jerk=0",
+        "--tip-smoothing",
+        "0",
     ],
 }
 
@@ -72,8 +74,9 @@ def derivatives(qs: np.ndarray, dt: float) -> tuple[float, float, float]:
 
 def quat_angle(a: np.ndarray, b: np.ndarray) -> float:
     """Angle (rad) between two unit quaternions (x, y, z, w), sign-invariant."""
-    d = min(1.0, abs(float(np.dot(a, b))))
-    return 2.0 * np.arccos(d)
+    b = b if float(np.dot(a, b)) >= 0.0 else -b
+    # |a - b| = 2 sin(angle / 4): accurate for small angles too.
+    return 4.0 * float(np.arcsin(min(1.0, np.linalg.norm(a - b) / 2.0)))
 
 
 class PinkRobot:
@@ -112,8 +115,15 @@ class PinkRobot:
             i = model.joints[model.getJointId(jname)].idx_q
             model.lowerPositionLimit[i] = lo
             model.upperPositionLimit[i] = hi
+        # A fixed joint named like the tip link has a frame of that name too, and pink looks
+        # frames up by name alone: rename the other frames so the name means the link.
+        for i, f in enumerate(model.frames):
+            if f.name == self.tip and f.type != pin.BODY:
+                f.name = f"{f.name}#{i}"
+                model.frames[i] = f
         self.model = model
         self.data = model.createData()
+        self.frame = model.getFrameId(self.tip, pin.BODY)
 
     def to_pin(self, q: np.ndarray) -> np.ndarray:
         out = np.zeros(self.model.nq)
@@ -125,7 +135,7 @@ class PinkRobot:
 
     def tip_pose(self, q_pin: np.ndarray) -> pin.SE3:
         pin.framesForwardKinematics(self.model, self.data, q_pin)
-        return self.data.oMf[self.model.getFrameId(self.tip)].copy()
+        return self.data.oMf[self.frame].copy()
 
     def run(self, goals: np.ndarray) -> dict:
         """One pink step per goal line (k = 1, 2, ...); line 0 is the start tip pose."""
@@ -144,13 +154,20 @@ class PinkRobot:
         limits = [ConfigurationLimit(self.model), VelocityLimit(self.model)]
         qs = [self.start.copy()]
         pe, re_, pe_clean, re_clean, times = [], [], [], [], []
+        failures = 0
         for row in goals[1:]:
             p, quat = row[1:4], row[4:8]
             pc, qc = row[8:11], row[11:15]
             target = pin.SE3(pin.Quaternion(quat[3], *quat[:3]).matrix(), p)
             t0 = time.perf_counter()
             task.set_target(target)
-            v = pink.solve_ik(config, [task], DT, solver="daqp", limits=limits)
+            try:
+                v = pink.solve_ik(config, [task], DT, solver="daqp", limits=limits)
+            except pink.exceptions.NoSolutionFound:
+                # Infeasible QP (q a hair outside a limit after integration): hold still
+                # for this instant, counted.
+                failures += 1
+                v = np.zeros(self.model.nv)
             config.integrate_inplace(v, DT)
             times.append(time.perf_counter() - t0)
             tip = self.tip_pose(config.q)
@@ -170,6 +187,7 @@ class PinkRobot:
             "joint_acc_rad_s2": acc,
             "joint_jerk_rad_s3": jerk,
             "step_us_median": float(np.median(times) * 1e6),
+            "qp_failures": failures,
         }
 
 
@@ -247,6 +265,12 @@ def main() -> int:
                         )
                     goals = np.loadtxt(goals_file, delimiter=",")
                     theirs = pr.run(goals)
+                    if theirs["qp_failures"]:
+                        print(
+                            f"{robot} {path} {period:g}: pink's QP was infeasible at "
+                            f"{theirs['qp_failures']} instants (held still)",
+                            file=sys.stderr,
+                        )
                     for config, o in runs.items():
                         rows.append(
                             {

@@ -65,6 +65,14 @@ pub struct SolveArgs {
     /// differ; 0 makes them reproducible.
     #[arg(long)]
     pub(crate) max_time_us: Option<f64>,
+    /// Weight of the tip's acceleration relative to its pose error (the solver's
+    /// `tip_smoothing`; 0 for none). Default: the solver's.
+    #[arg(long)]
+    pub(crate) tip_smoothing: Option<f64>,
+    /// Warm start: 2 the last solutions extrapolated at constant acceleration, 1 at constant
+    /// velocity, 0 the last solution. Default: the solver's.
+    #[arg(long)]
+    pub(crate) warm_start_order: Option<usize>,
     /// Seed of the noise of `--path lissajous-noisy`.
     #[arg(long, default_value_t = 1)]
     pub(crate) seed: u64,
@@ -120,6 +128,12 @@ pub fn measure(args: &SolveArgs) -> anyhow::Result<serde_json::Value> {
     }
     if let Some(t) = args.gradient_tolerance {
         settings.gradient_tolerance = t;
+    }
+    if let Some(o) = args.warm_start_order {
+        settings.warm_start_order = o;
+    }
+    if let Some(r) = args.tip_smoothing {
+        settings.tip_smoothing = r;
     }
     match args.max_time_us {
         Some(t) if t <= 0.0 => settings.max_time_s = None,
@@ -337,6 +351,7 @@ fn drive<O: BoxOptimizer>(
         "seed": args.seed,
         "max_time_us": solver.settings().max_time_s.map(|t| t * 1e6),
         "gradient_tolerance": solver.settings().gradient_tolerance,
+        "tip_smoothing": solver.settings().tip_smoothing,
         "max_joint_step_rad": max_step,
         "max_joint_step_over_limit": max_step_ratio,
         "env_collision_instants": env_collisions,
@@ -370,6 +385,8 @@ impl SolveArgs {
             max_iterations: None,
             gradient_tolerance: None,
             max_time_us: None,
+            tip_smoothing: None,
+            warm_start_order: None,
             seed: 1,
             goals_out: None,
             weights: Vec::new(),

@@ -23,7 +23,8 @@ impl Mode {
     pub const ALL: [Self; 4] = [Self::Cik, Self::Cik3, Self::CikA, Self::Rik];
 
     /// The weights in force under this mode, given the base weights and the smallest
-    /// link-obstacle distance (m; `+inf` when there is none).
+    /// link-obstacle distance (m; `+inf` when there is none). In every mode the min-velocity
+    /// weight is scaled down away from obstacles (`velocity_*` settings).
     #[must_use]
     pub fn effective_weights(
         self,
@@ -43,6 +44,13 @@ impl Mode {
                 w.set(Term::EeOrientation, base.get(Term::EeOrientation) * scale);
             }
         }
+        // The velocity term damps the reaction to obstacles; away from them it only makes the
+        // tip lag a moving goal (0.84 mm on ur5's lissajous at period 400).
+        let far = settings.velocity_far_m;
+        let t = ((min_distance_m - settings.velocity_near_m) / (far - settings.velocity_near_m))
+            .clamp(0.0, 1.0);
+        let scale = 1.0 - t * (1.0 - settings.velocity_free_scale);
+        w.set(Term::MinVelocity, base.get(Term::MinVelocity) * scale);
         w
     }
 }
@@ -71,6 +79,13 @@ pub struct SolverSettings {
     pub gradient_tolerance: f64,
     /// Curvature pairs kept by the quasi-Newton method.
     pub lbfgs_memory: usize,
+    /// Weight of the tip's acceleration relative to its pose error (`rho`, 0 for none): each
+    /// pose goal is moved toward the constant-velocity continuation of the tip's last two
+    /// poses by `rho / (1 + rho)`, the minimiser of `|x - goal|^2 + rho |x - x_pred|^2`. A
+    /// task-space smoothness term: it damps a noisy goal in position and orientation alike,
+    /// where the joint-space terms weigh joints, not the tip, and lag in some directions long
+    /// before they smooth others.
+    pub tip_smoothing: f64,
     /// Warm start of each solve: the last solutions extrapolated at constant acceleration
     /// (2), velocity (1), or the last solution itself (0).
     pub warm_start_order: usize,
@@ -88,6 +103,13 @@ pub struct SolverSettings {
     pub adaptive_far_m: f64,
     /// CIK-A: smallest fraction of the orientation weight.
     pub adaptive_min_scale: f64,
+    /// At or below this link-obstacle distance (m) the min-velocity weight is whole.
+    pub velocity_near_m: f64,
+    /// At or above this distance (m), and with no obstacle, the min-velocity weight is
+    /// `velocity_free_scale` of itself.
+    pub velocity_far_m: f64,
+    /// Fraction of the min-velocity weight in force away from obstacles.
+    pub velocity_free_scale: f64,
     /// Broad phase and active set.
     pub scene: SceneSettings,
     /// Configurations sampled to build the allowed-collision matrix.
@@ -105,6 +127,7 @@ impl Default for SolverSettings {
             gradient_tolerance: 1e-7,
             lbfgs_memory: 6,
             warm_start_order: 2,
+            tip_smoothing: 1.0,
             mode: Mode::Cik,
             weights: Weights::default(),
             manipulability_floor_ratio: 0.1,
@@ -112,6 +135,9 @@ impl Default for SolverSettings {
             adaptive_near_m: 0.05,
             adaptive_far_m: 0.3,
             adaptive_min_scale: 0.1,
+            velocity_near_m: 0.1,
+            velocity_far_m: 0.3,
+            velocity_free_scale: 0.0,
             scene: SceneSettings::default(),
             acm_samples: 2000,
             acm_never_m: 0.15,
@@ -141,6 +167,9 @@ impl SolverSettings {
         if !(self.gradient_tolerance.is_finite() && self.gradient_tolerance >= 0.0) {
             return bad("gradient_tolerance", "must be a non-negative number");
         }
+        if !(self.tip_smoothing.is_finite() && self.tip_smoothing >= 0.0) {
+            return bad("tip_smoothing", "must be a non-negative number");
+        }
         if self.warm_start_order > 2 {
             return bad("warm_start_order", "must be 0, 1 or 2");
         }
@@ -168,6 +197,15 @@ impl SolverSettings {
         }
         if !(0.0..=1.0).contains(&self.adaptive_min_scale) {
             return bad("adaptive_min_scale", "must be in [0, 1]");
+        }
+        if !(self.velocity_near_m >= 0.0
+            && self.velocity_far_m > self.velocity_near_m
+            && self.velocity_far_m.is_finite())
+        {
+            return bad("velocity_far_m", "must exceed velocity_near_m >= 0");
+        }
+        if !(0.0..=1.0).contains(&self.velocity_free_scale) {
+            return bad("velocity_free_scale", "must be in [0, 1]");
         }
         if !(self.scene.margin_m.is_finite() && self.scene.margin_m > 0.0) {
             return bad("scene.margin_m", "must be a positive distance");

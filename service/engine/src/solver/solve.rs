@@ -2,7 +2,7 @@
 
 use std::time::{Duration, Instant};
 
-use glam::DMat3;
+use glam::{DMat3, DQuat, DVec3};
 
 use super::{
     EeGoal, GoalFrame, Mode, ResetError, SolveError, SolveStatus, SolverCreateError, SolverSettings,
@@ -40,6 +40,10 @@ pub struct Solver<O = ProjectedLbfgs> {
     scene_seen: Option<u64>,
     /// Solutions since the last reset (or creation).
     solves_since_reset: usize,
+    /// Tip pose per chain at the last two solutions, newest first.
+    tips: Vec<(Pose, Pose)>,
+    /// Pose goal per chain as given (base frame), before any smoothing.
+    goals: Vec<(DVec3, DMat3)>,
 }
 
 impl Solver<ProjectedLbfgs> {
@@ -148,7 +152,7 @@ impl<O: BoxOptimizer> Solver<O> {
             model,
             objective,
             optimizer,
-            start_poses,
+            start_poses: start_poses.clone(),
             q: start.to_vec(),
             lower: vec![0.0; n],
             upper: vec![0.0; n],
@@ -158,6 +162,11 @@ impl<O: BoxOptimizer> Solver<O> {
             kin_prev: kin,
             scene_seen: None,
             solves_since_reset: 0,
+            tips: start_poses.iter().map(|p| (*p, *p)).collect(),
+            goals: start_poses
+                .iter()
+                .map(|p| (p.translation, p.rotation))
+                .collect(),
             settings,
         })
     }
@@ -242,6 +251,7 @@ impl<O: BoxOptimizer> Solver<O> {
         self.q.copy_from_slice(q);
         self.objective.history.reset(q);
         self.optimizer.forget();
+        // The tip poses are refreshed after the next two solves, before any use.
         self.scene_seen = None;
         self.solves_since_reset = 0;
         Ok(())
@@ -330,6 +340,8 @@ impl<O: BoxOptimizer> Solver<O> {
                     (s.translation + g.position_m, r * s.rotation)
                 }
             };
+            self.goals[c] = (p, r);
+            let (p, r) = self.smoothed_goal(c, p, r);
             self.objective.set_goal(c, p, r);
         }
         // Distances at the warm start: reuse those computed at the last output unless an
@@ -340,9 +352,8 @@ impl<O: BoxOptimizer> Solver<O> {
         }
         self.min_distance_m = self.scene.min_distance_m();
         self.objective.set_env_pairs(self.scene.pairs());
-        if self.settings.mode == Mode::CikA || self.solves_since_reset < 3 {
-            self.apply_mode();
-        }
+        // The weights follow the distance to obstacles and the history's length.
+        self.apply_mode();
 
         let dt = self.settings.dt_s;
         for (i, joint) in self.model.joints().iter().enumerate() {
@@ -387,10 +398,18 @@ impl<O: BoxOptimizer> Solver<O> {
         let objective_value = self.evaluate_at(out);
         let mut position_error_m = 0.0f64;
         let mut rotation_error_rad = 0.0f64;
+        // Errors to the goals as given (the objective's may be smoothed).
         for c in 0..self.start_poses.len() {
-            let (p, r) = self.objective.chain_error(c);
-            position_error_m = position_error_m.max(p);
-            rotation_error_rad = rotation_error_rad.max(r);
+            let pose = *self
+                .objective
+                .kinematics()
+                .link_pose(self.model.chains()[c].tip);
+            self.tips[c] = (pose, self.tips[c].0);
+            let (p, r) = self.goals[c];
+            position_error_m = position_error_m.max((pose.translation - p).length());
+            let q = DQuat::from_mat3(&pose.rotation).normalize();
+            rotation_error_rad =
+                rotation_error_rad.max(q.angle_between(DQuat::from_mat3(&r).normalize()));
         }
         // Distances at the output: reported now, and the warm start of the next solve.
         self.scene.update(self.objective.kinematics());
@@ -414,6 +433,26 @@ impl<O: BoxOptimizer> Solver<O> {
             min_distance_m,
             self_distance_m,
         })
+    }
+
+    /// The pose goal of chain `c` with the tip's acceleration penalised: the minimiser of
+    /// `|x - goal|^2 + rho |x - x_pred|^2`, `x_pred` the constant-velocity continuation of the
+    /// tip's last two poses, is the goal moved toward `x_pred` by `rho / (1 + rho)` (slerp for
+    /// the rotation). The pose terms then carry a task-space acceleration penalty of weight
+    /// `rho` times theirs, exactly where they are quadratic, at no cost per evaluation. Off
+    /// until two solutions follow a reset.
+    fn smoothed_goal(&self, c: usize, p: DVec3, r: DMat3) -> (DVec3, DMat3) {
+        let rho = self.settings.tip_smoothing;
+        if rho <= 0.0 || self.solves_since_reset < 2 {
+            return (p, r);
+        }
+        let (t1, t2) = &self.tips[c];
+        let p_pred = 2.0 * t1.translation - t2.translation;
+        let r_pred = t1.rotation * t2.rotation.transpose() * t1.rotation;
+        let a = rho / (1.0 + rho);
+        let goal = DQuat::from_mat3(&r).normalize();
+        let pred = DQuat::from_mat3(&r_pred).normalize();
+        (p + a * (p_pred - p), DMat3::from_quat(goal.slerp(pred, a)))
     }
 
     /// The last solutions extrapolated at constant acceleration (order 2), velocity (1) or

@@ -1,0 +1,100 @@
+//! Smoothness of the motion along BENCH.md's lissajous path (ur5, period 400, dt 10 ms): the
+//! mean joint jerk by finite differences over the solutions, with and without the
+//! smoothness terms. No timing: the figures are the same on any machine.
+//!
+//! Before the optimizer's fix (a loose stopping rule leaving a residual that changed from one
+//! instant to the next, a warm start one whole step behind), these runs gave a mean jerk of
+//! JERK_DEFAULT_BEFORE rad/s^3 with the default weights and JERK_SMOOTH0_BEFORE with the
+//! smoothness terms off, where following the path exactly gives about 10.8 (pink, a
+//! differential IK, gives 10.83 on the same goals).
+
+mod common;
+
+use cik_engine::glam::{DMat3, DQuat, DVec3};
+use cik_engine::{EeGoal, Kinematics, Solver, SolverSettings, Term};
+
+const DT_S: f64 = 0.01;
+const PERIOD: f64 = 400.0;
+const INSTANTS: usize = 800;
+
+/// The lissajous goal at solve `k`, relative to the start pose.
+fn lissajous(k: usize) -> EeGoal {
+    let t = 2.0 * std::f64::consts::PI / PERIOD * k as f64;
+    let offset = DVec3::new(
+        0.10 * t.sin(),
+        0.20 * (1.0 - t.cos()),
+        0.10 * (2.0 * t).sin(),
+    );
+    EeGoal::relative(
+        offset,
+        DQuat::from_mat3(&DMat3::from_rotation_z(0.3 * t.sin())),
+    )
+}
+
+/// Mean joint jerk norm (rad/s^3) and mean tip position error (m) along the path.
+fn run(smoothness: bool) -> (f64, f64) {
+    let r = common::robot("ur5");
+    let settings = SolverSettings {
+        dt_s: DT_S,
+        max_time_s: None,
+        tip_smoothing: if smoothness {
+            SolverSettings::default().tip_smoothing
+        } else {
+            0.0
+        },
+        ..SolverSettings::default()
+    };
+    let mut solver = Solver::for_robot(&r, settings).unwrap();
+    if !smoothness {
+        let mut w = solver.settings().weights;
+        for t in [Term::MinVelocity, Term::MinAcceleration, Term::MinJerk] {
+            w.set(t, 0.0);
+        }
+        assert!(solver.set_weights(w));
+    }
+    let start = *solver.start_pose(0);
+    let tip = solver.model().chains()[0].tip;
+    let mut kin = Kinematics::new(solver.model());
+    let mut q = vec![0.0; solver.model().dof()];
+    let mut history = vec![r.config.start.clone()];
+    let mut pos_err = 0.0;
+    for k in 1..=INSTANTS {
+        let goal = lissajous(k);
+        solver.solve(&[goal], &mut q).unwrap();
+        kin.update(solver.model(), &q).unwrap();
+        pos_err +=
+            (kin.link_pose(tip).translation - (start.translation + goal.position_m)).length();
+        history.push(q.clone());
+    }
+    let diff = |x: &[Vec<f64>]| -> Vec<Vec<f64>> {
+        x.windows(2)
+            .map(|w| {
+                w[1].iter()
+                    .zip(&w[0])
+                    .map(|(b, a)| (b - a) / DT_S)
+                    .collect()
+            })
+            .collect()
+    };
+    let jerk = diff(&diff(&diff(&history)));
+    let mean_jerk = jerk
+        .iter()
+        .map(|j| j.iter().map(|v| v * v).sum::<f64>().sqrt())
+        .sum::<f64>()
+        / jerk.len() as f64;
+    (mean_jerk, pos_err / INSTANTS as f64)
+}
+
+#[test]
+fn default_weights_track_the_lissajous_without_adding_jerk() {
+    let (jerk, err) = run(true);
+    assert!(jerk <= JERK_DEFAULT_MAX, "mean jerk {jerk} rad/s^3");
+    assert!(err <= 1e-4, "mean position error {err} m");
+}
+
+#[test]
+fn without_smoothness_terms_the_motion_is_the_path_itself() {
+    let (jerk, err) = run(false);
+    assert!(jerk <= JERK_SMOOTH0_MAX, "mean jerk {jerk} rad/s^3");
+    assert!(err <= 2e-5, "mean position error {err} m");
+}
