@@ -3,10 +3,10 @@
 //! smoothness terms. No timing: the figures are the same on any machine.
 //!
 //! Before the optimizer's fix (a loose stopping rule leaving a residual that changed from one
-//! instant to the next, a warm start one whole step behind), these runs gave a mean jerk of
-//! JERK_DEFAULT_BEFORE rad/s^3 with the default weights and JERK_SMOOTH0_BEFORE with the
-//! smoothness terms off, where following the path exactly gives about 10.8 (pink, a
-//! differential IK, gives 10.83 on the same goals).
+//! instant to the next, a warm start one whole step behind, smoothness terms over a padded
+//! history), these runs gave a mean jerk of 28.93 rad/s^3 with the default weights and 34.28
+//! with the smoothness terms off; following the path exactly gives 10.78 (pink, a
+//! differential IK, gives 10.83 on the same goals over 2000 instants). Now: 11.04 and 10.78.
 
 mod common;
 
@@ -16,6 +16,10 @@ use cik_engine::{EeGoal, Kinematics, Solver, SolverSettings, Term};
 const DT_S: f64 = 0.01;
 const PERIOD: f64 = 400.0;
 const INSTANTS: usize = 800;
+/// Today's 11.04 and a margin.
+const JERK_DEFAULT_MAX: f64 = 11.5;
+/// Today's 10.78 (the path's own jerk) and a margin.
+const JERK_SMOOTH0_MAX: f64 = 11.0;
 
 /// The lissajous goal at solve `k`, relative to the start pose.
 fn lissajous(k: usize) -> EeGoal {

@@ -44,6 +44,13 @@ pub struct Solver<O = ProjectedLbfgs> {
     tips: Vec<(Pose, Pose)>,
     /// Pose goal per chain as given (base frame), before any smoothing.
     goals: Vec<(DVec3, DMat3)>,
+    /// More joints than pose rows (6 per chain): the warm start drops its null-space step.
+    redundant: bool,
+    /// Tip Jacobians, `dof` columns per chain, and the `J J^T` system of that projection.
+    jac: Vec<[f64; 6]>,
+    jjt: Vec<f64>,
+    jd: Vec<f64>,
+    smooth_step: Vec<f64>,
 }
 
 impl Solver<ProjectedLbfgs> {
@@ -167,6 +174,11 @@ impl<O: BoxOptimizer> Solver<O> {
                 .iter()
                 .map(|p| (p.translation, p.rotation))
                 .collect(),
+            redundant: n > 6 * start_poses.len(),
+            jac: vec![[0.0; 6]; n * start_poses.len()],
+            jjt: vec![0.0; 36 * start_poses.len() * start_poses.len()],
+            jd: vec![0.0; 6 * start_poses.len()],
+            smooth_step: vec![0.0; n],
             settings,
         })
     }
@@ -299,6 +311,15 @@ impl<O: BoxOptimizer> Solver<O> {
         if self.solves_since_reset < 2 {
             w.set(Term::MinJerk, 0.0);
         }
+        // The tip's smoothing moves the pose goals (see `smoothed_goal`); completing the square
+        // of `w |x - goal|^2 + rho w |x - x_pred|^2` leaves `(1 + rho) w` on the moved goal, so
+        // the pull toward the goal itself, against every other term, stays `w`.
+        if self.tip_smoothing_active() {
+            let k = 1.0 + self.settings.tip_smoothing;
+            for t in [Term::EePosition, Term::EeOrientation] {
+                w.set(t, w.get(t) * k);
+            }
+        }
         self.objective.set_weights(w);
     }
 
@@ -371,6 +392,9 @@ impl<O: BoxOptimizer> Solver<O> {
         // behind it; whatever residual it stops at is a residual from a smooth prediction.
         let order = self.settings.warm_start_order.min(self.solves_since_reset);
         self.extrapolate(order, out);
+        if order > 0 && self.redundant {
+            self.split_null_space_step(out);
+        }
         let budget = Budget {
             max_iterations: self.settings.max_iterations,
             max_time: self.settings.max_time_s.map(Duration::from_secs_f64),
@@ -439,11 +463,12 @@ impl<O: BoxOptimizer> Solver<O> {
     /// `|x - goal|^2 + rho |x - x_pred|^2`, `x_pred` the constant-velocity continuation of the
     /// tip's last two poses, is the goal moved toward `x_pred` by `rho / (1 + rho)` (slerp for
     /// the rotation). The pose terms then carry a task-space acceleration penalty of weight
-    /// `rho` times theirs, exactly where they are quadratic, at no cost per evaluation. Off
-    /// until two solutions follow a reset.
+    /// `rho` times theirs, exactly where they are quadratic, at no cost per evaluation (their
+    /// weights are raised by `1 + rho` to match, see `apply_mode`). Off until two solutions
+    /// follow a reset.
     fn smoothed_goal(&self, c: usize, p: DVec3, r: DMat3) -> (DVec3, DMat3) {
         let rho = self.settings.tip_smoothing;
-        if rho <= 0.0 || self.solves_since_reset < 2 {
+        if !self.tip_smoothing_active() {
             return (p, r);
         }
         let (t1, t2) = &self.tips[c];
@@ -453,6 +478,66 @@ impl<O: BoxOptimizer> Solver<O> {
         let goal = DQuat::from_mat3(&r).normalize();
         let pred = DQuat::from_mat3(&r_pred).normalize();
         (p + a * (p_pred - p), DMat3::from_quat(goal.slerp(pred, a)))
+    }
+
+    /// Splits the warm start's step from the last solution into what moves the tips and the
+    /// rest (the redundant joints' null space, `J` the tips' Jacobians at the last solution):
+    /// the first stays the extrapolated step `d`, the second becomes the step `s` the joint
+    /// smoothness terms in force would take alone (the weighted mean of the constant-velocity
+    /// and constant-acceleration steps, none without those terms), i.e.
+    /// `s + J^T (J J^T)^-1 J (d - s)`. No pose term pulls back along the null space, so an
+    /// extrapolated step there would carry the optimizer's residuals on as a drift.
+    fn split_null_space_step(&mut self, out: &mut [f64]) {
+        let n = out.len();
+        let m = 6 * self.start_poses.len();
+        let kin = self.objective.kinematics();
+        for (c, chain) in self.model.chains().iter().enumerate() {
+            let cols = &mut self.jac[c * n..(c + 1) * n];
+            kin.jacobian(
+                &self.model,
+                chain.tip,
+                kin.link_pose(chain.tip).translation,
+                cols,
+            );
+        }
+        let w = self.objective.weights();
+        let (wv, wa, wj) = (
+            w.get(Term::MinVelocity),
+            w.get(Term::MinAcceleration),
+            w.get(Term::MinJerk),
+        );
+        let h = &self.objective.history;
+        let total = wv + wa + wj;
+        for j in 0..n {
+            let (velocity, acceleration) =
+                (h.q1[j] - h.q2[j], 2.0 * h.q1[j] - 3.0 * h.q2[j] + h.q3[j]);
+            self.smooth_step[j] = if total > 0.0 {
+                (wa * velocity + wj * acceleration) / total
+            } else {
+                0.0
+            };
+        }
+        let row = |r: usize, j: usize| self.jac[(r / 6) * n + j][r % 6];
+        let step = |j: usize| out[j] - h.q1[j] - self.smooth_step[j];
+        for r in 0..m {
+            self.jd[r] = (0..n).map(|j| row(r, j) * step(j)).sum();
+            for k in 0..=r {
+                self.jjt[r * m + k] = (0..n).map(|j| row(r, j) * row(k, j)).sum();
+            }
+        }
+        let trace: f64 = (0..m).map(|r| self.jjt[r * m + r]).sum();
+        if !cholesky_solve(&mut self.jjt, &mut self.jd, m, 1e-9 * trace.max(1e-12)) {
+            return;
+        }
+        for j in 0..n {
+            let d: f64 = (0..m).map(|r| row(r, j) * self.jd[r]).sum();
+            out[j] = (h.q1[j] + self.smooth_step[j] + d).clamp(self.lower[j], self.upper[j]);
+        }
+    }
+
+    /// Whether the tip's smoothing is on: a weight, and two solutions since the reset.
+    fn tip_smoothing_active(&self) -> bool {
+        self.settings.tip_smoothing > 0.0 && self.solves_since_reset >= 2
     }
 
     /// The last solutions extrapolated at constant acceleration (order 2), velocity (1) or
@@ -472,6 +557,33 @@ impl<O: BoxOptimizer> Solver<O> {
     fn evaluate_at(&mut self, q: &[f64]) -> f64 {
         self.objective.evaluate(&self.model, q, &mut self.grad)
     }
+}
+
+/// Solves `(A + damping I) x = b` in place (`b` becomes `x`) for a symmetric positive
+/// definite `m x m` matrix `a` of which the lower triangle is read (and overwritten by its
+/// Cholesky factor). `false` if the matrix is not positive definite.
+fn cholesky_solve(a: &mut [f64], b: &mut [f64], m: usize, damping: f64) -> bool {
+    for i in 0..m {
+        for j in 0..=i {
+            let mut v = a[i * m + j] - (0..j).map(|k| a[i * m + k] * a[j * m + k]).sum::<f64>();
+            if i == j {
+                v += damping;
+                if !(v > 0.0) {
+                    return false;
+                }
+                a[i * m + i] = v.sqrt();
+            } else {
+                a[i * m + j] = v / a[j * m + j];
+            }
+        }
+    }
+    for i in 0..m {
+        b[i] = (b[i] - (0..i).map(|k| a[i * m + k] * b[k]).sum::<f64>()) / a[i * m + i];
+    }
+    for i in (0..m).rev() {
+        b[i] = (b[i] - (i + 1..m).map(|k| a[k * m + i] * b[k]).sum::<f64>()) / a[i * m + i];
+    }
+    true
 }
 
 fn check_configuration(model: &RobotModel, q: &[f64]) -> Result<(), ResetError> {
