@@ -236,6 +236,32 @@ def ours(bench, robot, path, period, instants, seed, config, goals_out=None) -> 
     }
 
 
+def print_table(rows: list) -> None:
+    noisy = lambda r: r["path"] != "lissajous"  # noqa: E731
+    print(
+        "Errors: mean over instants, to the goal given (smooth path) or to the noise-free goal "
+        "(noisy path); jerk: mean joint jerk norm (rad/s^3)."
+    )
+    head = (
+        f"{'robot':7} {'path':16} {'period':>6} {'config':8} | {'pos mm':>8} {'pink':>8} "
+        f"{'ratio':>6} | {'rot mrad':>8} {'pink':>8} | {'jerk':>9} {'pink':>9} {'ratio':>6} "
+        f"| {'us':>5} {'pink':>5}"
+    )
+    print(head)
+    print("-" * len(head))
+    for r in rows:
+        key = "noise_free_" if noisy(r) else ""
+        o, p = r["ours"], r["pink"]
+        pe, pp = o[key + "pos_err_m"] * 1e3, p[key + "pos_err_m"] * 1e3
+        re_, rp = o[key + "rot_err_rad"] * 1e3, p[key + "rot_err_rad"] * 1e3
+        jo, jp = o["joint_jerk_rad_s3"], p["joint_jerk_rad_s3"]
+        print(
+            f"{r['robot']:7} {r['path']:16} {r['period']:6g} {r['config']:8} | {pe:8.4f} "
+            f"{pp:8.4f} {pe / pp:6.2f} | {re_:8.4f} {rp:8.4f} | {jo:9.4g} {jp:9.4g} "
+            f"{jo / jp:6.2f} | {o['step_us_median']:5.1f} {p['step_us_median']:5.0f}"
+        )
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--bench", default=default_bench(), help="the cik-bench binary")
@@ -247,7 +273,11 @@ def main() -> int:
     )
     ap.add_argument("--seed", type=int, default=1, help="noise seed of lissajous-noisy")
     ap.add_argument("--json", help="also write every figure to this file")
+    ap.add_argument("--table", help="only print the table of a file written by --json")
     args = ap.parse_args()
+    if args.table:
+        print_table(json.loads(Path(args.table).read_text()))
+        return 0
 
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -285,29 +315,7 @@ def main() -> int:
                         )
                     print(f"done {robot} {path} {period:g}", file=sys.stderr)
 
-    noisy = lambda r: r["path"] != "lissajous"  # noqa: E731
-    print(
-        "Errors: mean over instants, to the goal given (smooth path) or to the noise-free goal "
-        "(noisy path); jerk: mean joint jerk norm (rad/s^3)."
-    )
-    head = (
-        f"{'robot':7} {'path':16} {'period':>6} {'config':8} | {'pos mm':>8} {'pink':>8} "
-        f"{'ratio':>6} | {'rot mrad':>8} {'pink':>8} | {'jerk':>9} {'pink':>9} {'ratio':>6} "
-        f"| {'us':>5} {'pink':>5}"
-    )
-    print(head)
-    print("-" * len(head))
-    for r in rows:
-        key = "noise_free_" if noisy(r) else ""
-        o, p = r["ours"], r["pink"]
-        pe, pp = o[key + "pos_err_m"] * 1e3, p[key + "pos_err_m"] * 1e3
-        re_, rp = o[key + "rot_err_rad"] * 1e3, p[key + "rot_err_rad"] * 1e3
-        jo, jp = o["joint_jerk_rad_s3"], p["joint_jerk_rad_s3"]
-        print(
-            f"{r['robot']:7} {r['path']:16} {r['period']:6g} {r['config']:8} | {pe:8.4f} "
-            f"{pp:8.4f} {pe / pp:6.2f} | {re_:8.4f} {rp:8.4f} | {jo:9.2f} {jp:9.2f} "
-            f"{jo / jp:6.2f} | {o['step_us_median']:5.1f} {p['step_us_median']:5.0f}"
-        )
+    print_table(rows)
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=2))
     return 0

@@ -38,21 +38,31 @@ impl Mode {
             Self::Cik3 => w.set(Term::EeOrientation, 0.0),
             Self::Rik => w.set(Term::EnvCollision, 0.0),
             Self::CikA => {
-                let (near, far) = (settings.adaptive_near_m, settings.adaptive_far_m);
-                let t = ((min_distance_m - near) / (far - near)).clamp(0.0, 1.0);
+                let t = ramp(
+                    min_distance_m,
+                    settings.adaptive_near_m,
+                    settings.adaptive_far_m,
+                );
                 let scale = settings.adaptive_min_scale + (1.0 - settings.adaptive_min_scale) * t;
                 w.set(Term::EeOrientation, base.get(Term::EeOrientation) * scale);
             }
         }
         // The velocity term damps the reaction to obstacles; away from them it only makes the
         // tip lag a moving goal (0.84 mm on ur5's lissajous at period 400).
-        let far = settings.velocity_far_m;
-        let t = ((min_distance_m - settings.velocity_near_m) / (far - settings.velocity_near_m))
-            .clamp(0.0, 1.0);
+        let t = ramp(
+            min_distance_m,
+            settings.velocity_near_m,
+            settings.velocity_far_m,
+        );
         let scale = 1.0 - t * (1.0 - settings.velocity_free_scale);
         w.set(Term::MinVelocity, base.get(Term::MinVelocity) * scale);
         w
     }
+}
+
+/// Where `d` lies between `near` (0) and `far` (1), clamped.
+fn ramp(d: f64, near: f64, far: f64) -> f64 {
+    ((d - near) / (far - near)).clamp(0.0, 1.0)
 }
 
 /// A setting is out of range; names the field.
@@ -189,22 +199,19 @@ impl SolverSettings {
         if !positive(self.out_of_reach_m) {
             return bad("out_of_reach_m", "must be a positive distance");
         }
-        if !(self.adaptive_near_m >= 0.0
-            && self.adaptive_far_m > self.adaptive_near_m
-            && self.adaptive_far_m.is_finite())
-        {
+        // Distance bands (near, far) and the fraction of a weight kept at one end.
+        let band = |near: f64, far: f64| near >= 0.0 && far > near && far.is_finite();
+        let fraction = |v: f64| (0.0..=1.0).contains(&v);
+        if !band(self.adaptive_near_m, self.adaptive_far_m) {
             return bad("adaptive_far_m", "must exceed adaptive_near_m >= 0");
         }
-        if !(0.0..=1.0).contains(&self.adaptive_min_scale) {
+        if !fraction(self.adaptive_min_scale) {
             return bad("adaptive_min_scale", "must be in [0, 1]");
         }
-        if !(self.velocity_near_m >= 0.0
-            && self.velocity_far_m > self.velocity_near_m
-            && self.velocity_far_m.is_finite())
-        {
+        if !band(self.velocity_near_m, self.velocity_far_m) {
             return bad("velocity_far_m", "must exceed velocity_near_m >= 0");
         }
-        if !(0.0..=1.0).contains(&self.velocity_free_scale) {
+        if !fraction(self.velocity_free_scale) {
             return bad("velocity_free_scale", "must be in [0, 1]");
         }
         if !(self.scene.margin_m.is_finite() && self.scene.margin_m > 0.0) {

@@ -529,9 +529,9 @@ impl<O: BoxOptimizer> Solver<O> {
         if !cholesky_solve(&mut self.jjt, &mut self.jd, m, 1e-9 * trace.max(1e-12)) {
             return;
         }
-        for j in 0..n {
+        for (j, x) in out.iter_mut().enumerate() {
             let d: f64 = (0..m).map(|r| row(r, j) * self.jd[r]).sum();
-            out[j] = (h.q1[j] + self.smooth_step[j] + d).clamp(self.lower[j], self.upper[j]);
+            *x = (h.q1[j] + self.smooth_step[j] + d).clamp(self.lower[j], self.upper[j]);
         }
     }
 
@@ -544,13 +544,13 @@ impl<O: BoxOptimizer> Solver<O> {
     /// held (0), inside the box of this solve.
     fn extrapolate(&self, order: usize, out: &mut [f64]) {
         let h = &self.objective.history;
-        for i in 0..out.len() {
+        for (i, out) in out.iter_mut().enumerate() {
             let x = match order {
                 0 => h.q1[i],
                 1 => 2.0 * h.q1[i] - h.q2[i],
                 _ => 3.0 * h.q1[i] - 3.0 * h.q2[i] + h.q3[i],
             };
-            out[i] = x.clamp(self.lower[i], self.upper[i]);
+            *out = x.clamp(self.lower[i], self.upper[i]);
         }
     }
 
@@ -568,7 +568,7 @@ fn cholesky_solve(a: &mut [f64], b: &mut [f64], m: usize, damping: f64) -> bool 
             let mut v = a[i * m + j] - (0..j).map(|k| a[i * m + k] * a[j * m + k]).sum::<f64>();
             if i == j {
                 v += damping;
-                if !(v > 0.0) {
+                if v.is_nan() || v <= 0.0 {
                     return false;
                 }
                 a[i * m + i] = v.sqrt();
@@ -608,4 +608,23 @@ fn check_configuration(model: &RobotModel, q: &[f64]) -> Result<(), ResetError> 
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cholesky_solve;
+
+    #[test]
+    fn cholesky_solves_a_symmetric_positive_definite_system() {
+        // A = [[4, 2, 0], [2, 5, 1], [0, 1, 3]] (lower triangle read), x = [1, -2, 3].
+        let mut a = [4.0, 0.0, 0.0, 2.0, 5.0, 0.0, 0.0, 1.0, 3.0];
+        let mut b = [0.0, -5.0, 7.0];
+        assert!(cholesky_solve(&mut a, &mut b, 3, 0.0));
+        for (x, want) in b.iter().zip([1.0, -2.0, 3.0]) {
+            assert!((x - want).abs() < 1e-12, "{b:?}");
+        }
+        let mut singular = [1.0, 0.0, 1.0, 1.0];
+        let mut b = [1.0, 1.0];
+        assert!(!cholesky_solve(&mut singular, &mut b, 2, 0.0));
+    }
 }
