@@ -22,10 +22,15 @@ Set-up (once) and run, from the repository root:
     cargo build --release -p cik-bench
     /work/venv-pink/bin/python service/bench/scripts/pink_compare.py [--bench PATH/cik-bench]
         [--robots ur5,sawyer,jaco7,iiwa7,hubo8] [--periods 400,4000] [--json OUT.json]
+    /work/venv-pink/bin/python service/bench/scripts/pink_compare.py --table OUT.json
 
 It prints one table: robot, path, period, our configuration (`default`: the robot's weights;
-`smooth0`: min-velocity, min-acceleration and min-jerk weights 0), our and pink's mean errors
-and jerk, and the ratios ours / pink's. Not part of CI.
+`smooth0`: min-velocity, min-acceleration and min-jerk weights 0 and no tip smoothing), our
+and pink's mean errors and jerk, and the ratios ours / pink's; `--table` prints the table of a
+saved `--json` run. With `--bench`, or cik-bench under $CARGO_TARGET_DIR (else target/). Runs
+of 2000 solves, or one period at period 4000; our solves without a time cap. Where pink's QP
+is infeasible (the jaco7's velocity limits) it holds still for that instant and says how
+often. Not part of CI.
 """
 
 from __future__ import annotations
