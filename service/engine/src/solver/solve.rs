@@ -2,13 +2,13 @@
 
 use std::time::{Duration, Instant};
 
-use glam::DMat3;
+use glam::{DMat3, DQuat, DVec3};
 
 use super::{
     EeGoal, GoalFrame, Mode, ResetError, SolveError, SolveStatus, SolverCreateError, SolverSettings,
 };
 use crate::config::Robot;
-use crate::objective::{Objective, Singularity, Weights};
+use crate::objective::{Objective, Singularity, Term, Weights};
 use crate::optimizer::{BoxOptimizer, Budget, ProjectedLbfgs, Termination};
 use crate::robot::{DofMismatchError, Kinematics, Pose, RobotModel};
 use crate::scene::{CollisionScene, LinkCapsule, fit_link_capsules, self_collision_pairs};
@@ -38,6 +38,19 @@ pub struct Solver<O = ProjectedLbfgs> {
     kin_prev: Kinematics,
     /// Scene version whose distances `scene` holds at `q`; `None` after a reset.
     scene_seen: Option<u64>,
+    /// Solutions since the last reset (or creation).
+    solves_since_reset: usize,
+    /// Tip pose per chain at the last two solutions, newest first.
+    tips: Vec<(Pose, Pose)>,
+    /// Pose goal per chain as given (base frame), before any smoothing.
+    goals: Vec<(DVec3, DMat3)>,
+    /// More joints than pose rows (6 per chain): the warm start drops its null-space step.
+    redundant: bool,
+    /// Tip Jacobians, `dof` columns per chain, and the `J J^T` system of that projection.
+    jac: Vec<[f64; 6]>,
+    jjt: Vec<f64>,
+    jd: Vec<f64>,
+    smooth_step: Vec<f64>,
 }
 
 impl Solver<ProjectedLbfgs> {
@@ -146,7 +159,7 @@ impl<O: BoxOptimizer> Solver<O> {
             model,
             objective,
             optimizer,
-            start_poses,
+            start_poses: start_poses.clone(),
             q: start.to_vec(),
             lower: vec![0.0; n],
             upper: vec![0.0; n],
@@ -155,6 +168,17 @@ impl<O: BoxOptimizer> Solver<O> {
             scene,
             kin_prev: kin,
             scene_seen: None,
+            solves_since_reset: 0,
+            tips: start_poses.iter().map(|p| (*p, *p)).collect(),
+            goals: start_poses
+                .iter()
+                .map(|p| (p.translation, p.rotation))
+                .collect(),
+            redundant: n > 6 * start_poses.len(),
+            jac: vec![[0.0; 6]; n * start_poses.len()],
+            jjt: vec![0.0; 36 * start_poses.len() * start_poses.len()],
+            jd: vec![0.0; 6 * start_poses.len()],
+            smooth_step: vec![0.0; n],
             settings,
         })
     }
@@ -238,7 +262,10 @@ impl<O: BoxOptimizer> Solver<O> {
         check_configuration(&self.model, q)?;
         self.q.copy_from_slice(q);
         self.objective.history.reset(q);
+        self.optimizer.forget();
+        // The tip poses are refreshed after the next two solves, before any use.
         self.scene_seen = None;
+        self.solves_since_reset = 0;
         Ok(())
     }
 
@@ -270,11 +297,29 @@ impl<O: BoxOptimizer> Solver<O> {
     }
 
     fn apply_mode(&mut self) {
-        let w = self.settings.mode.effective_weights(
+        let mut w = self.settings.mode.effective_weights(
             &self.settings.weights,
             &self.settings,
             self.min_distance_m,
         );
+        // A difference over the padded history would penalise a motion that never happened
+        // (the history of a reset is the same configuration three times, a robot at rest for
+        // ever): the acceleration term needs two solutions since the reset, the jerk term three.
+        if self.solves_since_reset < 1 {
+            w.set(Term::MinAcceleration, 0.0);
+        }
+        if self.solves_since_reset < 2 {
+            w.set(Term::MinJerk, 0.0);
+        }
+        // The tip's smoothing moves the pose goals (see `smoothed_goal`); completing the square
+        // of `w |x - goal|^2 + rho w |x - x_pred|^2` leaves `(1 + rho) w` on the moved goal, so
+        // the pull toward the goal itself, against every other term, stays `w`.
+        if self.tip_smoothing_active() {
+            let k = 1.0 + self.settings.tip_smoothing;
+            for t in [Term::EePosition, Term::EeOrientation] {
+                w.set(t, w.get(t) * k);
+            }
+        }
         self.objective.set_weights(w);
     }
 
@@ -316,6 +361,8 @@ impl<O: BoxOptimizer> Solver<O> {
                     (s.translation + g.position_m, r * s.rotation)
                 }
             };
+            self.goals[c] = (p, r);
+            let (p, r) = self.smoothed_goal(c, p, r);
             self.objective.set_goal(c, p, r);
         }
         // Distances at the warm start: reuse those computed at the last output unless an
@@ -326,9 +373,8 @@ impl<O: BoxOptimizer> Solver<O> {
         }
         self.min_distance_m = self.scene.min_distance_m();
         self.objective.set_env_pairs(self.scene.pairs());
-        if self.settings.mode == Mode::CikA {
-            self.apply_mode();
-        }
+        // The weights follow the distance to obstacles and the history's length.
+        self.apply_mode();
 
         let dt = self.settings.dt_s;
         for (i, joint) in self.model.joints().iter().enumerate() {
@@ -340,7 +386,15 @@ impl<O: BoxOptimizer> Solver<O> {
             self.upper[i] = hi.max(self.q[i]);
         }
 
-        out.copy_from_slice(&self.q);
+        // Warm start: the motion so far extrapolated (constant acceleration, or velocity when
+        // the history is shorter), inside the box. The optimizer then starts at the smooth
+        // continuation, close to the optimum, instead of at the last solution, a whole step
+        // behind it; whatever residual it stops at is a residual from a smooth prediction.
+        let order = self.settings.warm_start_order.min(self.solves_since_reset);
+        self.extrapolate(order, out);
+        if order > 0 && self.redundant {
+            self.split_null_space_step(out);
+        }
         let budget = Budget {
             max_iterations: self.settings.max_iterations,
             max_time: self.settings.max_time_s.map(Duration::from_secs_f64),
@@ -368,10 +422,18 @@ impl<O: BoxOptimizer> Solver<O> {
         let objective_value = self.evaluate_at(out);
         let mut position_error_m = 0.0f64;
         let mut rotation_error_rad = 0.0f64;
+        // Errors to the goals as given (the objective's may be smoothed).
         for c in 0..self.start_poses.len() {
-            let (p, r) = self.objective.chain_error(c);
-            position_error_m = position_error_m.max(p);
-            rotation_error_rad = rotation_error_rad.max(r);
+            let pose = *self
+                .objective
+                .kinematics()
+                .link_pose(self.model.chains()[c].tip);
+            self.tips[c] = (pose, self.tips[c].0);
+            let (p, r) = self.goals[c];
+            position_error_m = position_error_m.max((pose.translation - p).length());
+            let q = DQuat::from_mat3(&pose.rotation).normalize();
+            rotation_error_rad =
+                rotation_error_rad.max(q.angle_between(DQuat::from_mat3(&r).normalize()));
         }
         // Distances at the output: reported now, and the warm start of the next solve.
         self.scene.update(self.objective.kinematics());
@@ -380,6 +442,7 @@ impl<O: BoxOptimizer> Solver<O> {
         let self_distance_m = self.objective.self_distance_m();
         self.q.copy_from_slice(out);
         self.objective.history.push(out);
+        self.solves_since_reset = self.solves_since_reset.saturating_add(1);
         Ok(SolveStatus {
             termination: report.termination,
             iterations: report.iterations,
@@ -396,9 +459,131 @@ impl<O: BoxOptimizer> Solver<O> {
         })
     }
 
+    /// The pose goal of chain `c` with the tip's acceleration penalised: the minimiser of
+    /// `|x - goal|^2 + rho |x - x_pred|^2`, `x_pred` the constant-velocity continuation of the
+    /// tip's last two poses, is the goal moved toward `x_pred` by `rho / (1 + rho)` (slerp for
+    /// the rotation). The pose terms then carry a task-space acceleration penalty of weight
+    /// `rho` times theirs, exactly where they are quadratic, at no cost per evaluation (their
+    /// weights are raised by `1 + rho` to match, see `apply_mode`). Off until two solutions
+    /// follow a reset.
+    fn smoothed_goal(&self, c: usize, p: DVec3, r: DMat3) -> (DVec3, DMat3) {
+        let rho = self.settings.tip_smoothing;
+        if !self.tip_smoothing_active() {
+            return (p, r);
+        }
+        let (t1, t2) = &self.tips[c];
+        let p_pred = 2.0 * t1.translation - t2.translation;
+        let r_pred = t1.rotation * t2.rotation.transpose() * t1.rotation;
+        let a = rho / (1.0 + rho);
+        let goal = DQuat::from_mat3(&r).normalize();
+        let pred = DQuat::from_mat3(&r_pred).normalize();
+        (p + a * (p_pred - p), DMat3::from_quat(goal.slerp(pred, a)))
+    }
+
+    /// Splits the warm start's step from the last solution into what moves the tips and the
+    /// rest (the redundant joints' null space, `J` the tips' Jacobians at the last solution):
+    /// the first stays the extrapolated step `d`, the second becomes the step `s` the joint
+    /// smoothness terms in force would take alone (the weighted mean of the constant-velocity
+    /// and constant-acceleration steps, none without those terms), i.e.
+    /// `s + J^T (J J^T)^-1 J (d - s)`. No pose term pulls back along the null space, so an
+    /// extrapolated step there would carry the optimizer's residuals on as a drift.
+    fn split_null_space_step(&mut self, out: &mut [f64]) {
+        let n = out.len();
+        let m = 6 * self.start_poses.len();
+        let kin = self.objective.kinematics();
+        for (c, chain) in self.model.chains().iter().enumerate() {
+            let cols = &mut self.jac[c * n..(c + 1) * n];
+            kin.jacobian(
+                &self.model,
+                chain.tip,
+                kin.link_pose(chain.tip).translation,
+                cols,
+            );
+        }
+        let w = self.objective.weights();
+        let (wv, wa, wj) = (
+            w.get(Term::MinVelocity),
+            w.get(Term::MinAcceleration),
+            w.get(Term::MinJerk),
+        );
+        let h = &self.objective.history;
+        let total = wv + wa + wj;
+        for j in 0..n {
+            let (velocity, acceleration) =
+                (h.q1[j] - h.q2[j], 2.0 * h.q1[j] - 3.0 * h.q2[j] + h.q3[j]);
+            self.smooth_step[j] = if total > 0.0 {
+                (wa * velocity + wj * acceleration) / total
+            } else {
+                0.0
+            };
+        }
+        let row = |r: usize, j: usize| self.jac[(r / 6) * n + j][r % 6];
+        let step = |j: usize| out[j] - h.q1[j] - self.smooth_step[j];
+        for r in 0..m {
+            self.jd[r] = (0..n).map(|j| row(r, j) * step(j)).sum();
+            for k in 0..=r {
+                self.jjt[r * m + k] = (0..n).map(|j| row(r, j) * row(k, j)).sum();
+            }
+        }
+        let trace: f64 = (0..m).map(|r| self.jjt[r * m + r]).sum();
+        if !cholesky_solve(&mut self.jjt, &mut self.jd, m, 1e-9 * trace.max(1e-12)) {
+            return;
+        }
+        for (j, x) in out.iter_mut().enumerate() {
+            let d: f64 = (0..m).map(|r| row(r, j) * self.jd[r]).sum();
+            *x = (h.q1[j] + self.smooth_step[j] + d).clamp(self.lower[j], self.upper[j]);
+        }
+    }
+
+    /// Whether the tip's smoothing is on: a weight, and two solutions since the reset.
+    fn tip_smoothing_active(&self) -> bool {
+        self.settings.tip_smoothing > 0.0 && self.solves_since_reset >= 2
+    }
+
+    /// The last solutions extrapolated at constant acceleration (order 2), velocity (1) or
+    /// held (0), inside the box of this solve.
+    fn extrapolate(&self, order: usize, out: &mut [f64]) {
+        let h = &self.objective.history;
+        for (i, out) in out.iter_mut().enumerate() {
+            let x = match order {
+                0 => h.q1[i],
+                1 => 2.0 * h.q1[i] - h.q2[i],
+                _ => 3.0 * h.q1[i] - 3.0 * h.q2[i] + h.q3[i],
+            };
+            *out = x.clamp(self.lower[i], self.upper[i]);
+        }
+    }
+
     fn evaluate_at(&mut self, q: &[f64]) -> f64 {
         self.objective.evaluate(&self.model, q, &mut self.grad)
     }
+}
+
+/// Solves `(A + damping I) x = b` in place (`b` becomes `x`) for a symmetric positive
+/// definite `m x m` matrix `a` of which the lower triangle is read (and overwritten by its
+/// Cholesky factor). `false` if the matrix is not positive definite.
+fn cholesky_solve(a: &mut [f64], b: &mut [f64], m: usize, damping: f64) -> bool {
+    for i in 0..m {
+        for j in 0..=i {
+            let mut v = a[i * m + j] - (0..j).map(|k| a[i * m + k] * a[j * m + k]).sum::<f64>();
+            if i == j {
+                v += damping;
+                if v.is_nan() || v <= 0.0 {
+                    return false;
+                }
+                a[i * m + i] = v.sqrt();
+            } else {
+                a[i * m + j] = v / a[j * m + j];
+            }
+        }
+    }
+    for i in 0..m {
+        b[i] = (b[i] - (0..i).map(|k| a[i * m + k] * b[k]).sum::<f64>()) / a[i * m + i];
+    }
+    for i in (0..m).rev() {
+        b[i] = (b[i] - (i + 1..m).map(|k| a[k * m + i] * b[k]).sum::<f64>()) / a[i * m + i];
+    }
+    true
 }
 
 fn check_configuration(model: &RobotModel, q: &[f64]) -> Result<(), ResetError> {
@@ -423,4 +608,23 @@ fn check_configuration(model: &RobotModel, q: &[f64]) -> Result<(), ResetError> 
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cholesky_solve;
+
+    #[test]
+    fn cholesky_solves_a_symmetric_positive_definite_system() {
+        // A = [[4, 2, 0], [2, 5, 1], [0, 1, 3]] (lower triangle read), x = [1, -2, 3].
+        let mut a = [4.0, 0.0, 0.0, 2.0, 5.0, 0.0, 0.0, 1.0, 3.0];
+        let mut b = [0.0, -5.0, 7.0];
+        assert!(cholesky_solve(&mut a, &mut b, 3, 0.0));
+        for (x, want) in b.iter().zip([1.0, -2.0, 3.0]) {
+            assert!((x - want).abs() < 1e-12, "{b:?}");
+        }
+        let mut singular = [1.0, 0.0, 1.0, 1.0];
+        let mut b = [1.0, 1.0];
+        assert!(!cholesky_solve(&mut singular, &mut b, 2, 0.0));
+    }
 }
