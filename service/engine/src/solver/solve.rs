@@ -4,14 +4,15 @@ use std::time::{Duration, Instant};
 
 use glam::{DMat3, DQuat, DVec3};
 
-use super::{
-    EeGoal, GoalFrame, Mode, ResetError, SolveError, SolveStatus, SolverCreateError, SolverSettings,
-};
-use crate::config::Robot;
-use crate::objective::{Objective, Singularity, Term, Weights};
+mod build;
+mod cholesky;
+mod warm_start;
+
+use super::{EeGoal, GoalFrame, Mode, ResetError, SolveError, SolveStatus, SolverSettings};
+use crate::objective::{Objective, Term, Weights};
 use crate::optimizer::{BoxOptimizer, Budget, ProjectedLbfgs, Termination};
 use crate::robot::{DofMismatchError, Kinematics, Pose, RobotModel};
-use crate::scene::{CollisionScene, LinkCapsule, fit_link_capsules, self_collision_pairs};
+use crate::scene::CollisionScene;
 
 /// The per-instant CollisionIK solver.
 ///
@@ -53,161 +54,7 @@ pub struct Solver<O = ProjectedLbfgs> {
     smooth_step: Vec<f64>,
 }
 
-impl Solver<ProjectedLbfgs> {
-    /// A solver for `model` starting at configuration `start`.
-    ///
-    /// # Errors
-    /// [`SolverCreateError`] for invalid settings, a start outside the limits, or a robot
-    /// without joints.
-    pub fn new(
-        model: RobotModel,
-        start: &[f64],
-        settings: SolverSettings,
-    ) -> Result<Self, SolverCreateError> {
-        let capsules = fit_link_capsules(&model, |_| 0.05, |_| None);
-        Self::with_capsules(model, start, settings, capsules)
-    }
-
-    /// A solver with the given link capsules (see [`fit_link_capsules`]).
-    ///
-    /// # Errors
-    /// As [`Solver::new`].
-    pub fn with_capsules(
-        model: RobotModel,
-        start: &[f64],
-        settings: SolverSettings,
-        capsules: Vec<LinkCapsule>,
-    ) -> Result<Self, SolverCreateError> {
-        let mut optimizer = ProjectedLbfgs::new(model.dof(), settings.lbfgs_memory);
-        optimizer.gradient_tolerance = settings.gradient_tolerance;
-        Solver::with_optimizer(model, start, settings, capsules, optimizer)
-    }
-
-    /// A solver for a loaded robot: its starting configuration and `cik.toml` weights.
-    ///
-    /// # Errors
-    /// As [`Solver::new`].
-    pub fn for_robot(robot: &Robot, settings: SolverSettings) -> Result<Self, SolverCreateError> {
-        let mut optimizer = ProjectedLbfgs::new(robot.model.dof(), settings.lbfgs_memory);
-        optimizer.gradient_tolerance = settings.gradient_tolerance;
-        Solver::for_robot_with_optimizer(robot, settings, optimizer)
-    }
-}
-
 impl<O: BoxOptimizer> Solver<O> {
-    /// A solver with the given link capsules and optimizer.
-    ///
-    /// # Errors
-    /// As [`Solver::new`].
-    pub fn with_optimizer(
-        model: RobotModel,
-        start: &[f64],
-        settings: SolverSettings,
-        capsules: Vec<LinkCapsule>,
-        optimizer: O,
-    ) -> Result<Self, SolverCreateError> {
-        settings.validate()?;
-        let n = model.dof();
-        if n == 0 {
-            return Err(SolverCreateError::NoJoint);
-        }
-        check_configuration(&model, start)?;
-        let mut kin = Kinematics::new(&model);
-        kin.update(&model, start).map_err(ResetError::from)?;
-        let start_poses: Vec<Pose> = model
-            .chains()
-            .iter()
-            .map(|c| *kin.link_pose(c.tip))
-            .collect();
-        // Singularity floor per chain: a fraction of the starting manipulability. With fewer
-        // than six joints J J^T is always singular, so the term is off (floor -inf).
-        let mut jac = vec![[0.0; 6]; n];
-        let floors = model
-            .chains()
-            .iter()
-            .map(|c| {
-                kin.jacobian(&model, c.tip, kin.link_pose(c.tip).translation, &mut jac);
-                match Singularity::log_manipulability(&jac, 1e-9) {
-                    Some((s, _))
-                        if c.dofs.len() >= 6 && settings.manipulability_floor_ratio > 0.0 =>
-                    {
-                        s + settings.manipulability_floor_ratio.ln()
-                    }
-                    _ => f64::NEG_INFINITY,
-                }
-            })
-            .collect();
-        let mut objective = Objective::new(&model, start, settings.weights, floors);
-        objective.set_weights(settings.mode.effective_weights(
-            &settings.weights,
-            &settings,
-            f64::INFINITY,
-        ));
-        let self_pairs = self_collision_pairs(
-            &model,
-            &capsules,
-            settings.acm_samples,
-            settings.acm_never_m,
-        );
-        objective.set_collision_model(
-            capsules.clone(),
-            self_pairs,
-            settings.scene.max_active * capsules.len(),
-        );
-        let scene = CollisionScene::new(capsules, settings.scene);
-        Ok(Self {
-            model,
-            objective,
-            optimizer,
-            start_poses: start_poses.clone(),
-            q: start.to_vec(),
-            lower: vec![0.0; n],
-            upper: vec![0.0; n],
-            grad: vec![0.0; n],
-            min_distance_m: f64::INFINITY,
-            scene,
-            kin_prev: kin,
-            scene_seen: None,
-            solves_since_reset: 0,
-            tips: start_poses.iter().map(|p| (*p, *p)).collect(),
-            goals: start_poses
-                .iter()
-                .map(|p| (p.translation, p.rotation))
-                .collect(),
-            redundant: n > 6 * start_poses.len(),
-            jac: vec![[0.0; 6]; n * start_poses.len()],
-            jjt: vec![0.0; 36 * start_poses.len() * start_poses.len()],
-            jd: vec![0.0; 6 * start_poses.len()],
-            smooth_step: vec![0.0; n],
-            settings,
-        })
-    }
-
-    /// A solver for a loaded robot with the given optimizer.
-    ///
-    /// # Errors
-    /// As [`Solver::new`].
-    pub fn for_robot_with_optimizer(
-        robot: &Robot,
-        mut settings: SolverSettings,
-        optimizer: O,
-    ) -> Result<Self, SolverCreateError> {
-        settings.weights = robot.config.weights.to_weights();
-        let config = &robot.config;
-        let capsules = fit_link_capsules(
-            &robot.model,
-            |link| config.link_radius_m(link),
-            |link| config.collision.radius_m.get(link).copied(),
-        );
-        Self::with_optimizer(
-            robot.model.clone(),
-            &robot.config.start,
-            settings,
-            capsules,
-            optimizer,
-        )
-    }
-
     /// The collision scene (obstacles, link capsules).
     #[must_use]
     pub fn scene(&self) -> &CollisionScene {
@@ -459,131 +306,9 @@ impl<O: BoxOptimizer> Solver<O> {
         })
     }
 
-    /// The pose goal of chain `c` with the tip's acceleration penalised: the minimiser of
-    /// `|x - goal|^2 + rho |x - x_pred|^2`, `x_pred` the constant-velocity continuation of the
-    /// tip's last two poses, is the goal moved toward `x_pred` by `rho / (1 + rho)` (slerp for
-    /// the rotation). The pose terms then carry a task-space acceleration penalty of weight
-    /// `rho` times theirs, exactly where they are quadratic, at no cost per evaluation (their
-    /// weights are raised by `1 + rho` to match, see `apply_mode`). Off until two solutions
-    /// follow a reset.
-    fn smoothed_goal(&self, c: usize, p: DVec3, r: DMat3) -> (DVec3, DMat3) {
-        let rho = self.settings.tip_smoothing;
-        if !self.tip_smoothing_active() {
-            return (p, r);
-        }
-        let (t1, t2) = &self.tips[c];
-        let p_pred = 2.0 * t1.translation - t2.translation;
-        let r_pred = t1.rotation * t2.rotation.transpose() * t1.rotation;
-        let a = rho / (1.0 + rho);
-        let goal = DQuat::from_mat3(&r).normalize();
-        let pred = DQuat::from_mat3(&r_pred).normalize();
-        (p + a * (p_pred - p), DMat3::from_quat(goal.slerp(pred, a)))
-    }
-
-    /// Splits the warm start's step from the last solution into what moves the tips and the
-    /// rest (the redundant joints' null space, `J` the tips' Jacobians at the last solution):
-    /// the first stays the extrapolated step `d`, the second becomes the step `s` the joint
-    /// smoothness terms in force would take alone (the weighted mean of the constant-velocity
-    /// and constant-acceleration steps, none without those terms), i.e.
-    /// `s + J^T (J J^T)^-1 J (d - s)`. No pose term pulls back along the null space, so an
-    /// extrapolated step there would carry the optimizer's residuals on as a drift.
-    fn split_null_space_step(&mut self, out: &mut [f64]) {
-        let n = out.len();
-        let m = 6 * self.start_poses.len();
-        let kin = self.objective.kinematics();
-        for (c, chain) in self.model.chains().iter().enumerate() {
-            let cols = &mut self.jac[c * n..(c + 1) * n];
-            kin.jacobian(
-                &self.model,
-                chain.tip,
-                kin.link_pose(chain.tip).translation,
-                cols,
-            );
-        }
-        let w = self.objective.weights();
-        let (wv, wa, wj) = (
-            w.get(Term::MinVelocity),
-            w.get(Term::MinAcceleration),
-            w.get(Term::MinJerk),
-        );
-        let h = &self.objective.history;
-        let total = wv + wa + wj;
-        for j in 0..n {
-            let (velocity, acceleration) =
-                (h.q1[j] - h.q2[j], 2.0 * h.q1[j] - 3.0 * h.q2[j] + h.q3[j]);
-            self.smooth_step[j] = if total > 0.0 {
-                (wa * velocity + wj * acceleration) / total
-            } else {
-                0.0
-            };
-        }
-        let row = |r: usize, j: usize| self.jac[(r / 6) * n + j][r % 6];
-        let step = |j: usize| out[j] - h.q1[j] - self.smooth_step[j];
-        for r in 0..m {
-            self.jd[r] = (0..n).map(|j| row(r, j) * step(j)).sum();
-            for k in 0..=r {
-                self.jjt[r * m + k] = (0..n).map(|j| row(r, j) * row(k, j)).sum();
-            }
-        }
-        let trace: f64 = (0..m).map(|r| self.jjt[r * m + r]).sum();
-        if !cholesky_solve(&mut self.jjt, &mut self.jd, m, 1e-9 * trace.max(1e-12)) {
-            return;
-        }
-        for (j, x) in out.iter_mut().enumerate() {
-            let d: f64 = (0..m).map(|r| row(r, j) * self.jd[r]).sum();
-            *x = (h.q1[j] + self.smooth_step[j] + d).clamp(self.lower[j], self.upper[j]);
-        }
-    }
-
-    /// Whether the tip's smoothing is on: a weight, and two solutions since the reset.
-    fn tip_smoothing_active(&self) -> bool {
-        self.settings.tip_smoothing > 0.0 && self.solves_since_reset >= 2
-    }
-
-    /// The last solutions extrapolated at constant acceleration (order 2), velocity (1) or
-    /// held (0), inside the box of this solve.
-    fn extrapolate(&self, order: usize, out: &mut [f64]) {
-        let h = &self.objective.history;
-        for (i, out) in out.iter_mut().enumerate() {
-            let x = match order {
-                0 => h.q1[i],
-                1 => 2.0 * h.q1[i] - h.q2[i],
-                _ => 3.0 * h.q1[i] - 3.0 * h.q2[i] + h.q3[i],
-            };
-            *out = x.clamp(self.lower[i], self.upper[i]);
-        }
-    }
-
     fn evaluate_at(&mut self, q: &[f64]) -> f64 {
         self.objective.evaluate(&self.model, q, &mut self.grad)
     }
-}
-
-/// Solves `(A + damping I) x = b` in place (`b` becomes `x`) for a symmetric positive
-/// definite `m x m` matrix `a` of which the lower triangle is read (and overwritten by its
-/// Cholesky factor). `false` if the matrix is not positive definite.
-fn cholesky_solve(a: &mut [f64], b: &mut [f64], m: usize, damping: f64) -> bool {
-    for i in 0..m {
-        for j in 0..=i {
-            let mut v = a[i * m + j] - (0..j).map(|k| a[i * m + k] * a[j * m + k]).sum::<f64>();
-            if i == j {
-                v += damping;
-                if v.is_nan() || v <= 0.0 {
-                    return false;
-                }
-                a[i * m + i] = v.sqrt();
-            } else {
-                a[i * m + j] = v / a[j * m + j];
-            }
-        }
-    }
-    for i in 0..m {
-        b[i] = (b[i] - (0..i).map(|k| a[i * m + k] * b[k]).sum::<f64>()) / a[i * m + i];
-    }
-    for i in (0..m).rev() {
-        b[i] = (b[i] - (i + 1..m).map(|k| a[k * m + i] * b[k]).sum::<f64>()) / a[i * m + i];
-    }
-    true
 }
 
 fn check_configuration(model: &RobotModel, q: &[f64]) -> Result<(), ResetError> {
@@ -608,23 +333,4 @@ fn check_configuration(model: &RobotModel, q: &[f64]) -> Result<(), ResetError> 
         }
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::cholesky_solve;
-
-    #[test]
-    fn cholesky_solves_a_symmetric_positive_definite_system() {
-        // A = [[4, 2, 0], [2, 5, 1], [0, 1, 3]] (lower triangle read), x = [1, -2, 3].
-        let mut a = [4.0, 0.0, 0.0, 2.0, 5.0, 0.0, 0.0, 1.0, 3.0];
-        let mut b = [0.0, -5.0, 7.0];
-        assert!(cholesky_solve(&mut a, &mut b, 3, 0.0));
-        for (x, want) in b.iter().zip([1.0, -2.0, 3.0]) {
-            assert!((x - want).abs() < 1e-12, "{b:?}");
-        }
-        let mut singular = [1.0, 0.0, 1.0, 1.0];
-        let mut b = [1.0, 1.0];
-        assert!(!cholesky_solve(&mut singular, &mut b, 2, 0.0));
-    }
 }
