@@ -17,12 +17,12 @@ first) with the instant dt.
 
 Set-up (once) and run, from the repository root:
 
-    python3 -m venv /work/venv-pink
-    /work/venv-pink/bin/pip install pin-pink daqp pin numpy
+    python3 -m venv .venv-pink
+    .venv-pink/bin/pip install pin-pink daqp pin numpy
     cargo build --release -p cik-bench
-    /work/venv-pink/bin/python service/bench/scripts/pink_compare.py [--bench PATH/cik-bench]
+    .venv-pink/bin/python service/bench/scripts/pink_compare.py [--bench PATH/cik-bench]
         [--robots ur5,sawyer,jaco7,iiwa7,hubo8] [--periods 400,4000] [--json OUT.json]
-    /work/venv-pink/bin/python service/bench/scripts/pink_compare.py --table OUT.json
+    .venv-pink/bin/python service/bench/scripts/pink_compare.py --table OUT.json
 
 It prints one table: robot, path, period, our configuration (`default`: the robot's weights;
 `smooth0`: min-velocity, min-acceleration and min-jerk weights 0 and no tip smoothing), our
