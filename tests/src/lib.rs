@@ -147,19 +147,38 @@ pub fn wait_status(
     timeout: Duration,
     done: impl Fn(&cik_client::Status) -> bool,
 ) -> cik_client::Status {
+    let found = poll_until(timeout, Duration::from_millis(20), || client.stats(), done);
+    found.unwrap_or_else(|last| {
+        panic!(
+            "status condition not met within {timeout:?}: {:?}",
+            last.map(|s| s.stats)
+        )
+    })
+}
+
+/// Reads `read` every `every` until it returns a value for which `done` holds, and returns
+/// it; `Err` with the last value read once `timeout` has passed.
+///
+/// # Errors
+/// The last value read (if any) when `done` did not hold within `timeout`.
+pub fn poll_until<T>(
+    timeout: Duration,
+    every: Duration,
+    mut read: impl FnMut() -> Option<T>,
+    done: impl Fn(&T) -> bool,
+) -> Result<T, Option<T>> {
     let deadline = Instant::now() + timeout;
     loop {
-        if let Some(s) = client.stats()
-            && done(&s)
+        let value = read();
+        if let Some(v) = value.as_ref()
+            && done(v)
         {
-            return s;
+            return Ok(value.expect("checked above"));
         }
-        assert!(
-            Instant::now() < deadline,
-            "status condition not met within {timeout:?}: {:?}",
-            client.stats().map(|s| s.stats)
-        );
-        std::thread::sleep(Duration::from_millis(20));
+        if Instant::now() >= deadline {
+            return Err(value);
+        }
+        std::thread::sleep(every);
     }
 }
 

@@ -7,7 +7,8 @@ use std::time::{Duration, Instant};
 
 use cik_client::{ChainTarget, Client, Solution, SolutionFlags};
 use cik_tests::{
-    IDENTITY, at, check, check_solution, start_service, wait_stats, wait_status, with_timeout,
+    IDENTITY, at, check, check_solution, poll_until, start_service, wait_stats, wait_status,
+    with_timeout,
 };
 
 /// The three ways the service waits for work, as command-line arguments.
@@ -25,21 +26,11 @@ const REACH_TIMEOUT: Duration = Duration::from_secs(10);
 ///
 /// # Panics
 /// If it does not within `timeout`.
-fn poll_until(c: &mut Client, timeout: Duration, done: impl Fn(&Solution) -> bool) -> Solution {
-    let deadline = Instant::now() + timeout;
-    loop {
-        if let Some(s) = c.latest_solution()
-            && done(&s)
-        {
-            return s;
-        }
-        assert!(
-            Instant::now() < deadline,
-            "condition not met within {timeout:?}; latest solution {:?}",
-            c.latest_solution()
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
+fn poll_solution(c: &mut Client, timeout: Duration, done: impl Fn(&Solution) -> bool) -> Solution {
+    let every = Duration::from_millis(5);
+    poll_until(timeout, every, || c.latest_solution(), done).unwrap_or_else(|last| {
+        panic!("condition not met within {timeout:?}; latest solution {last:?}")
+    })
 }
 
 /// Waits until the service has settled: two statuses at least 0.9 s apart with the same count
@@ -78,7 +69,7 @@ fn reaches_a_goal_sent_once(tag: &'static str, args: &'static [&'static str]) {
         let sent = Instant::now();
         let first = c.wait_for_goal(seq, Duration::from_secs(2)).unwrap();
         check(&c, &first);
-        let reached = poll_until(&mut c, REACH_TIMEOUT, |s| s.position_error_m < 1e-3);
+        let reached = poll_solution(&mut c, REACH_TIMEOUT, |s| s.position_error_m < 1e-3);
         check(&c, &reached);
         assert_eq!(reached.goal_seq, seq, "answers the one goal sent");
         assert!(
