@@ -90,5 +90,15 @@ fn set_ups_that_cannot_work_are_refused_with_a_clear_message() {
                 "unclear refusal of --cpu-latency-us {bad}: {err}"
             );
         }
+        // The live demo's old place names its new one.
+        let (status, err) = run_refused(&["demo", "--seconds", "1"]);
+        assert!(
+            !status.success(),
+            "`cik-service demo` must not start a service"
+        );
+        assert!(
+            err.contains("--example live_demo"),
+            "the old demo command does not name the new one: {err}"
+        );
     });
 }

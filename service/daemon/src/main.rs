@@ -170,7 +170,16 @@ pub(crate) fn robot_search_path() -> cik_engine::RobotSearchPath {
 }
 
 fn main() -> anyhow::Result<()> {
-    let args = Args::parse();
+    let args = Args::try_parse().unwrap_or_else(|e| {
+        // `cik-service demo` was the live demo until it moved out of the real-time binary.
+        if std::env::args().skip(1).any(|a| a == "demo") {
+            eprintln!(
+                "cik-service: the live demo is no longer part of cik-service: run \
+                 `cargo run --release -p cik-client --example live_demo` (same options)"
+            );
+        }
+        e.exit()
+    });
     set_log_level(LogLevel::Error);
     let robot = if args.robot.ends_with(".urdf") {
         Robot::from_urdf(
