@@ -17,6 +17,16 @@ fi
 "$venv/bin/python" -m pip install --quiet --upgrade pip
 "$venv/bin/python" -m pip install --quiet -r tests/python/requirements.txt maturin mypy
 
+# Vendor robot descriptions with collision meshes and SRDFs (example-robot-data, from PyPI):
+# the Rust tests that load them find them here and fail, not skip, when they are missing.
+CIK_EXAMPLE_ROBOT_DATA="$("$venv/bin/python" -c 'import cmeel, pathlib; print(pathlib.Path(cmeel.__file__).parents[1] / "cmeel.prefix/share/example-robot-data")' 2>/dev/null || true)"
+if [ ! -d "$CIK_EXAMPLE_ROBOT_DATA/robots/ur_description" ]; then
+    CIK_EXAMPLE_ROBOT_DATA="$(find "$venv" -type d -path '*share/example-robot-data' | head -n 1)"
+fi
+test -d "$CIK_EXAMPLE_ROBOT_DATA/robots/ur_description" || { echo "example-robot-data not found in $venv"; exit 1; }
+export CIK_EXAMPLE_ROBOT_DATA CIK_REQUIRE_EXAMPLE_ROBOT_DATA=1
+echo "example-robot-data: $CIK_EXAMPLE_ROBOT_DATA"
+
 step "cargo fmt --check"
 cargo fmt --all -- --check
 

@@ -277,3 +277,31 @@ pub fn signal(service: &ServiceProcess, sig: i32) {
         std::io::Error::last_os_error()
     );
 }
+
+/// The `share/example-robot-data` folder of the example-robot-data package (PyPI: vendor URDFs
+/// with collision meshes and SRDFs, e.g. `robots/ur_description/urdf/ur5_robot.urdf`), from
+/// `$CIK_EXAMPLE_ROBOT_DATA` (tests/run.sh sets it after installing the package into its venv).
+///
+/// `None` when it is not set, so that `cargo test` on a machine without the package still runs
+/// everything else; the caller then returns early and says so.
+///
+/// # Panics
+/// When `$CIK_REQUIRE_EXAMPLE_ROBOT_DATA` is set (tests/run.sh sets it) and the folder is
+/// missing: under the test command a test that needs the package never passes without it.
+#[must_use]
+pub fn example_robot_data() -> Option<PathBuf> {
+    let dir = std::env::var_os("CIK_EXAMPLE_ROBOT_DATA").map(PathBuf::from);
+    let found = dir.filter(|d| d.join("robots").is_dir());
+    if found.is_none() {
+        assert!(
+            std::env::var_os("CIK_REQUIRE_EXAMPLE_ROBOT_DATA").is_none(),
+            "example-robot-data is required ($CIK_REQUIRE_EXAMPLE_ROBOT_DATA) but \
+             $CIK_EXAMPLE_ROBOT_DATA does not name its share/example-robot-data folder"
+        );
+        eprintln!(
+            "example-robot-data not found ($CIK_EXAMPLE_ROBOT_DATA unset): this test checks \
+             nothing here; tests/run.sh installs the package and runs it"
+        );
+    }
+    found
+}
