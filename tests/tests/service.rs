@@ -87,11 +87,11 @@ fn a_sphere_moved_into_the_arm_is_avoided() {
         std::thread::sleep(Duration::from_millis(200));
         let mut prev: Option<cik_client::Solution> = None;
         let mut closest = f64::INFINITY;
-        let started = Instant::now();
-        // 0.5 m/s into the arm and through where the forearm was.
-        while started.elapsed() < Duration::from_secs(2) {
-            let t = started.elapsed().as_secs_f64();
-            let y = from[1] + (0.5 * t).min(0.8);
+        // 1 mm per solution into the arm and through where the forearm was: 0.5 m/s at the
+        // service's 500 Hz, and the sphere steps with the solutions it gets, so a stall of this
+        // host holds the sphere instead of making it jump.
+        for k in 0..800 {
+            let y = from[1] + 0.001 * f64::from(k);
             c.move_obstacle(1, at([target[0], y, target[2]])).unwrap();
             let s = c.wait_solution(Duration::from_secs(1)).unwrap();
             check_solution(&robot, prev.as_ref(), &s, 1.0 / 500.0);
