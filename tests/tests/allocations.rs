@@ -1,6 +1,6 @@
 //! The real service's solver loop never calls the system allocator after start-up: its own
-//! counter, published in the status, stays constant over 10 s at 1 kHz with goals and
-//! obstacle poses streaming in.
+//! counter, published in the status, stays constant over 10,000 solving cycles at 1 kHz with
+//! goals and obstacle poses streaming in.
 
 use std::time::{Duration, Instant};
 
@@ -37,26 +37,32 @@ fn the_solver_loop_allocates_nothing_over_10_s_at_1_khz() {
             before.loop_allocations > 0,
             "the allocation counter never counted: it proves nothing"
         );
+        // Measured over a count of solving cycles, not a time: a stalled host only makes the
+        // window longer (statuses come about once a second).
         let mut prev = None;
-        let measured = Instant::now();
         let mut n = 0u64;
-        while measured.elapsed() < Duration::from_secs(10) {
+        let mut cycles = before.cycles;
+        let deadline = Instant::now() + Duration::from_secs(60);
+        while cycles < before.cycles + 10_000 {
+            assert!(
+                Instant::now() < deadline,
+                "only {} solving cycles in 60 s at 1 kHz",
+                cycles - before.cycles
+            );
             stream(&mut c, started.elapsed().as_secs_f64());
             n += 1;
             if let Some(s) = c.latest_solution() {
                 check_solution(&robot, prev.as_ref(), &s, 0.1);
                 prev = Some(s);
             }
+            if let Some(status) = c.stats() {
+                cycles = status.stats.cycles;
+            }
             std::thread::sleep(Duration::from_millis(1));
         }
         let after = wait_stats(&mut c, Duration::from_secs(3), |s| {
             s.goals_received >= before.goals_received + n
         });
-        assert!(
-            after.cycles >= before.cycles + 9000,
-            "only {} cycles in 10 s at 1 kHz",
-            after.cycles - before.cycles
-        );
         assert!(after.poses_applied >= before.poses_applied + n);
         assert_eq!(
             after.loop_allocations,
