@@ -53,7 +53,8 @@ cargo run --release --quiet -p cik-client --example live_demo -- --seconds 3
 
 step "soak: 30 s at 1 kHz (fails on RSS growth > 1 MiB after warm-up or a lost goal)"
 mkdir -p target/soak
-"$CIK_BENCH" soak --robot ur5 --rate-hz 1000 --seconds 30 --json > target/soak/soak-30s.json
+"$CIK_BENCH" soak --robot ur5 --rate-hz 1000 --seconds 30 --plots target/soak --json > target/soak/soak-30s.json
+test -s target/soak/soak-latency-histogram.svg && test -s target/soak/soak-rss.svg
 "$venv/bin/python" - target/soak/soak-30s.json <<'PY'
 import json, sys
 d = json.load(open(sys.argv[1]))

@@ -60,6 +60,10 @@ pub struct IpcArgs {
     /// read by the service, published, received; and the solve time).
     #[arg(long)]
     samples: Option<std::path::PathBuf>,
+    /// Also write an SVG of the latency histograms (goal to solution, and the solve alone)
+    /// into this folder: `ipc-<wait>-latency-histogram.svg`.
+    #[arg(long)]
+    plots: Option<std::path::PathBuf>,
     /// The cik-service binary (default: `$CIK_SERVICE_BIN`, else next to this one, else on
     /// PATH).
     #[arg(long)]
@@ -228,6 +232,18 @@ fn measure(
     std::thread::sleep(Duration::from_millis(1100));
     let status = client.stats().context("no status")?.stats;
     let sent = total as u64;
+    if let Some(dir) = &args.plots {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        crate::chart::latency_histogram(
+            &dir.join(format!("ipc-{}-latency-histogram.svg", args.wait)),
+            &format!("cik-bench ipc, {} mode: latency", args.wait),
+            &[
+                ("goal to solution".to_string(), e2e_us.clone()),
+                ("solve".to_string(), solve_us.clone()),
+            ],
+            80,
+        )?;
+    }
     e2e_us.sort_by(f64::total_cmp);
     solve_us.sort_by(f64::total_cmp);
     let parts = |v: &mut Vec<f64>| {

@@ -1,5 +1,6 @@
 //! `cik-bench`: benchmarks of the CollisionIK engine and the paper's experiments; JSON out.
 
+mod chart;
 mod cloud;
 mod fk;
 mod hull;

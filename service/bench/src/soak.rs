@@ -10,6 +10,7 @@ use cik_rt::Pacer;
 use rand::{Rng, SeedableRng};
 use serde_json::json;
 
+use crate::chart;
 use crate::stats::{cpu_model, percentile};
 
 /// Arguments of `cik-bench soak`.
@@ -43,6 +44,10 @@ pub struct SoakArgs {
     /// Print JSON (the only format).
     #[arg(long)]
     json: bool,
+    /// Also write SVG plots into this folder: `soak-latency-histogram.svg`,
+    /// `soak-latency-over-time.svg` (p50, p99 and max per second) and `soak-rss.svg`.
+    #[arg(long)]
+    plots: Option<std::path::PathBuf>,
 }
 
 /// Resident set size of `pid` in KiB, from `/proc/<pid>/status`.
@@ -87,6 +92,7 @@ pub fn run(args: &SoakArgs) -> anyhow::Result<()> {
 
     let mut rss: Vec<(f64, u64)> = Vec::new();
     let mut latency_us: Vec<f64> = Vec::new();
+    let mut latency_at_s: Vec<f64> = Vec::new();
     let (mut sent, mut timeouts, mut clouds) = (0u64, 0u64, 0u64);
     let mut cloud_present = false;
     let mut warm: Option<(u64, u64)> = None; // (RSS KiB, loop allocations) at warm-up end
@@ -109,7 +115,10 @@ pub fn run(args: &SoakArgs) -> anyhow::Result<()> {
         sent += 1;
         c.move_obstacle(1, at([0.6, 0.4 + x, 0.3]))?;
         match c.wait_for_goal(seq, Duration::from_millis(100)) {
-            Ok(_) => latency_us.push(t0.elapsed().as_secs_f64() * 1e6),
+            Ok(_) => {
+                latency_us.push(t0.elapsed().as_secs_f64() * 1e6);
+                latency_at_s.push(t_s);
+            }
             Err(_) => timeouts += 1,
         }
         if t_s >= next_cloud_s {
@@ -167,6 +176,9 @@ pub fn run(args: &SoakArgs) -> anyhow::Result<()> {
     let growth_kib = peak_after.saturating_sub(warm_rss);
     let accounted = status.goals_answered + status.goals_superseded;
     let unaccounted = sent.saturating_sub(accounted) + status.goals_received.abs_diff(accounted);
+    if let Some(dir) = &args.plots {
+        write_plots(dir, &latency_at_s, &latency_us, &rss)?;
+    }
     latency_us.sort_by(f64::total_cmp);
     let out = json!({
         "robot": args.robot,
@@ -224,4 +236,56 @@ pub fn run(args: &SoakArgs) -> anyhow::Result<()> {
         bail!("{unaccounted} goals neither answered nor reported superseded");
     }
     Ok(())
+}
+
+/// The soak's plots: the latency histogram, latency per second over time, RSS over time.
+fn write_plots(
+    dir: &std::path::Path,
+    at_s: &[f64],
+    latency_us: &[f64],
+    rss: &[(f64, u64)],
+) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    chart::latency_histogram(
+        &dir.join("soak-latency-histogram.svg"),
+        "Soak: goal-to-solution latency",
+        &[("goal to solution".to_string(), latency_us.to_vec())],
+        80,
+    )?;
+    // Per whole second of the run: p50, p99 and max of the goals sent in it.
+    let seconds = at_s.last().map_or(0, |t| *t as usize + 1);
+    let mut per_second: Vec<Vec<f64>> = vec![Vec::new(); seconds];
+    for (t, l) in at_s.iter().zip(latency_us) {
+        per_second[*t as usize].push(*l);
+    }
+    let mut lines: [(String, Vec<(f64, f64)>); 3] = [
+        ("p50".to_string(), Vec::new()),
+        ("p99".to_string(), Vec::new()),
+        ("max".to_string(), Vec::new()),
+    ];
+    for (s, v) in per_second.iter_mut().enumerate() {
+        if v.is_empty() {
+            continue;
+        }
+        v.sort_by(f64::total_cmp);
+        let x = s as f64 + 0.5;
+        lines[0].1.push((x, percentile(v, 0.5)));
+        lines[1].1.push((x, percentile(v, 0.99)));
+        lines[2].1.push((x, v[v.len() - 1]));
+    }
+    chart::xy_lines(
+        &dir.join("soak-latency-over-time.svg"),
+        "Soak: latency per second",
+        "time (s)",
+        "us",
+        &lines,
+    )?;
+    let rss_mib: Vec<(f64, f64)> = rss.iter().map(|(t, k)| (*t, *k as f64 / 1024.0)).collect();
+    chart::xy_lines(
+        &dir.join("soak-rss.svg"),
+        "Soak: the service's resident set size",
+        "time (s)",
+        "MiB",
+        &[("RSS".to_string(), rss_mib)],
+    )
 }

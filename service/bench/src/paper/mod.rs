@@ -1,7 +1,6 @@
 //! `cik-bench paper`: the paper's experiments (tasks, robots, conditions, baselines), their
 //! JSON results under `--out`, and a report with tables and charts.
 
-mod chart;
 mod check;
 mod mcc;
 mod report;

@@ -9,7 +9,7 @@ use super::measure::{
     ENV_COLLISIONS, ERRORS_AND_JERK, MEASURES, SELF_COLLISIONS, SINGULARITIES, columns, mean,
     mean_sd, select, total, values,
 };
-use crate::paper::chart;
+use crate::chart;
 use crate::paper::run::{Condition, EXPERIMENT_2, RunResult};
 use crate::paper::task::{DT_S, TaskKind};
 
@@ -34,10 +34,8 @@ pub fn experiment_1(
     exp1: &[RunResult],
 ) -> anyhow::Result<()> {
     let _ = writeln!(md, "## Experiment 1: three tasks, five conditions\n");
-    let groups: Vec<String> = robots
-        .iter()
-        .flat_map(|r| tasks.iter().map(move |t| format!("{r} {t}")))
-        .collect();
+    let clusters: Vec<(String, Vec<String>)> =
+        robots.iter().map(|r| (r.clone(), tasks.to_vec())).collect();
     for m in &MEASURES {
         let series: Vec<(String, Vec<f64>)> = Condition::ALL
             .iter()
@@ -55,7 +53,7 @@ pub fn experiment_1(
             &charts.join(&file),
             &format!("{} ({})", m.title, m.unit),
             m.unit,
-            &groups,
+            &clusters,
             &series,
             m.log,
         )?;
