@@ -40,14 +40,15 @@ pub use objective::*;
 pub use optimizer::{BoxOptimizer, Budget, OptimizerReport, ProjectedLbfgs, Termination};
 pub use robot::{
     Chain, ChainSpec, DofMismatchError, Joint, JointKind, Kinematics, Link, LinkCollision,
-    LinkGeometry, LinkId, Pose, RobotModel, UrdfLoadError,
+    LinkGeometry, LinkId, MeshLoadError, MeshResolver, Pose, RobotModel, UrdfLoadError,
 };
 pub use scene::{
-    CollisionScene, ConvexHull, DecomposeError, DecomposeSettings, EnvPair, HullBuildError,
-    HullSettings, LinkCapsule, MAX_COORDINATE_M, MAX_OBSTACLE_EXTENT_M, Obstacle, ObstacleAddError,
-    ObstacleId, ObstacleShape, ObstacleUpdateError, Proximity, SceneSettings, capsule_obstacle,
-    closest_between_segments, closest_on_segment, decompose_mesh, fit_link_capsules, pair_cost,
-    self_collision_pairs,
+    Ball, CapsuleSource, CollisionScene, ConvexHull, DecomposeError, DecomposeSettings, EnvPair,
+    FittedCapsule, HullBuildError, HullSettings, LinkCapsule, MAX_COORDINATE_M,
+    MAX_OBSTACLE_EXTENT_M, Obstacle, ObstacleAddError, ObstacleId, ObstacleShape,
+    ObstacleUpdateError, Proximity, SPLIT_VOLUME_RATIO, SceneSettings, capsule_obstacle,
+    capsule_volume_m3, closest_between_segments, closest_on_segment, decompose_mesh, fit_capsule,
+    fit_link_capsules, pair_cost, self_collision_pairs,
 };
 pub use solver::{
     EeGoal, GoalFrame, Mode, ResetError, SettingsError, SolveError, SolveStatus, Solver,

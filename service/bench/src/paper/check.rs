@@ -70,11 +70,11 @@ impl Checker {
                 continue;
             }
             for c in &link.collision {
-                let shape = match c.geometry {
-                    LinkGeometry::Sphere { radius_m } => SharedShape::ball(radius_m),
+                let shape = match &c.geometry {
+                    LinkGeometry::Sphere { radius_m } => SharedShape::ball(*radius_m),
                     // parry's cylinders run along y, URDF's along z.
                     LinkGeometry::Cylinder { radius_m, length_m } => {
-                        let s = SharedShape::cylinder(length_m * 0.5, radius_m);
+                        let s = SharedShape::cylinder(length_m * 0.5, *radius_m);
                         let turn = Pose::from_quat(
                             DQuat::from_rotation_x(std::f64::consts::FRAC_PI_2),
                             DVec3::ZERO,
@@ -87,9 +87,20 @@ impl Checker {
                         continue;
                     }
                     LinkGeometry::Capsule { radius_m, length_m } => {
-                        SharedShape::capsule_z(length_m * 0.5, radius_m)
+                        SharedShape::capsule_z(length_m * 0.5, *radius_m)
                     }
                     LinkGeometry::Box { half_extents_m: h } => SharedShape::cuboid(h.x, h.y, h.z),
+                    // The vertices are in the link frame already; the mesh's convex hull.
+                    LinkGeometry::Mesh { vertices_m, .. } => {
+                        if let Some(hull) = SharedShape::convex_hull(vertices_m) {
+                            parts.push(LinkPart {
+                                link: id,
+                                origin: Pose::IDENTITY,
+                                shape: hull,
+                            });
+                        }
+                        continue;
+                    }
                 };
                 parts.push(LinkPart {
                     link: id,

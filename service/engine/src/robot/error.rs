@@ -2,6 +2,8 @@
 
 use std::path::PathBuf;
 
+use super::mesh::MeshLoadError;
+
 /// Why a URDF could not be turned into a [`RobotModel`](crate::RobotModel).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum UrdfLoadError {
@@ -92,4 +94,7 @@ pub enum UrdfLoadError {
         /// Joints in the given order.
         found: usize,
     },
+    /// A collision mesh could not be loaded.
+    #[error(transparent)]
+    Mesh(#[from] MeshLoadError),
 }

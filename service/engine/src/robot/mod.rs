@@ -2,12 +2,14 @@
 
 mod error;
 mod kinematics;
+mod mesh;
 mod model;
 mod pose;
 mod urdf;
 
 pub use error::UrdfLoadError;
 pub use kinematics::{DofMismatchError, Kinematics};
+pub use mesh::{MeshLoadError, MeshResolver};
 pub use model::{
     Chain, ChainSpec, Joint, JointKind, Link, LinkCollision, LinkGeometry, LinkId, RobotModel,
 };

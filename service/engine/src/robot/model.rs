@@ -1,6 +1,9 @@
 //! The robot model: a kinematic tree of the links on the chains, its joints and chains, and
 //! queries on them. Building one from a URDF is the business of `urdf.rs`.
 
+use std::path::PathBuf;
+use std::sync::Arc;
+
 use glam::DVec3;
 
 use super::pose::Pose;
@@ -58,8 +61,9 @@ pub struct Joint {
     pub child: LinkId,
 }
 
-/// Collision geometry of a link as the URDF gives it, in the link frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Collision geometry of a link as the URDF gives it, in the link frame. Cheap to clone (a
+/// mesh's vertices are shared).
+#[derive(Debug, Clone, PartialEq)]
 pub enum LinkGeometry {
     /// A sphere of this radius (m).
     Sphere {
@@ -85,14 +89,23 @@ pub enum LinkGeometry {
         /// Half extents (m).
         half_extents_m: DVec3,
     },
+    /// A triangle mesh (STL, COLLADA or OBJ): its vertices already in the link frame, the
+    /// URDF's `scale` and the collision element's origin applied.
+    Mesh {
+        /// Every vertex of the file, in the link frame (m).
+        vertices_m: Arc<[DVec3]>,
+        /// The file it was read from, resolved.
+        path: PathBuf,
+    },
 }
 
 /// One collision element of a link: a shape and where it sits in the link frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct LinkCollision {
     /// Shape.
     pub geometry: LinkGeometry,
-    /// Pose of the shape in the link frame.
+    /// Pose of the shape in the link frame (a [`LinkGeometry::Mesh`]'s vertices already carry
+    /// it).
     pub origin: Pose,
 }
 
@@ -116,7 +129,7 @@ pub struct Link {
     pub parent: Option<LinkId>,
     /// Name of the joint from the parent, `None` for the base.
     pub joint_name: Option<String>,
-    /// Collision elements from the URDF (meshes are skipped).
+    /// Collision elements from the URDF.
     pub collision: Vec<LinkCollision>,
     pub(crate) origin: Pose,
     /// Whether `origin` has no rotation (FK then skips a matrix product).

@@ -7,6 +7,7 @@ use std::path::Path;
 use glam::DVec3;
 
 use super::error::UrdfLoadError;
+use super::mesh::{MeshResolver, load_mesh_vertices};
 use super::model::{
     Chain, ChainSpec, Joint, JointKind, Link, LinkCollision, LinkGeometry, LinkId, Motion,
     RobotModel,
@@ -14,7 +15,8 @@ use super::model::{
 use super::pose::Pose;
 
 impl RobotModel {
-    /// Loads a URDF file and builds the tree of the given chains.
+    /// Loads a URDF file and builds the tree of the given chains. Collision meshes are
+    /// resolved from the file's folder and the package paths (see [`MeshResolver`]).
     ///
     /// `joint_order` lists the movable joints in the order of the configuration vector; `None`
     /// takes them in the order they appear from base to tip, chain after chain.
@@ -30,7 +32,9 @@ impl RobotModel {
             path: path.to_path_buf(),
             reason: e.to_string(),
         })?;
-        Self::from_urdf_str(&text, chains, joint_order)
+        let robot = urdf_rs::read_from_string(&text).map_err(classify_parse_error)?;
+        let resolver = MeshResolver::from_env(path.parent());
+        Self::from_urdf_with_meshes(&robot, &resolver, chains, joint_order)
     }
 
     /// Builds the tree of the given chains from URDF text. See [`RobotModel::from_urdf_file`].
@@ -46,12 +50,28 @@ impl RobotModel {
         Self::from_urdf(&robot, chains, joint_order)
     }
 
-    /// Builds the tree of the given chains from a parsed URDF.
+    /// Builds the tree of the given chains from a parsed URDF. Relative mesh paths are taken
+    /// from the current directory (a URDF held in memory has no folder of its own); see
+    /// [`RobotModel::from_urdf_with_meshes`] to give one.
     ///
     /// # Errors
     /// [`UrdfLoadError`] naming the link or joint at fault.
     pub fn from_urdf(
         robot: &urdf_rs::Robot,
+        chains: &[ChainSpec],
+        joint_order: Option<&[String]>,
+    ) -> Result<Self, UrdfLoadError> {
+        Self::from_urdf_with_meshes(robot, &MeshResolver::from_env(None), chains, joint_order)
+    }
+
+    /// Builds the tree of the given chains from a parsed URDF, its collision meshes found by
+    /// `meshes`.
+    ///
+    /// # Errors
+    /// [`UrdfLoadError`] naming the link or joint at fault, or the mesh that cannot be loaded.
+    pub fn from_urdf_with_meshes(
+        robot: &urdf_rs::Robot,
+        meshes: &MeshResolver,
         chains: &[ChainSpec],
         joint_order: Option<&[String]>,
     ) -> Result<Self, UrdfLoadError> {
@@ -79,7 +99,7 @@ impl RobotModel {
                 name: base.into(),
                 parent: None,
                 joint_name: None,
-                collision: link_collision(urdf_links[base])?,
+                collision: link_collision(urdf_links[base], meshes)?,
                 origin: Pose::IDENTITY,
                 origin_is_translation: true,
                 motion: Motion::Fixed,
@@ -87,6 +107,7 @@ impl RobotModel {
             }],
             joints: Vec::new(),
             chains: Vec::new(),
+            meshes,
         };
         let mut index: HashMap<String, LinkId> = HashMap::from([(base.to_string(), 0)]);
 
@@ -151,14 +172,16 @@ impl RobotModel {
     }
 }
 
-/// The links, joints and chains of a model being built, in the model's own layout.
-struct Tree {
+/// The links, joints and chains of a model being built, in the model's own layout, and where
+/// its meshes are found.
+struct Tree<'m> {
     links: Vec<Link>,
     joints: Vec<Joint>,
     chains: Vec<Chain>,
+    meshes: &'m MeshResolver,
 }
 
-impl Tree {
+impl Tree<'_> {
     fn add_link(
         &mut self,
         joint: &urdf_rs::Joint,
@@ -255,7 +278,7 @@ impl Tree {
             parent: Some(parent),
             joint_name: Some(joint.name.clone()),
             collision: urdf_link
-                .map(link_collision)
+                .map(|l| link_collision(l, self.meshes))
                 .transpose()?
                 .unwrap_or_default(),
             origin,
@@ -316,7 +339,11 @@ impl Tree {
     }
 }
 
-fn link_collision(link: &urdf_rs::Link) -> Result<Vec<LinkCollision>, UrdfLoadError> {
+/// The collision elements of `link`, its meshes loaded through `meshes`.
+fn link_collision(
+    link: &urdf_rs::Link,
+    meshes: &MeshResolver,
+) -> Result<Vec<LinkCollision>, UrdfLoadError> {
     let mut out = Vec::new();
     for c in &link.collision {
         let bad = |what: &str| UrdfLoadError::MalformedNumber {
@@ -343,7 +370,16 @@ fn link_collision(link: &urdf_rs::Link) -> Result<Vec<LinkCollision>, UrdfLoadEr
             urdf_rs::Geometry::Box { size } if size.iter().all(|v| ok(*v)) => LinkGeometry::Box {
                 half_extents_m: DVec3::from_array(**size) * 0.5,
             },
-            urdf_rs::Geometry::Mesh { .. } => continue,
+            urdf_rs::Geometry::Mesh { filename, scale } => {
+                let path = meshes.resolve(&link.name, filename)?;
+                let scale = scale.map_or([1.0; 3], |s| *s);
+                let origin = Pose::from_xyz_rpy(*c.origin.xyz, *c.origin.rpy);
+                if !origin.translation.is_finite() || !origin.rotation.is_finite() {
+                    return Err(bad("the origin"));
+                }
+                let vertices_m = load_mesh_vertices(&link.name, &path, scale, &origin)?;
+                LinkGeometry::Mesh { vertices_m, path }
+            }
             _ => return Err(bad("a size")),
         };
         let xyz = *c.origin.xyz;

@@ -3,8 +3,36 @@
 
 use glam::DVec3;
 
+use super::capsule_fit::{Ball, FittedCapsule, fit_capsule};
 use super::segment::closest_between_segments;
-use crate::robot::{Kinematics, LinkGeometry, LinkId, Pose, RobotModel};
+use crate::robot::{Kinematics, LinkCollision, LinkGeometry, LinkId, Pose, RobotModel};
+
+/// Where a link capsule came from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CapsuleSource {
+    /// Fitted around the vertices of the link's collision mesh(es) (and any primitives with
+    /// them).
+    MeshFit,
+    /// From the URDF's primitive collision elements (cylinder, capsule, sphere, box).
+    Primitive,
+    /// The joint-to-joint segment of a link without collision geometry, `cik.toml` radius.
+    Segment,
+    /// Set by `cik.toml`.
+    Override,
+}
+
+impl CapsuleSource {
+    /// The name used by `--describe`: `mesh-fit`, `primitive`, `segment`, `override`.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::MeshFit => "mesh-fit",
+            Self::Primitive => "primitive",
+            Self::Segment => "segment",
+            Self::Override => "override",
+        }
+    }
+}
 
 /// A capsule rigidly attached to a link: the segment `[a, b]` (link frame, m) grown by `radius_m`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,6 +45,10 @@ pub struct LinkCapsule {
     pub b: DVec3,
     /// Radius (m).
     pub radius_m: f64,
+    /// Where it came from.
+    pub source: CapsuleSource,
+    /// The link's collision element it covers, `None` for all of them (or none).
+    pub element: Option<usize>,
 }
 
 impl LinkCapsule {
@@ -45,14 +77,28 @@ impl LinkCapsule {
 /// Segments shorter than this with no URDF geometry get no capsule (m).
 const MIN_SEGMENT_M: f64 = 0.01;
 
+/// A link with several collision elements gets one capsule per element when the single
+/// capsule around all of them is larger than this many times their sum.
+pub const SPLIT_VOLUME_RATIO: f64 = 1.5;
+
 /// Capsules for every link of `model`.
 ///
-/// A link with URDF collision elements gets one capsule per element, containing it: a
-/// cylinder or capsule keeps its axis and radius (the caps make it a little larger), a box
-/// becomes a capsule along its longest axis with the half-diagonal of the other two as radius,
-/// a sphere a zero-length capsule. A link without geometry gets the segment from its frame to
-/// each child joint, if longer than 1 cm. `radius_of(link_name)` gives the radius for those,
-/// and overrides the URDF's where it returns `Some`.
+/// A link with URDF collision elements:
+/// - one element that is a cylinder, capsule or sphere keeps its axis and radius exactly (a
+///   cylinder's caps make it a little larger; a sphere is a zero-length capsule), source
+///   [`CapsuleSource::Primitive`];
+/// - otherwise (a mesh, a box, several elements) every element becomes balls to enclose
+///   (a mesh: its vertices; a box: its 8 corners; a sphere: itself; a capsule: its two end
+///   balls, exact; a cylinder: the balls of its end discs' centres with its radius, which
+///   contain it) and [`fit_capsule`] finds one capsule around all of them, conservative by
+///   construction. If that capsule's volume exceeds [`SPLIT_VOLUME_RATIO`] times the sum of
+///   the elements' own capsules (each element fitted alone as above), the link gets those
+///   instead. Source [`CapsuleSource::MeshFit`] where a mesh is involved, else `Primitive`.
+///
+/// A link without geometry gets the segment from its frame to each child joint, if longer
+/// than 1 cm, with radius `default_radius_of(link_name)` (source [`CapsuleSource::Segment`]).
+/// `override_radius_of(link_name)` replaces the radius of a link with geometry where it
+/// returns `Some` (source [`CapsuleSource::Override`]), and that of a segment link.
 pub fn fit_link_capsules(
     model: &RobotModel,
     default_radius_of: impl Fn(&str) -> f64,
@@ -62,28 +108,18 @@ pub fn fit_link_capsules(
     for (id, link) in model.links().iter().enumerate() {
         let over = override_radius_of(&link.name);
         if !link.collision.is_empty() {
-            for c in &link.collision {
-                let (half, radius) = match c.geometry {
-                    LinkGeometry::Sphere { radius_m } => (DVec3::ZERO, radius_m),
-                    LinkGeometry::Cylinder { radius_m, length_m }
-                    | LinkGeometry::Capsule { radius_m, length_m } => {
-                        (DVec3::Z * (length_m * 0.5), radius_m)
-                    }
-                    LinkGeometry::Box { half_extents_m: h } => {
-                        if h.x >= h.y && h.x >= h.z {
-                            (DVec3::X * h.x, h.y.hypot(h.z))
-                        } else if h.y >= h.z {
-                            (DVec3::Y * h.y, h.x.hypot(h.z))
-                        } else {
-                            (DVec3::Z * h.z, h.x.hypot(h.y))
-                        }
-                    }
-                };
+            for (element, fit, source) in link_fits(&link.collision) {
                 out.push(LinkCapsule {
                     link: id,
-                    a: c.origin.transform_point(-half),
-                    b: c.origin.transform_point(half),
-                    radius_m: over.unwrap_or(radius),
+                    a: fit.a,
+                    b: fit.b,
+                    radius_m: over.unwrap_or(fit.radius_m),
+                    source: if over.is_some() {
+                        CapsuleSource::Override
+                    } else {
+                        source
+                    },
+                    element,
                 });
             }
             continue;
@@ -96,9 +132,104 @@ pub fn fit_link_capsules(
                     a: DVec3::ZERO,
                     b: end,
                     radius_m: over.unwrap_or_else(|| default_radius_of(&link.name)),
+                    source: CapsuleSource::Segment,
+                    element: None,
                 });
             }
         }
     }
     out
+}
+
+/// The capsules of one link's collision elements, each with the element it covers (`None`:
+/// all of them) and its source. See [`fit_link_capsules`].
+fn link_fits(elements: &[LinkCollision]) -> Vec<(Option<usize>, FittedCapsule, CapsuleSource)> {
+    let source_of = |e: &LinkCollision| match e.geometry {
+        LinkGeometry::Mesh { .. } => CapsuleSource::MeshFit,
+        _ => CapsuleSource::Primitive,
+    };
+    if let [only] = elements
+        && let Some(exact) = exact_primitive(only)
+    {
+        return vec![(None, exact, CapsuleSource::Primitive)];
+    }
+    let singles: Vec<FittedCapsule> = elements
+        .iter()
+        .filter_map(|e| exact_primitive(e).or_else(|| fit_capsule(&element_balls(e))))
+        .collect();
+    let all: Vec<Ball> = elements.iter().flat_map(element_balls).collect();
+    let source = if elements
+        .iter()
+        .any(|e| source_of(e) == CapsuleSource::MeshFit)
+    {
+        CapsuleSource::MeshFit
+    } else {
+        CapsuleSource::Primitive
+    };
+    let Some(joint) = fit_capsule(&all) else {
+        return Vec::new();
+    };
+    let sum: f64 = singles.iter().map(FittedCapsule::volume_m3).sum();
+    if elements.len() > 1
+        && singles.len() == elements.len()
+        && joint.volume_m3() > SPLIT_VOLUME_RATIO * sum
+    {
+        return elements
+            .iter()
+            .zip(singles)
+            .enumerate()
+            .map(|(i, (e, fit))| (Some(i), fit, source_of(e)))
+            .collect();
+    }
+    vec![(None, joint, source)]
+}
+
+/// The capsule of a lone cylinder, capsule or sphere: its own axis and radius.
+fn exact_primitive(c: &LinkCollision) -> Option<FittedCapsule> {
+    let (half, radius_m) = match c.geometry {
+        LinkGeometry::Sphere { radius_m } => (DVec3::ZERO, radius_m),
+        LinkGeometry::Cylinder { radius_m, length_m }
+        | LinkGeometry::Capsule { radius_m, length_m } => (DVec3::Z * (length_m * 0.5), radius_m),
+        LinkGeometry::Box { .. } | LinkGeometry::Mesh { .. } => return None,
+    };
+    Some(FittedCapsule {
+        a: c.origin.transform_point(-half),
+        b: c.origin.transform_point(half),
+        radius_m,
+    })
+}
+
+/// The balls whose enclosing capsule contains the element (link frame).
+fn element_balls(c: &LinkCollision) -> Vec<Ball> {
+    let point = |center| Ball {
+        center,
+        radius_m: 0.0,
+    };
+    match &c.geometry {
+        LinkGeometry::Mesh { vertices_m, .. } => vertices_m.iter().copied().map(point).collect(),
+        LinkGeometry::Box { half_extents_m: h } => (0..8)
+            .map(|k| {
+                let s = DVec3::new(
+                    if k & 1 == 0 { -1.0 } else { 1.0 },
+                    if k & 2 == 0 { -1.0 } else { 1.0 },
+                    if k & 4 == 0 { -1.0 } else { 1.0 },
+                );
+                point(c.origin.transform_point(*h * s))
+            })
+            .collect(),
+        LinkGeometry::Sphere { .. }
+        | LinkGeometry::Cylinder { .. }
+        | LinkGeometry::Capsule { .. } => {
+            let Some(f) = exact_primitive(c) else {
+                return Vec::new();
+            };
+            [f.a, f.b]
+                .into_iter()
+                .map(|center| Ball {
+                    center,
+                    radius_m: f.radius_m,
+                })
+                .collect()
+        }
+    }
 }

@@ -3,6 +3,7 @@
 
 mod acm;
 mod capsule;
+mod capsule_fit;
 mod collision_scene;
 mod decomposition;
 mod hull;
@@ -11,7 +12,8 @@ mod obstacle;
 mod segment;
 
 pub use acm::self_collision_pairs;
-pub use capsule::{LinkCapsule, fit_link_capsules};
+pub use capsule::{CapsuleSource, LinkCapsule, SPLIT_VOLUME_RATIO, fit_link_capsules};
+pub use capsule_fit::{Ball, FittedCapsule, capsule_volume_m3, fit_capsule};
 pub use collision_scene::{
     CollisionScene, EnvPair, ObstacleAddError, ObstacleUpdateError, SceneSettings, pair_cost,
 };
