@@ -4,6 +4,7 @@
 mod alloc_count;
 mod convert;
 mod daemon;
+mod describe;
 #[cfg(test)]
 mod fuzz;
 mod histogram;
@@ -16,7 +17,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use anyhow::{Context, bail};
-use cik_engine::{Kinematics, Robot, Solver, SolverSettings};
+use cik_engine::{Robot, Solver, SolverSettings};
 use cik_rt::Pacer;
 use cik_schemas::ServiceName;
 use clap::{Parser, ValueEnum};
@@ -100,53 +101,13 @@ struct Args {
     /// Iteration cap per solve.
     #[arg(long)]
     max_iterations: Option<usize>,
-    /// Print the robot model and the forward kinematics of its start, then exit.
+    /// Print the robot model (joints, forward kinematics of its start, every link's collision
+    /// capsules and the self-collision pairs the solver checks), then exit.
     #[arg(long)]
     describe: bool,
-}
-
-fn describe(robot: &Robot) -> anyhow::Result<()> {
-    let model = &robot.model;
-    println!(
-        "robot {} ({}): {} dof, {} links, {} chain(s), schema v{}",
-        robot.config.name,
-        robot.dir.display(),
-        model.dof(),
-        model.links().len(),
-        model.chains().len(),
-        cik_schemas::SCHEMA_VERSION
-    );
-    println!(
-        "{:<24} {:>10} {:>10} {:>10} {:>10}",
-        "joint", "lower", "upper", "vmax", "start"
-    );
-    for (joint, q0) in model.joints().iter().zip(&robot.config.start) {
-        println!(
-            "{:<24} {:>10.4} {:>10.4} {:>10.4} {:>10.4}",
-            joint.name, joint.lower, joint.upper, joint.velocity_limit, q0
-        );
-    }
-    let mut kin = Kinematics::new(model);
-    kin.update(model, &robot.config.start)?;
-    println!("forward kinematics at the starting configuration (base frame):");
-    for chain in model.chains() {
-        for &link in &chain.links {
-            let pose = kin.link_pose(link);
-            let (p, q) = (pose.translation, pose.quaternion());
-            println!(
-                "  {:<28} p = [{:>8.4} {:>8.4} {:>8.4}] m  q(xyzw) = [{:>7.4} {:>7.4} {:>7.4} {:>7.4}]",
-                model.links()[link].name,
-                p.x,
-                p.y,
-                p.z,
-                q.x,
-                q.y,
-                q.z,
-                q.w
-            );
-        }
-    }
-    Ok(())
+    /// With `--describe`: print it as one JSON object.
+    #[arg(long, requires = "describe")]
+    json: bool,
 }
 
 /// What the OS granted of a request, or `None` after logging its refusal as
@@ -190,9 +151,6 @@ fn main() -> anyhow::Result<()> {
     } else {
         Robot::load(&args.robot, &robot_search_path())?
     };
-    if args.describe {
-        return describe(&robot);
-    }
     if args.wait == WaitKind::BusyPoll && args.rt_priority.is_some() {
         bail!(
             "--wait busy-poll with --rt-priority is refused: on this kernel a SCHED_FIFO thread that \
@@ -231,6 +189,9 @@ fn main() -> anyhow::Result<()> {
     // The time cap leaves a fixed-rate cycle room to publish.
     settings.max_time_s = Some(period_s.map_or(0.002, |p| 0.8 * p));
     let solver = Solver::for_robot(&robot, settings).context("building the solver")?;
+    if args.describe {
+        return describe::print(&robot, &solver, args.json);
+    }
 
     let cleaned = worker::clean_stale_resources();
     let node = NodeBuilder::new()

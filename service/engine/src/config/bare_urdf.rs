@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use super::error::RobotLoadError;
 use super::load::Robot;
 use super::schema::{ChainConfig, CollisionConfig, RobotConfig, WeightsConfig};
-use crate::robot::{ChainSpec, RobotModel, UrdfLoadError};
+use crate::robot::{ChainSpec, MeshResolver, RobotModel, UrdfLoadError};
 
 impl Robot {
     /// Loads a bare URDF (no `cik.toml`): the chain runs from `base` (default: the URDF's
@@ -84,7 +84,9 @@ impl Robot {
             }
         };
         let chain = [ChainSpec::new(&base, &tip)];
-        let model = RobotModel::from_urdf(&parsed, &chain, None).map_err(urdf_err)?;
+        let meshes = MeshResolver::from_env(path.parent());
+        let model =
+            RobotModel::from_urdf_with_meshes(&parsed, &meshes, &chain, None).map_err(urdf_err)?;
         let start = model
             .joints()
             .iter()
