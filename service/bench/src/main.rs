@@ -1,5 +1,6 @@
 //! `cik-bench`: benchmarks of the CollisionIK engine and the paper's experiments; JSON out.
 
+mod capsules;
 mod cloud;
 mod fk;
 mod hull;
@@ -28,6 +29,8 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// How tight the fitted link capsules of a URDF with meshes are.
+    Capsules(capsules::CapsulesArgs),
     /// Forward kinematics: time per call, or the poses of given configurations.
     Fk(fk::FkArgs),
     /// Build and simplify the convex hull of a point cloud.
@@ -56,6 +59,7 @@ pub(crate) fn robot_search_path() -> cik_engine::RobotSearchPath {
 
 fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
+        Command::Capsules(args) => capsules::run(&args),
         Command::Fk(args) => fk::run(&args),
         Command::Solve(args) => solve::run(&args),
         Command::Hull(args) => hull::run(&args),
