@@ -4,9 +4,7 @@
 use std::path::PathBuf;
 
 use cik_engine::glam::DVec3;
-use cik_engine::{
-    LinkCapsule, LinkGeometry, Robot, capsule_volume_m3, closest_on_segment, fit_link_capsules,
-};
+use cik_engine::{LinkCapsule, LinkGeometry, Robot, capsule_volume_m3, closest_on_segment};
 use serde_json::json;
 
 /// Arguments of `cik-bench capsules`.
@@ -39,11 +37,7 @@ struct LinkRow {
 pub fn run(args: &CapsulesArgs) -> anyhow::Result<()> {
     let robot = Robot::from_urdf(&args.urdf, args.base.as_deref(), args.tip.as_deref())?;
     let config = &robot.config;
-    let capsules = fit_link_capsules(
-        &robot.model,
-        |link| config.link_radius_m(link),
-        |link| config.collision.radius_m.get(link).copied(),
-    );
+    let capsules = robot.link_capsules();
     let mut rows = Vec::new();
     for (id, link) in robot.model.links().iter().enumerate() {
         let vertices: Vec<DVec3> = link

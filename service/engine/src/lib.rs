@@ -30,8 +30,8 @@ mod scene;
 mod solver;
 
 pub use config::{
-    CONFIG_FILE, ChainConfig, CollisionConfig, Robot, RobotConfig, RobotLoadError, RobotSearchPath,
-    SceneConfig, SphereConfig, WeightsConfig,
+    CONFIG_FILE, CapsuleOverride, ChainConfig, CollisionConfig, Robot, RobotConfig, RobotLoadError,
+    RobotSearchPath, SceneConfig, SphereConfig, WeightsConfig,
 };
 pub use glam;
 pub use groove::Groove;

@@ -1,6 +1,7 @@
 //! The robot package: `robots/<name>/cik.toml` parsed, validated against its URDF, and loaded.
 
 mod bare_urdf;
+mod capsules;
 mod error;
 mod load;
 mod schema;
@@ -10,7 +11,7 @@ mod validate;
 pub use error::RobotLoadError;
 pub use load::Robot;
 pub use schema::{
-    CONFIG_FILE, ChainConfig, CollisionConfig, RobotConfig, SceneConfig, SphereConfig,
-    WeightsConfig,
+    CONFIG_FILE, CapsuleOverride, ChainConfig, CollisionConfig, RobotConfig, SceneConfig,
+    SphereConfig, WeightsConfig,
 };
 pub use search_path::RobotSearchPath;

@@ -61,6 +61,26 @@ pub struct CollisionConfig {
     /// Radius per link name (m).
     #[serde(default)]
     pub radius_m: BTreeMap<String, f64>,
+    /// Per-link capsule overrides (`[collision.link.NAME]`), applied after the fit.
+    #[serde(default)]
+    pub link: BTreeMap<String, CapsuleOverride>,
+}
+
+/// `[collision.link.NAME]`: the link's capsule set by hand. `a-m` and `b-m` (given together)
+/// replace the link's capsules by the one segment, in the link frame; `radius-m` alone keeps
+/// the fitted segments and sets their radius.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
+#[serde(rename_all = "kebab-case", deny_unknown_fields)]
+pub struct CapsuleOverride {
+    /// One end of the segment, link frame (m).
+    #[serde(default)]
+    pub a_m: Option<[f64; 3]>,
+    /// The other end, link frame (m).
+    #[serde(default)]
+    pub b_m: Option<[f64; 3]>,
+    /// Radius (m).
+    #[serde(default)]
+    pub radius_m: Option<f64>,
 }
 
 fn default_radius_m() -> f64 {
@@ -72,6 +92,7 @@ impl Default for CollisionConfig {
         Self {
             default_radius_m: default_radius_m(),
             radius_m: BTreeMap::new(),
+            link: BTreeMap::new(),
         }
     }
 }

@@ -85,6 +85,28 @@ impl RobotConfig {
                 ));
             }
         }
+        for (link, o) in &self.collision.link {
+            let key = format!("collision.link.{link}");
+            let point_ok = |p: Option<[f64; 3]>| p.is_none_or(|p| p.iter().all(|v| v.is_finite()));
+            if o.radius_m.is_some_and(|r| !radius_ok(r)) {
+                return Err(invalid(
+                    &format!("{key}.radius-m"),
+                    "must be a positive number".into(),
+                ));
+            }
+            if !point_ok(o.a_m) || !point_ok(o.b_m) {
+                return Err(invalid(&key, "a-m and b-m must be finite".into()));
+            }
+            if o.a_m.is_some() != o.b_m.is_some() {
+                return Err(invalid(
+                    &key,
+                    "a-m and b-m are given together or not at all".into(),
+                ));
+            }
+            if o.a_m.is_none() && o.radius_m.is_none() {
+                return Err(invalid(&key, "needs a-m and b-m, radius-m, or both".into()));
+            }
+        }
         if let Some(key) = self.weights.unknown_key() {
             return Err(RobotLoadError::UnknownTerm {
                 path: path.to_path_buf(),
@@ -183,11 +205,13 @@ impl RobotConfig {
                 model.set_velocity_limit(dof, *v);
             }
         }
-        for link in self.collision.radius_m.keys() {
+        let radius_keys = self.collision.radius_m.keys().map(|l| (l, "radius-m."));
+        let link_keys = self.collision.link.keys().map(|l| (l, "link."));
+        for (link, table) in radius_keys.chain(link_keys) {
             if model.link_id(link).is_none() {
                 return Err(RobotLoadError::MissingLink {
                     path: path.to_path_buf(),
-                    key: format!("collision.radius-m.{link}"),
+                    key: format!("collision.{table}{link}"),
                     link: link.clone(),
                 });
             }

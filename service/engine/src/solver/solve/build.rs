@@ -149,12 +149,7 @@ impl<O: BoxOptimizer> Solver<O> {
         optimizer: O,
     ) -> Result<Self, SolverCreateError> {
         settings.weights = robot.config.weights.to_weights();
-        let config = &robot.config;
-        let capsules = fit_link_capsules(
-            &robot.model,
-            |link| config.link_radius_m(link),
-            |link| config.collision.radius_m.get(link).copied(),
-        );
+        let capsules = robot.link_capsules();
         Self::with_optimizer(
             robot.model.clone(),
             &robot.config.start,
