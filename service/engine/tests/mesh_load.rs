@@ -45,12 +45,21 @@ fn obj() -> String {
 }
 
 fn dae() -> String {
-    let positions: Vec<String> = TETRA.iter().flatten().map(f64::to_string).collect();
+    dae_in_unit(1.0)
+}
+
+/// The tetrahedron as COLLADA with `<unit meter="unit">`, its numbers in that unit.
+fn dae_in_unit(unit: f64) -> String {
+    let positions: Vec<String> = TETRA
+        .iter()
+        .flatten()
+        .map(|v| (v / unit).to_string())
+        .collect();
     let indices: Vec<String> = FACES.iter().flatten().map(usize::to_string).collect();
     format!(
         r##"<?xml version="1.0" encoding="utf-8"?>
 <COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
-  <asset><unit name="meter" meter="1"/><up_axis>Z_UP</up_axis></asset>
+  <asset><unit name="u" meter="{unit}"/><up_axis>Z_UP</up_axis></asset>
   <library_geometries>
     <geometry id="tet" name="tet">
       <mesh>
@@ -183,6 +192,24 @@ fn stl_obj_and_dae_of_one_tetrahedron_load_to_the_same_vertices_with_scale_and_o
                 "{file}: {e} outside its capsule"
             );
         }
+    }
+}
+
+#[test]
+fn a_collada_unit_is_applied() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    std::fs::write(dir.path().join("mm.dae"), dae_in_unit(0.001)).expect("dae");
+    let model = load_in(dir.path(), &urdf_with_mesh("mm.dae", "", "")).expect("loads");
+    let (got, _) = mesh_vertices(&model);
+    for e in TETRA.map(DVec3::from_array) {
+        let nearest = got
+            .iter()
+            .map(|g| g.distance(e))
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            nearest < 1e-6,
+            "vertex {e} missing (nearest {nearest}): {got:?}"
+        );
     }
 }
 
