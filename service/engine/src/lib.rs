@@ -50,6 +50,6 @@ pub use scene::{
     self_collision_pairs,
 };
 pub use solver::{
-    EeGoal, GoalFrame, Mode, ResetError, SettingsError, SolveError, SolveStatus, Solver,
+    EeGoal, GoalFrame, Mode, SetConfigurationError, SettingsError, SolveError, SolveStatus, Solver,
     SolverCreateError, SolverSettings,
 };

@@ -3,7 +3,7 @@
 mod common;
 
 use cik_engine::glam::{DQuat, DVec3};
-use cik_engine::{EeGoal, Mode, SolveError, Solver, SolverSettings, Termination};
+use cik_engine::{EeGoal, Mode, SolveError, Solver, SolverSettings};
 use common::{ROBOTS, robot};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -72,10 +72,12 @@ fn outputs_stay_inside_joint_and_velocity_limits_for_any_goal() {
             let status = solver.solve(&goals, &mut q).unwrap();
             check_step(&solver, &prev, &q, dt, &format!("{name} solve {k}"));
             assert!(status.objective.is_finite() && status.position_error_m.is_finite());
-            if far && status.termination == Termination::Converged {
+            // No arm here spans 3 m (tests/flags.rs checks the reach itself).
+            if far && p.length() > 3.0 {
                 assert!(
                     status.out_of_reach,
-                    "{name} solve {k}: a 10 m goal must be flagged out of reach"
+                    "{name} solve {k}: a goal {} m away must be flagged out of reach",
+                    p.length()
                 );
             }
             prev.copy_from_slice(&q);

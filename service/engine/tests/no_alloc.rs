@@ -131,7 +131,7 @@ fn a_thousand_solves_allocate_nothing_after_warm_up() {
                 solver.scene_mut().set_pose(1, at(sweep)).unwrap();
                 solver.solve(&goals, &mut out).unwrap();
                 if k == 500 {
-                    solver.reset(&start).unwrap();
+                    solver.set_configuration(&start).unwrap();
                     solver.set_mode(mode);
                 }
             }

@@ -1,4 +1,4 @@
-//! Errors of creating, resetting and running the solver. Hot-path errors are `Copy`.
+//! Errors of creating the solver, setting its configuration and running it. Hot-path errors are `Copy`.
 
 use crate::robot::DofMismatchError;
 
@@ -12,15 +12,16 @@ pub enum SolverCreateError {
     Settings(#[from] SettingsError),
     /// The starting configuration is unusable.
     #[error("invalid starting configuration: {0}")]
-    Start(#[from] ResetError),
+    Start(#[from] SetConfigurationError),
     /// The robot has no movable joint.
     #[error("the robot has no movable joint")]
     NoJoint,
 }
 
-/// Why the solver could not be reset to a configuration.
+/// Why the solver could not be moved to a configuration (`Solver::set_configuration`, or a
+/// solver's start).
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
-pub enum ResetError {
+pub enum SetConfigurationError {
     /// Wrong number of values.
     #[error(transparent)]
     Dof(#[from] DofMismatchError),

@@ -6,7 +6,7 @@ mod settings;
 mod solve;
 mod status;
 
-pub use error::{ResetError, SolveError, SolverCreateError};
+pub use error::{SetConfigurationError, SolveError, SolverCreateError};
 pub use goal::{EeGoal, GoalFrame};
 pub use settings::{Mode, SettingsError, SolverSettings};
 pub use solve::Solver;

@@ -105,8 +105,12 @@ pub struct SolverSettings {
     pub weights: Weights,
     /// Singularity floor as a fraction of the manipulability at the starting configuration.
     pub manipulability_floor_ratio: f64,
-    /// A converged solve farther than this (m) from its position goal is flagged out of reach.
-    pub out_of_reach_m: f64,
+    /// A tip farther than this (m) from its position goal is not at its goal (the blocked
+    /// flag needs it): the 1 mm a held goal is pursued to.
+    pub at_goal_m: f64,
+    /// A tip turned farther than this (rad) from its goal orientation is not at its goal,
+    /// while the orientation term weighs.
+    pub at_goal_rad: f64,
     /// CIK-A: at or below this distance (m) the orientation weight is at its minimum.
     pub adaptive_near_m: f64,
     /// CIK-A: at or above this distance (m) the orientation weight is fully restored.
@@ -141,7 +145,8 @@ impl Default for SolverSettings {
             mode: Mode::Cik,
             weights: Weights::default(),
             manipulability_floor_ratio: 0.1,
-            out_of_reach_m: 0.02,
+            at_goal_m: 1e-3,
+            at_goal_rad: 1e-2,
             adaptive_near_m: 0.05,
             adaptive_far_m: 0.3,
             adaptive_min_scale: 0.1,
@@ -196,8 +201,11 @@ impl SolverSettings {
                 "must be a non-negative number",
             );
         }
-        if !positive(self.out_of_reach_m) {
-            return bad("out_of_reach_m", "must be a positive distance");
+        if !positive(self.at_goal_m) {
+            return bad("at_goal_m", "must be a positive distance");
+        }
+        if !positive(self.at_goal_rad) {
+            return bad("at_goal_rad", "must be a positive angle");
         }
         // Distance bands (near, far) and the fraction of a weight kept at one end.
         let band = |near: f64, far: f64| near >= 0.0 && far > near && far.is_finite();

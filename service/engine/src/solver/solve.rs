@@ -6,12 +6,15 @@ use glam::{DMat3, DQuat, DVec3};
 
 mod build;
 mod cholesky;
+mod flags;
+mod hold;
+mod set_configuration;
 mod warm_start;
 
-use super::{EeGoal, GoalFrame, Mode, ResetError, SolveError, SolveStatus, SolverSettings};
+use super::{EeGoal, GoalFrame, Mode, SolveError, SolveStatus, SolverSettings};
 use crate::objective::{Objective, Term, Weights};
-use crate::optimizer::{BoxOptimizer, Budget, ProjectedLbfgs, Termination};
-use crate::robot::{DofMismatchError, Kinematics, Pose, RobotModel};
+use crate::optimizer::{BoxOptimizer, Budget, ProjectedLbfgs};
+use crate::robot::{Kinematics, Pose, RobotModel};
 use crate::scene::CollisionScene;
 
 /// The per-instant CollisionIK solver.
@@ -34,6 +37,10 @@ pub struct Solver<O = ProjectedLbfgs> {
     lower: Vec<f64>,
     upper: Vec<f64>,
     grad: Vec<f64>,
+    /// Gradient of the pose terms alone, for the blocked test.
+    grad_pose: Vec<f64>,
+    /// Each chain's reach, for the out-of-reach test.
+    reach: Vec<flags::ChainReach>,
     min_distance_m: f64,
     scene: CollisionScene,
     kin_prev: Kinematics,
@@ -99,21 +106,6 @@ impl<O: BoxOptimizer> Solver<O> {
     /// The objective (term parameters may be tuned through it).
     pub fn objective_mut(&mut self) -> &mut Objective {
         &mut self.objective
-    }
-
-    /// Moves the solver to `q` and forgets the motion history (velocity, acceleration, jerk).
-    ///
-    /// # Errors
-    /// [`ResetError`] if `q` has the wrong length, is not finite or is outside the limits.
-    pub fn reset(&mut self, q: &[f64]) -> Result<(), ResetError> {
-        check_configuration(&self.model, q)?;
-        self.q.copy_from_slice(q);
-        self.objective.history.reset(q);
-        self.optimizer.forget();
-        // The tip poses are refreshed after the next two solves, before any use.
-        self.scene_seen = None;
-        self.solves_since_reset = 0;
-        Ok(())
     }
 
     /// Sets the base weights (the mode is applied on top). Finite, non-negative weights only;
@@ -267,6 +259,8 @@ impl<O: BoxOptimizer> Solver<O> {
         // Term values and errors at the output itself (the optimizer's last call may have
         // been a rejected trial point).
         let objective_value = self.evaluate_at(out);
+        let terms = *self.objective.values();
+        let lagging = self.step_lagging(out);
         let mut position_error_m = 0.0f64;
         let mut rotation_error_rad = 0.0f64;
         // Errors to the goals as given (the objective's may be smoothed).
@@ -282,6 +276,7 @@ impl<O: BoxOptimizer> Solver<O> {
             rotation_error_rad =
                 rotation_error_rad.max(q.angle_between(DQuat::from_mat3(&r).normalize()));
         }
+        let blocked = !lagging && self.tips_blocked(out, position_error_m, rotation_error_rad);
         // Distances at the output: reported now, and the warm start of the next solve.
         self.scene.update(self.objective.kinematics());
         self.scene_seen = Some(self.scene.version());
@@ -295,11 +290,12 @@ impl<O: BoxOptimizer> Solver<O> {
             iterations: report.iterations,
             evaluations: report.evaluations + 1,
             objective: objective_value,
-            terms: *self.objective.values(),
+            terms,
             position_error_m,
             rotation_error_rad,
-            out_of_reach: report.termination == Termination::Converged
-                && position_error_m > self.settings.out_of_reach_m,
+            out_of_reach: self.goal_out_of_reach(),
+            blocked,
+            lagging,
             fell_back,
             min_distance_m,
             self_distance_m,
@@ -309,28 +305,4 @@ impl<O: BoxOptimizer> Solver<O> {
     fn evaluate_at(&mut self, q: &[f64]) -> f64 {
         self.objective.evaluate(&self.model, q, &mut self.grad)
     }
-}
-
-fn check_configuration(model: &RobotModel, q: &[f64]) -> Result<(), ResetError> {
-    if q.len() != model.dof() {
-        return Err(DofMismatchError {
-            expected: model.dof(),
-            found: q.len(),
-        }
-        .into());
-    }
-    for (i, (joint, &v)) in model.joints().iter().zip(q).enumerate() {
-        if !v.is_finite() {
-            return Err(ResetError::NotFinite { joint: i });
-        }
-        if v < joint.lower || v > joint.upper {
-            return Err(ResetError::OutsideLimits {
-                joint: i,
-                value: v,
-                lower: joint.lower,
-                upper: joint.upper,
-            });
-        }
-    }
-    Ok(())
 }

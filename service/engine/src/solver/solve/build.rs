@@ -1,13 +1,14 @@
 //! Building a `Solver`: from a model and capsules, or from a loaded robot; everything the
 //! solves use is allocated here.
 
-use super::{Solver, check_configuration};
+use super::Solver;
+use super::set_configuration::check_configuration;
 use crate::config::Robot;
 use crate::objective::{Objective, Singularity};
 use crate::optimizer::{BoxOptimizer, ProjectedLbfgs};
 use crate::robot::{Kinematics, Pose, RobotModel};
 use crate::scene::{CollisionScene, LinkCapsule, fit_link_capsules, self_collision_pairs};
-use crate::solver::{ResetError, SolverCreateError, SolverSettings};
+use crate::solver::{SetConfigurationError, SolverCreateError, SolverSettings};
 
 impl Solver<ProjectedLbfgs> {
     /// A solver for `model` starting at configuration `start`.
@@ -69,7 +70,8 @@ impl<O: BoxOptimizer> Solver<O> {
         }
         check_configuration(&model, start)?;
         let mut kin = Kinematics::new(&model);
-        kin.update(&model, start).map_err(ResetError::from)?;
+        kin.update(&model, start)
+            .map_err(SetConfigurationError::from)?;
         let start_poses: Vec<Pose> = model
             .chains()
             .iter()
@@ -111,6 +113,7 @@ impl<O: BoxOptimizer> Solver<O> {
             settings.scene.max_active * capsules.len(),
         );
         let scene = CollisionScene::new(capsules, settings.scene);
+        let reach = super::flags::chain_reaches(&model, &kin);
         Ok(Self {
             model,
             objective,
@@ -120,6 +123,8 @@ impl<O: BoxOptimizer> Solver<O> {
             lower: vec![0.0; n],
             upper: vec![0.0; n],
             grad: vec![0.0; n],
+            grad_pose: vec![0.0; n],
+            reach,
             min_distance_m: f64::INFINITY,
             scene,
             kin_prev: kin,
