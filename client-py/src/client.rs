@@ -126,6 +126,15 @@ impl Client {
         client.set_goals(&t, options).map_err(py_err)
     }
 
+    /// Tells the service the robot's measured configuration ``q`` (one value per joint, in
+    /// the order of ``RobotInfo.joint_names``): the solver continues from it with its motion
+    /// history forgotten and holds it until the next goal. Raises ConfigurationError (wrong
+    /// length, not finite, outside a joint's limits; nothing is sent). Returns the sample's
+    /// sequence number; the answering solution has ``resynced`` set.
+    fn set_configuration(&mut self, q: Vec<f64>) -> PyResult<u64> {
+        self.get()?.set_configuration(&q).map_err(py_err)
+    }
+
     /// Waits up to ``timeout`` seconds for the solution answering goal ``seq``.
     #[pyo3(signature = (seq, timeout = 1.0))]
     fn wait_for_goal(&mut self, py: Python<'_>, seq: u64, timeout: f64) -> PyResult<Solution> {

@@ -2,8 +2,8 @@
 //! every Rust error of the client onto them.
 
 use cik_client::{
-    ConnectError as RConnect, GoalError as RGoal, ObstacleError as RObstacle,
-    ServiceStartError as RStart, TermNameError, WaitError as RWait,
+    ConfigurationError as RConfiguration, ConnectError as RConnect, GoalError as RGoal,
+    ObstacleError as RObstacle, ServiceStartError as RStart, TermNameError, WaitError as RWait,
 };
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
@@ -29,6 +29,8 @@ exceptions! {
     SchemaMismatchError(ConnectError): "The service speaks another schema version.";
     GoalError(CikError):
         "A goal was malformed (wrong chain count, not finite, zero quaternion, bad weight).";
+    ConfigurationError(CikError):
+        "A configuration was refused before sending: wrong length, not finite, or outside a joint's limits.";
     ObstacleError(CikError): "An obstacle command was malformed or named an unknown obstacle.";
     WaitTimeoutError(CikError): "No solution arrived within the timeout.";
     DisconnectedError(CikError): "The service went away (the client reconnects on the next call).";
@@ -69,6 +71,16 @@ impl ToPyErr for RConnect {
 impl ToPyErr for RGoal {
     fn to_py_err(&self) -> PyErr {
         gone_or(matches!(self, Self::Disconnected), self, GoalError::new_err)
+    }
+}
+
+impl ToPyErr for RConfiguration {
+    fn to_py_err(&self) -> PyErr {
+        gone_or(
+            matches!(self, Self::Disconnected),
+            self,
+            ConfigurationError::new_err,
+        )
     }
 }
 

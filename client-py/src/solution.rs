@@ -48,9 +48,21 @@ pub(crate) struct Solution {
     /// No new goal arrived since the previous solution.
     #[pyo3(get)]
     stale_goal: bool,
-    /// The goal is out of reach (best effort).
+    /// The goal lies beyond the arm's reach (best effort).
     #[pyo3(get)]
     out_of_reach: bool,
+    /// The first solution from a configuration set with ``Client.set_configuration``.
+    #[pyo3(get)]
+    resynced: bool,
+    /// A collision term holds the tip back from its goal.
+    #[pyo3(get)]
+    blocked: bool,
+    /// The velocity bound cut the step: the arm is behind its goal.
+    #[pyo3(get)]
+    lagging: bool,
+    /// Held, not solved: no goal since the start or the last configuration set.
+    #[pyo3(get)]
+    held: bool,
 }
 
 impl Solution {
@@ -71,6 +83,10 @@ impl Solution {
             near_collision: has(SolutionFlags::NEAR_COLLISION),
             stale_goal: has(SolutionFlags::STALE_GOAL),
             out_of_reach: has(SolutionFlags::OUT_OF_REACH),
+            resynced: has(SolutionFlags::RESYNCED),
+            blocked: has(SolutionFlags::BLOCKED),
+            lagging: has(SolutionFlags::LAGGING),
+            held: has(SolutionFlags::HELD),
         }
     }
 }

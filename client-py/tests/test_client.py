@@ -139,3 +139,31 @@ def test_context_manager_closes_the_client(service: ServiceProcess) -> None:
     assert not c.is_open
     with pytest.raises(collisionik.DisconnectedError):
         c.set_goal([0.0, 0.0, 0.0], relative=True)
+
+
+def test_set_configuration_resyncs_and_bad_vectors_are_refused_by_type(
+    service: ServiceProcess,
+) -> None:
+    with collisionik.Client(service.instance) as c:
+        info = c.robot_info()
+        synced = [2.5, -0.8, -1.6, -1.2, -1.57, -1.0]
+        with pytest.raises(collisionik.ConfigurationError, match="6 joints"):
+            c.set_configuration(synced[:5])
+        with pytest.raises(collisionik.ConfigurationError, match="not finite"):
+            c.set_configuration([math.nan] + synced[1:])
+        with pytest.raises(collisionik.ConfigurationError, match=info.joint_names[1]):
+            c.set_configuration([synced[0], float(info.upper[1]) + 0.5] + synced[2:])
+        # While a goal 30 cm away is pursued: the answer starts from the synced q and says so.
+        seq = c.set_goal([0.0, 0.3, 0.0], relative=True)
+        c.wait_for_goal(seq, timeout=2.0)
+        seq = c.set_configuration(synced)
+        sol = c.wait_for_goal(seq, timeout=2.0)
+        check(info, sol)
+        assert sol.resynced and sol.held, sol
+        assert np.max(np.abs(sol.q - synced)) <= 1e-9, sol.q
+        # The next goal moves on from it by one velocity-bounded step (dt at most 0.1 s).
+        seq = c.set_goal([0.0, 0.0, 0.05], relative=True)
+        nxt = c.wait_for_goal(seq, timeout=2.0)
+        check(info, nxt)
+        assert np.all(np.abs(nxt.q - synced) <= info.velocity * 0.1 + 1e-9), nxt.q
+        assert not nxt.resynced

@@ -63,6 +63,40 @@ pub enum GoalError {
     Disconnected,
 }
 
+/// Why [`Client::set_configuration`](crate::Client::set_configuration) sent nothing.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ConfigurationError {
+    /// Not one value per joint.
+    #[error("the robot has {expected} joints, the configuration has {found} values")]
+    Length {
+        /// Joints of the robot.
+        expected: usize,
+        /// Values given.
+        found: usize,
+    },
+    /// A value is NaN or infinite.
+    #[error("joint {joint}: the value is not finite")]
+    NotFinite {
+        /// The joint's name.
+        joint: String,
+    },
+    /// A value is outside its joint's limits.
+    #[error("joint {joint} is {value}, outside its limits [{lower}, {upper}]")]
+    OutsideLimits {
+        /// The joint's name.
+        joint: String,
+        /// The value given.
+        value: f64,
+        /// Lower limit (rad or m).
+        lower: f64,
+        /// Upper limit (rad or m).
+        upper: f64,
+    },
+    /// The service went away; the client reconnects on the next call.
+    #[error("the service is gone")]
+    Disconnected,
+}
+
 /// Why an obstacle command could not be sent.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ObstacleError {

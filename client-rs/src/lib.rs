@@ -17,6 +17,7 @@
 
 mod child_output;
 mod client;
+mod configuration;
 mod connection;
 mod error;
 mod goal;
@@ -29,14 +30,14 @@ mod shape_cache;
 
 pub use cik_rt::{Pacer, PacerError, Tick, monotonic_ns};
 pub use cik_schemas::{
-    GoalFrame, MAX_CHAINS, MAX_OBSTACLE_POSES, MAX_TERMS, ModeMsg, PoseMsg, SCHEMA_VERSION,
-    ServiceKind, ServiceName, ServiceNameError, Solution, SolutionFlags, Status,
+    GoalFrame, GoalKind, MAX_CHAINS, MAX_OBSTACLE_POSES, MAX_TERMS, ModeMsg, PoseMsg,
+    SCHEMA_VERSION, ServiceKind, ServiceName, ServiceNameError, Solution, SolutionFlags, Status,
 };
 pub use client::Client;
 pub use connection::SHAPE_SEND_TIMEOUT;
 pub use error::{
-    ConnectError, GoalError, ObstacleError, ServiceStartError, ServiceStopError, TermNameError,
-    WaitError,
+    ConfigurationError, ConnectError, GoalError, ObstacleError, ServiceStartError,
+    ServiceStopError, TermNameError, WaitError,
 };
 pub use goal::{ChainTarget, GoalBuildError, GoalBuilder, GoalOptions};
 pub use robot::RobotDescription;

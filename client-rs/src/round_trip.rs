@@ -33,10 +33,7 @@ impl Client {
         for (i, t) in targets.iter().enumerate() {
             b = b.chain_pose(i, t.position_m, t.quaternion_xyzw, t.frame)?;
         }
-        let seq = self.next_seq;
-        let sent_ns = monotonic_ns();
-        let mut goal = b.build(seq, sent_ns);
-        goal.client_id = self.client_id();
+        let mut goal = b.build(0, 0);
         goal.mode = options.mode as u32;
         if let Some(w) = options.weights {
             if let Some(index) = w.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
@@ -45,31 +42,40 @@ impl Client {
             goal.weights = w;
             goal.has_weights = 1;
         }
+        self.send_numbered(goal).ok_or(GoalError::Disconnected)
+    }
+
+    /// Numbers, stamps and sends a goal sample (a pose goal or a configuration); its sequence
+    /// number, or `None` if the service is gone.
+    pub(crate) fn send_numbered(&mut self, mut goal: Goal) -> Option<u64> {
+        let seq = self.next_seq;
+        let sent_ns = monotonic_ns();
+        goal.seq = seq;
+        goal.stamp_ns = sent_ns;
+        goal.client_id = self.client_id();
         // A restart shows on the version topic (a receive, nanoseconds): reconnect before
         // sending. Whether the process still lives costs a system call: ask once the goal is
         // on its way, so that it is off the goal's critical path.
         if self.connection.restarted() && !self.reconnect() {
-            return Err(GoalError::Disconnected);
+            return None;
         }
-        self.publish_goal(goal)?;
-        if !self.connection.process_alive() {
-            if !self.reconnect() {
-                return Err(GoalError::Disconnected);
-            }
-            self.publish_goal(goal)?;
+        if !self.publish_goal(goal) {
+            return None;
+        }
+        // A dead service: reconnect and send again.
+        let delivered =
+            self.connection.process_alive() || (self.reconnect() && self.publish_goal(goal));
+        if !delivered {
+            return None;
         }
         self.sent_ns[(seq % SENT_RING as u64) as usize] = (seq, sent_ns);
         self.next_seq += 1;
-        Ok(seq)
+        Some(seq)
     }
 
-    fn publish_goal(&self, goal: Goal) -> Result<(), GoalError> {
+    fn publish_goal(&self, goal: Goal) -> bool {
         let ports = &self.connection.ports;
-        if publish_and_wake(&ports.goal, &ports.wake, goal, wake::GOAL) {
-            Ok(())
-        } else {
-            Err(GoalError::Disconnected)
-        }
+        publish_and_wake(&ports.goal, &ports.wake, goal, wake::GOAL)
     }
 
     /// Sends the goal of a single-chain robot; returns its sequence number.

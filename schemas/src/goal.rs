@@ -1,9 +1,10 @@
 //! The goal message (client -> service): one end-effector pose per chain, optional mode and
-//! weights. Latest value wins.
+//! weights, or the robot's measured configuration. Latest pose goal wins; a configuration is
+//! never dropped by the goals that follow it.
 
 use iceoryx2::prelude::*;
 
-use crate::capacity::{MAX_CHAINS, MAX_TERMS};
+use crate::capacity::{MAX_CHAINS, MAX_DOF, MAX_TERMS};
 use crate::pose::PoseMsg;
 
 /// Frame a chain goal is expressed in (`ChainGoal::frame` on the wire).
@@ -25,6 +26,31 @@ impl GoalFrame {
         match v {
             0 => Some(Self::Base),
             1 => Some(Self::RelativeToStart),
+            _ => None,
+        }
+    }
+}
+
+/// What a goal sample carries (`Goal::kind` on the wire).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[repr(u32)]
+pub enum GoalKind {
+    /// Tip poses (`chains`), optional mode and weights.
+    #[default]
+    Pose = 0,
+    /// The robot's measured configuration (`q[..dof]`): the solver continues from it with
+    /// its motion history forgotten and holds it until the next pose goal; `chains`, `mode`
+    /// and `weights` are not read.
+    Configuration = 1,
+}
+
+impl GoalKind {
+    /// Reads the wire value; `None` for an unknown kind.
+    #[must_use]
+    pub const fn from_wire(v: u32) -> Option<Self> {
+        match v {
+            0 => Some(Self::Pose),
+            1 => Some(Self::Configuration),
             _ => None,
         }
     }
@@ -117,9 +143,9 @@ pub struct ChainGoal {
     pub reserved: u32,
 }
 
-/// A goal for every chain, sampled at one instant.
+/// A goal for every chain, or the robot's measured configuration, sampled at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("cik.Goal.v3")]
+#[type_name("cik.Goal.v4")]
 #[repr(C)]
 pub struct Goal {
     /// Sequence number chosen by the client, increasing; the solution answering it repeats it.
@@ -135,8 +161,8 @@ pub struct Goal {
     pub mode: u32,
     /// Non-zero: `weights` replaces the service's weights from this goal on.
     pub has_weights: u32,
-    /// Padding, always zero.
-    pub reserved: u32,
+    /// What this sample carries, a [`GoalKind`] as `u32`.
+    pub kind: u32,
     /// Weight per objective term, in the order of the service's
     /// [`RobotInfo::term_names`](crate::RobotInfo::term_names); read only when `has_weights`
     /// is set, and then only the first [`RobotInfo::term_count`](crate::RobotInfo::term_count)
@@ -144,6 +170,13 @@ pub struct Goal {
     pub weights: [f64; MAX_TERMS],
     /// Per-chain goals; only the first `chain_count` are read.
     pub chains: [ChainGoal; MAX_CHAINS],
+    /// [`GoalKind::Configuration`]: valid entries of `q`; must equal the robot's dof.
+    pub dof: u32,
+    /// Padding, always zero.
+    pub reserved: u32,
+    /// [`GoalKind::Configuration`]: joint positions (rad or m) in the robot's joint order;
+    /// only the first `dof` are read.
+    pub q: [f64; MAX_DOF],
 }
 
 impl Goal {
@@ -153,10 +186,16 @@ impl Goal {
         let n = (self.chain_count as usize).min(MAX_CHAINS);
         &self.chains[..n]
     }
+
+    /// The configuration entries; a `dof` beyond capacity is clamped, never trusted.
+    #[must_use]
+    pub fn q(&self) -> &[f64] {
+        &self.q[..(self.dof as usize).min(MAX_DOF)]
+    }
 }
 
 const _: () = assert!(size_of::<ChainGoal>() == 64);
-const _: () = assert!(size_of::<Goal>() == 40 + 8 * MAX_TERMS + 64 * MAX_CHAINS);
+const _: () = assert!(size_of::<Goal>() == 40 + 8 * MAX_TERMS + 64 * MAX_CHAINS + 8 + 8 * MAX_DOF);
 const _: () = assert!(align_of::<Goal>() == 8);
 
 #[cfg(test)]
@@ -175,6 +214,13 @@ mod tests {
             ..Goal::default()
         };
         assert_eq!(goal.chains().len(), 1);
+        let goal = Goal {
+            dof: u32::MAX,
+            ..Goal::default()
+        };
+        assert_eq!(goal.q().len(), MAX_DOF);
+        assert_eq!(GoalKind::from_wire(1), Some(GoalKind::Configuration));
+        assert_eq!(GoalKind::from_wire(2), None);
         assert_eq!(ModeMsg::from_wire(9), None);
         assert_eq!(GoalFrame::from_wire(1), Some(GoalFrame::RelativeToStart));
     }
@@ -197,6 +243,6 @@ mod tests {
         // SAFETY: `type_name` is unsafe only for implementors, who promise a unique name;
         // calling it has no precondition.
         let name = unsafe { <Goal as ZeroCopySend>::type_name() };
-        assert_eq!(name, "cik.Goal.v3");
+        assert_eq!(name, "cik.Goal.v4");
     }
 }

@@ -22,7 +22,7 @@ pub use capacity::{
     HISTOGRAM_BUCKETS, MAX_CHAINS, MAX_CLOUD_POINTS, MAX_COORDINATE_M, MAX_DOF, MAX_OBSTACLE_POSES,
     MAX_TERMS, NAME_LEN, SCHEMA_VERSION,
 };
-pub use goal::{ChainGoal, Goal, GoalFrame, ModeMsg, ModeNameError};
+pub use goal::{ChainGoal, Goal, GoalFrame, GoalKind, ModeMsg, ModeNameError};
 pub use name::NameMsg;
 pub use obstacle::{ObstaclePose, ObstacleTransforms, PointMsg, ShapeCommand, ShapeKind, ShapeOp};
 pub use pose::{PoseError, PoseMsg};

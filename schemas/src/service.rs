@@ -41,7 +41,8 @@ service_kinds! {
     ObstacleShapes => "obstacle-shapes",
     /// Robot description and loop statistics, service -> clients.
     Status => "status",
-    /// Event: a client published a goal or obstacle transforms for the solver.
+    /// Event: a client published a goal or obstacle transforms for the solver, or the shape
+    /// worker finished a shape.
     Wake => "wake",
     /// Event: the service published a solution.
     SolutionReady => "solution-ready",
@@ -55,6 +56,8 @@ pub mod wake {
     pub const GOAL: usize = 1;
     /// Obstacle transforms were published.
     pub const TRANSFORMS: usize = 2;
+    /// The service's shape worker finished a shape command (sent by the service itself).
+    pub const SHAPES: usize = 3;
 }
 
 /// An instance name is empty, too long, or has characters other than `[A-Za-z0-9_-]`.

@@ -6,7 +6,7 @@ use crate::capacity::MAX_DOF;
 
 /// Status bits of a solution.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, ZeroCopySend)]
-#[type_name("cik.SolutionFlags.v1")]
+#[type_name("cik.SolutionFlags.v2")]
 #[repr(C)]
 pub struct SolutionFlags(pub u32);
 
@@ -25,10 +25,27 @@ impl SolutionFlags {
     /// No new goal arrived since the last solution: the held goal answered again (a
     /// fixed-rate tick, a pursuit step toward it, or a change of the scene).
     pub const STALE_GOAL: u32 = 1 << 5;
-    /// The goal is out of reach: best effort.
+    /// A chain's position goal lies beyond the chain's reach (the sum of its joint-to-joint
+    /// offsets from its first moving joint, plus prismatic travel): no configuration reaches
+    /// it, the solution is the best effort. Nothing else sets it.
     pub const OUT_OF_REACH: u32 = 1 << 6;
     /// The optimizer failed numerically and the previous configuration was kept.
     pub const FELL_BACK: u32 = 1 << 7;
+    /// This solution is the first from a configuration set by the client
+    /// ([`GoalKind::Configuration`](crate::GoalKind::Configuration)): its `q` is that
+    /// configuration or one velocity-bounded step from it, the motion history forgotten.
+    pub const RESYNCED: u32 = 1 << 8;
+    /// A collision term (self or environment) holds a tip back: the tip is more than 1 mm
+    /// (or 0.01 rad, with the orientation term on) from its goal, the step was not lagging,
+    /// and moving toward the goal raises the collision terms at least half as fast as it
+    /// lowers the pose terms.
+    pub const BLOCKED: u32 = 1 << 9;
+    /// The velocity bound cut the step: a joint moved its whole `v_max * dt` and the
+    /// objective would have taken it farther.
+    pub const LAGGING: u32 = 1 << 10;
+    /// The configuration was held, not solved: no pose goal since the start or the last
+    /// configuration set, and no obstacle within the environment term's reach.
+    pub const HELD: u32 = 1 << 11;
 
     /// Whether every bit of `mask` is set.
     #[must_use]
@@ -39,7 +56,7 @@ impl SolutionFlags {
 
 /// Joint positions answering one goal.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
-#[type_name("cik.Solution.v2")]
+#[type_name("cik.Solution.v3")]
 #[repr(C)]
 pub struct Solution {
     /// Sequence number of the goal this answers (0 before any goal).

@@ -209,6 +209,24 @@ pub fn topic(instance: &str, kind: cik_schemas::ServiceKind) -> iceoryx2::prelud
         .expect("a valid service name")
 }
 
+/// A publisher of raw goal samples on the instance's goal topic (past the client's checks).
+///
+/// # Panics
+/// If the goal service is not there or has no room for another publisher.
+#[must_use]
+pub fn goal_publisher(
+    node: &iceoryx2::prelude::Node<iceoryx2::prelude::ipc::Service>,
+    instance: &str,
+) -> iceoryx2::port::publisher::Publisher<iceoryx2::prelude::ipc::Service, cik_schemas::Goal, ()> {
+    node.service_builder(&topic(instance, cik_schemas::ServiceKind::Goal))
+        .publish_subscribe::<cik_schemas::Goal>()
+        .open()
+        .expect("the goal service")
+        .publisher_builder()
+        .create()
+        .expect("a goal publisher")
+}
+
 /// A notifier on the service's wake event.
 ///
 /// # Panics
@@ -247,6 +265,15 @@ pub fn event_notifier(
 /// On any violation.
 pub fn check(client: &cik_client::Client, s: &Solution) {
     check_solution(client.robot_info(), None, s, 0.0);
+}
+
+/// Largest difference between two configurations, joint by joint (rad or m).
+#[must_use]
+pub fn max_joint_difference(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 /// The identity quaternion, `[x, y, z, w]`.

@@ -8,8 +8,8 @@ use std::time::{Duration, Instant};
 use cik_client::{ChainTarget, Client, SolutionFlags};
 use cik_schemas::{ChainGoal, Goal, ObstaclePose, ObstacleTransforms, PoseMsg, ServiceKind, wake};
 use cik_tests::{
-    IDENTITY, check, check_solution, raw_node, start_service, topic, wait_stats, wake_notifier,
-    with_timeout,
+    IDENTITY, check, check_solution, goal_publisher, raw_node, start_service, topic, wait_stats,
+    wake_notifier, with_timeout,
 };
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
@@ -23,14 +23,7 @@ struct Raw {
 
 fn raw(instance: &str) -> Raw {
     let node = raw_node();
-    let goal = node
-        .service_builder(&topic(instance, ServiceKind::Goal))
-        .publish_subscribe::<Goal>()
-        .open()
-        .unwrap()
-        .publisher_builder()
-        .create()
-        .unwrap();
+    let goal = goal_publisher(&node, instance);
     let transforms = node
         .service_builder(&topic(instance, ServiceKind::ObstacleTransforms))
         .publish_subscribe::<ObstacleTransforms>()

@@ -1,14 +1,17 @@
 //! A held goal is pursued and a moving obstacle avoided in every mode of the real service: a
 //! goal sent once is reached, a sphere swept through the forearm by poses alone (no new goal)
-//! is avoided, a goal the scene blocks is approached and then left (the loop settles), and
-//! with nothing to pursue the event loop publishes nothing.
+//! is avoided (the distances checked again with the engine's own kinematics and capsules at
+//! every published configuration), a goal the scene blocks is approached and then left (the
+//! loop settles), and with nothing to pursue the event loop publishes nothing.
 
 use std::time::{Duration, Instant};
 
 use cik_client::{ChainTarget, Client, Solution, SolutionFlags};
+use cik_engine::glam::DVec3;
+use cik_engine::{Kinematics, Robot, Solver, SolverSettings, closest_on_segment};
 use cik_tests::{
-    IDENTITY, at, check, check_solution, poll_until, start_service, wait_stats, wait_status,
-    with_timeout,
+    IDENTITY, at, check, check_solution, poll_until, robots_dir, start_service, wait_stats,
+    wait_status, with_timeout,
 };
 
 /// The three ways the service waits for work, as command-line arguments.
@@ -21,6 +24,40 @@ const DT_MAX_S: f64 = 0.1;
 
 /// Longest the arm may take to reach a goal 5 cm away: far above the ~0.1 s it needs.
 const REACH_TIMEOUT: Duration = Duration::from_secs(10);
+
+/// The UR5's link capsules as the engine builds them, with its forward kinematics: an
+/// independent check of the distances the service reports.
+struct Capsules {
+    solver: Solver,
+    kin: Kinematics,
+}
+
+impl Capsules {
+    fn ur5() -> Self {
+        let robot = Robot::from_dir(&robots_dir().join("ur5")).expect("robots/ur5 loads");
+        let solver = Solver::for_robot(&robot, SolverSettings::default()).expect("a solver");
+        let kin = Kinematics::new(solver.model());
+        Self { solver, kin }
+    }
+
+    /// Smallest distance (m) from a sphere at `centre` of `radius_m` to a link capsule at
+    /// configuration `q`; negative means overlap.
+    fn sphere_distance_m(&mut self, q: &[f64], centre: [f64; 3], radius_m: f64) -> f64 {
+        let model = self.solver.model();
+        self.kin.update(model, q).expect("one value per joint");
+        let p = DVec3::from_array(centre);
+        self.solver
+            .scene()
+            .capsules()
+            .iter()
+            .map(|c| {
+                let (a, b) = c.world_segment(self.kin.link_pose(c.link));
+                let (_, nearest) = closest_on_segment(a, b, p);
+                (p - nearest).length() - c.radius_m - radius_m
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+}
 
 /// Polls the newest solution until `done` holds of it.
 ///
@@ -96,6 +133,23 @@ fn event_mode_reaches_a_goal_sent_once_and_then_sleeps() {
 }
 
 #[test]
+fn fixed_rate_reaches_a_goal_sent_once() {
+    with_timeout(Duration::from_secs(60), || {
+        let service = start_service("reach-rate", FIXED_RATE);
+        let mut c = service.connect().unwrap();
+        let seq = c
+            .set_goal(ChainTarget::relative([0.05, 0.0, 0.0], IDENTITY))
+            .unwrap();
+        c.wait_for_goal(seq, Duration::from_secs(2)).unwrap();
+        let reached = poll_solution(&mut c, REACH_TIMEOUT, |s| s.position_error_m < 1e-3);
+        check(&c, &reached);
+        assert_eq!(reached.goal_seq, seq, "answers the one goal sent");
+        let stats = wait_stats(&mut c, Duration::from_secs(3), |s| s.goals_received == 1);
+        assert_eq!(stats.goals_answered, 1);
+    });
+}
+
+#[test]
 fn busy_poll_reaches_a_goal_sent_once_and_then_stops_publishing() {
     reaches_a_goal_sent_once("reach-busy", BUSY_POLL);
 }
@@ -118,6 +172,8 @@ fn avoids_a_sphere_swept_through_the_held_arm(tag: &'static str, args: &'static 
         let mut prev = Some(c.wait_for_goal(seq, Duration::from_secs(2)).unwrap());
         let mut closest = f64::INFINITY;
         let mut moved = 0.0f64;
+        let mut capsules = Capsules::ur5();
+        let mut last_y = from[1];
         // Into the arm and through where the forearm was, 0.5 mm per solution and about 1 ms:
         // a step per solution, not per unit of time, so that a stall of either process
         // cannot make the sphere jump into the arm.
@@ -135,6 +191,16 @@ fn avoids_a_sphere_swept_through_the_held_arm(tag: &'static str, args: &'static 
                 "penetration of {} m",
                 s.min_distance_m
             );
+            // Checked again with the engine's capsules, against the sphere where it is now
+            // and where it was one move ago (the solution may predate the move's arrival).
+            let now = capsules.sphere_distance_m(s.q(), [target[0], y, target[2]], 0.06);
+            let before = capsules.sphere_distance_m(s.q(), [target[0], last_y, target[2]], 0.06);
+            assert!(
+                now.max(before) >= 0.0,
+                "the engine's capsules overlap the sphere by {} m",
+                -now.max(before)
+            );
+            last_y = y;
             closest = closest.min(s.min_distance_m);
             for (q, q0) in s.q().iter().zip(&robot.start) {
                 moved = moved.max((q - q0).abs());

@@ -23,6 +23,7 @@ __all__ = [
     "ServiceAbsentError",
     "SchemaMismatchError",
     "GoalError",
+    "ConfigurationError",
     "ObstacleError",
     "WaitTimeoutError",
     "DisconnectedError",
@@ -61,6 +62,9 @@ class SchemaMismatchError(ConnectError):
 
 class GoalError(CikError):
     """A goal was malformed."""
+
+class ConfigurationError(CikError):
+    """A configuration was refused before sending: wrong length, not finite, or outside a joint's limits."""
 
 class ObstacleError(CikError):
     """An obstacle command was malformed or named an unknown obstacle."""
@@ -157,7 +161,19 @@ class Solution:
         """No new goal arrived since the previous solution."""
     @property
     def out_of_reach(self) -> bool:
-        """The goal is out of reach (best effort)."""
+        """The goal lies beyond the arm's reach (best effort)."""
+    @property
+    def resynced(self) -> bool:
+        """The first solution from a configuration set with ``Client.set_configuration``."""
+    @property
+    def blocked(self) -> bool:
+        """A collision term holds the tip back from its goal."""
+    @property
+    def lagging(self) -> bool:
+        """The velocity bound cut the step: the arm is behind its goal."""
+    @property
+    def held(self) -> bool:
+        """Held, not solved: no goal since the start or the last configuration set."""
 
 @final
 class RobotInfo:
@@ -236,6 +252,11 @@ class Client:
         weights: Optional[_Weights] = None,
     ) -> int:
         """Sends one goal per chain; returns the sequence number."""
+    def set_configuration(self, q: Sequence[float]) -> int:
+        """Tells the service the robot's measured configuration (one value per joint): the
+        solver continues from it, its motion history forgotten, and holds it until the next
+        goal. Raises ConfigurationError before sending a bad one; returns the sequence number
+        (the answering solution has ``resynced`` set)."""
     def wait_for_goal(self, seq: int, timeout: float = 1.0) -> Solution:
         """Waits for the solution answering goal ``seq``."""
     def wait_solution(self, timeout: float = 1.0) -> Solution:

@@ -6,8 +6,8 @@ use cik_engine::{
     EeGoal, GoalFrame, Kinematics, Mode, Obstacle, ObstacleShape, Pose, Robot, Term, Weights,
 };
 use cik_schemas::{
-    ChainInfo, Goal, GoalFrame as WireFrame, MAX_CHAINS, MAX_COORDINATE_M, MAX_DOF, MAX_TERMS,
-    ModeMsg, NameMsg, PoseMsg, RobotInfo, ShapeCommand, ShapeKind,
+    ChainInfo, Goal, GoalFrame as WireFrame, GoalKind, MAX_CHAINS, MAX_COORDINATE_M, MAX_DOF,
+    MAX_TERMS, ModeMsg, NameMsg, PoseMsg, RobotInfo, ShapeCommand, ShapeKind,
 };
 
 // The wire has room for a weight per engine term, and bounds positions as the engine does.
@@ -17,6 +17,8 @@ const _: () = assert!(MAX_COORDINATE_M == cik_engine::MAX_COORDINATE_M);
 /// Why a goal sample was rejected.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum GoalReject {
+    /// `kind` is not a pose goal.
+    Kind,
     /// `chain_count` differs from the robot's.
     ChainCount,
     /// A frame value is unknown.
@@ -42,6 +44,9 @@ pub struct GoalRequest {
 /// Reads `goal` into `out` (one entry per robot chain). On error `out` may be partly written;
 /// the caller keeps its previous goals in a separate buffer.
 pub fn read_goal(goal: &Goal, out: &mut [EeGoal]) -> Result<GoalRequest, GoalReject> {
+    if GoalKind::from_wire(goal.kind) != Some(GoalKind::Pose) {
+        return Err(GoalReject::Kind);
+    }
     if goal.chain_count as usize != out.len() || out.len() > MAX_CHAINS {
         return Err(GoalReject::ChainCount);
     }
@@ -265,5 +270,8 @@ mod tests {
         g.has_weights = 1;
         g.weights[0] = -1.0;
         assert_eq!(read_goal(&g, &mut out).unwrap_err(), GoalReject::Weights);
+        let mut g = goal([0.0; 3], [0.0, 0.0, 0.0, 1.0]);
+        g.kind = 9;
+        assert_eq!(read_goal(&g, &mut out).unwrap_err(), GoalReject::Kind);
     }
 }

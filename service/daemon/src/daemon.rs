@@ -9,7 +9,7 @@ use std::time::Duration;
 use cik_engine::{EeGoal, Obstacle, Robot, Solver, Termination};
 use cik_rt::monotonic_ns;
 use cik_schemas::{
-    Goal, MAX_DOF, SCHEMA_VERSION, SchemaVersionMsg, Solution, SolutionFlags, Status,
+    Goal, GoalKind, MAX_DOF, SCHEMA_VERSION, SchemaVersionMsg, Solution, SolutionFlags, Status,
 };
 use iceoryx2::identifiers::UniquePublisherId;
 use iceoryx2::port::update_connections::UpdateConnections;
@@ -34,25 +34,28 @@ pub struct Daemon {
     ports: SolverPorts,
     results: Receiver<ShapeResult>,
     garbage: SyncSender<Obstacle>,
-    goals: Vec<EeGoal>,
+    pub(crate) goals: Vec<EeGoal>,
     scratch: Vec<EeGoal>,
-    q: Vec<f64>,
-    answered_seq: u64,
-    answered_client: u64,
-    goal_read_ns: u64,
-    last_solve_ns: u64,
+    pub(crate) q: Vec<f64>,
+    pub(crate) answered_seq: u64,
+    pub(crate) answered_client: u64,
+    pub(crate) goal_read_ns: u64,
+    pub(crate) last_solve_ns: u64,
     /// Last goal sequence number seen per publisher, to count samples lost in the buffer.
     last_seq: [Option<(UniquePublisherId, u64)>; MAX_CLIENTS],
     pub stats: Stats,
     status: Status,
-    cycle: u64,
+    pub(crate) cycle: u64,
     /// Fixed time step (s), or `None` to use the time since the last solve (event mode).
     fixed_dt_s: Option<f64>,
     /// The configuration before the last solve, to tell whether that solve settled.
-    q_prev: Vec<f64>,
+    pub(crate) q_prev: Vec<f64>,
     /// The last solve has not settled: solve again with the held goal when the pursuit
     /// period has passed since it.
-    pursuing: bool,
+    pub(crate) pursuing: bool,
+    /// No pose goal since the start or the last configuration set: the held goals are the
+    /// tip poses there, and the arm is published unmoved while no obstacle is near.
+    pub(crate) holding: bool,
     /// Shortest time between two solves that pursue the held goal (ns).
     pursuit_period_ns: u64,
     /// When the next pursuit step is due (ns of `CLOCK_MONOTONIC`, read while `pursuing`):
@@ -103,7 +106,8 @@ impl Daemon {
         let mut stats = Stats::default();
         stats.wire.realtime = u32::from(realtime);
         stats.wire.period_ns = period.map_or(0, |p| p.as_nanos() as u64);
-        let daemon = Self {
+        let mut daemon = Self {
+            holding: true,
             q: solver.current().to_vec(),
             q_prev: solver.current().to_vec(),
             pursuing: false,
@@ -126,6 +130,7 @@ impl Daemon {
             cycle: 0,
             fixed_dt_s: period.map(|p| p.as_secs_f64()),
         };
+        daemon.hold();
         daemon.ports.version.send_copy(SchemaVersionMsg {
             version: SCHEMA_VERSION,
             pid: std::process::id(),
@@ -216,8 +221,13 @@ impl Daemon {
         }
     }
 
-    /// Takes the newest goal sample, if any, counting the ones it supersedes.
-    fn latest_goal(&mut self) -> Option<Goal> {
+    /// Takes the goal samples waiting, in the order they were sent: the newest configuration
+    /// (`GoalKind::Configuration`), if any, and the newest pose goal sent after it, if any.
+    /// A configuration supersedes the pose goals before it (the arm holds the measured state
+    /// until the next goal) and the configurations before it; pose goals after it are
+    /// applied after it, so that a goal never drops a configuration. Counts every sample.
+    fn take_goals(&mut self) -> (Option<Goal>, Option<Goal>) {
+        let mut configuration: Option<Goal> = None;
         let mut latest: Option<Goal> = None;
         while let Ok(Some(sample)) = self.ports.goal.receive() {
             let publisher = sample.header().publisher_id();
@@ -228,20 +238,32 @@ impl Daemon {
             if latest.is_some() {
                 self.stats.wire.goals_superseded += 1;
             }
-            latest = Some(goal);
+            if GoalKind::from_wire(goal.kind) == Some(GoalKind::Configuration) {
+                if configuration.is_some() {
+                    self.stats.wire.goals_superseded += 1;
+                }
+                configuration = Some(goal);
+                latest = None;
+            } else {
+                latest = Some(goal);
+            }
         }
-        latest
+        (configuration, latest)
     }
 
     /// One cycle. `solve_without_goal`: solve (and publish) even if nothing changed (the
-    /// fixed-rate loop); otherwise solve for a new goal, a change of the scene, or a due
-    /// pursuit step toward the held goal. Returns whether a solution was published.
+    /// fixed-rate loop); otherwise solve for a new goal or configuration, a change of the
+    /// scene, or a due pursuit step toward the held goal. While holding (no pose goal since
+    /// the start or the last configuration) and no obstacle is within the environment term's
+    /// reach, the held configuration is published without a solve. Returns whether a
+    /// solution was published.
     pub fn cycle(&mut self, solve_without_goal: bool) -> bool {
         self.apply_scene_changes();
         self.apply_transforms();
-        let new_goal = self.latest_goal();
+        let (configuration, new_goal) = self.take_goals();
         let scene_changed = self.solver.scene().version() != self.solved_scene;
-        if new_goal.is_none()
+        if configuration.is_none()
+            && new_goal.is_none()
             && !solve_without_goal
             && !scene_changed
             && !self.pursuit_due(monotonic_ns())
@@ -251,11 +273,30 @@ impl Daemon {
         self.cycle += 1;
         self.stats.wire.cycles += 1;
         let mut flags = 0u32;
+        if let Some(c) = &configuration {
+            let ok = self.resync(c);
+            if ok {
+                flags |= SolutionFlags::RESYNCED;
+            }
+            if new_goal.is_none() {
+                self.goal_read_ns = monotonic_ns();
+                self.answered_seq = c.seq;
+                self.answered_client = c.client_id;
+                self.stats.wire.goals_answered += 1;
+                if !ok {
+                    flags |= SolutionFlags::GOAL_REJECTED;
+                }
+            } else {
+                // Applied, but the goal after it is what this solution answers.
+                self.stats.wire.goals_superseded += 1;
+            }
+        }
         if let Some(goal) = &new_goal {
             self.goal_read_ns = monotonic_ns();
             match read_goal(goal, &mut self.scratch) {
                 Ok(req) => {
                     self.goals.copy_from_slice(&self.scratch);
+                    self.holding = false;
                     if let Some(m) = req.mode {
                         self.solver.set_mode(m);
                     }
@@ -271,9 +312,14 @@ impl Daemon {
             self.answered_seq = goal.seq;
             self.answered_client = goal.client_id;
             self.stats.wire.goals_answered += 1;
-        } else {
+        } else if configuration.is_none() {
             // The held goal, pursued or kept against a moved scene: answered already.
             flags |= SolutionFlags::STALE_GOAL;
+        }
+        if self.holding && !self.pursuing && !self.solver.obstacle_within_margin() {
+            self.solved_scene = self.solver.scene().version();
+            self.publish_held(flags);
+            return true;
         }
 
         let now = monotonic_ns();
@@ -309,14 +355,19 @@ impl Daemon {
                     Termination::IterationCap => SolutionFlags::ITERATION_CAP,
                     Termination::TimeCap => SolutionFlags::TIME_CAP,
                 };
-                if status.out_of_reach {
-                    flags |= SolutionFlags::OUT_OF_REACH;
-                }
-                if status.fell_back {
-                    flags |= SolutionFlags::FELL_BACK;
-                }
-                if status.min_distance_m < NEAR_COLLISION_M {
-                    flags |= SolutionFlags::NEAR_COLLISION;
+                for (set, flag) in [
+                    (status.out_of_reach, SolutionFlags::OUT_OF_REACH),
+                    (status.fell_back, SolutionFlags::FELL_BACK),
+                    (status.blocked, SolutionFlags::BLOCKED),
+                    (status.lagging, SolutionFlags::LAGGING),
+                    (
+                        status.min_distance_m < NEAR_COLLISION_M,
+                        SolutionFlags::NEAR_COLLISION,
+                    ),
+                ] {
+                    if set {
+                        flags |= flag;
+                    }
                 }
                 solution.min_distance_m = status.min_distance_m;
                 solution.position_error_m = status.position_error_m;
@@ -331,6 +382,12 @@ impl Daemon {
             }
         }
         solution.flags = SolutionFlags(flags);
+        self.publish(solution);
+        true
+    }
+
+    /// Sends `solution` with the current configuration and wakes the clients waiting for it.
+    pub(crate) fn publish(&mut self, mut solution: Solution) {
         solution.q[..self.q.len()].copy_from_slice(&self.q);
         solution.published_ns = monotonic_ns();
         if self.ports.solution.send_copy(solution).is_ok() {
@@ -340,7 +397,6 @@ impl Daemon {
             .ports
             .solution_ready
             .notify_with_custom_event_id(EventId::new(1));
-        true
     }
 
     /// Whether the last solve, of time step `dt` (s), has not settled: the velocity bound cut

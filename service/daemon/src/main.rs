@@ -7,6 +7,7 @@ mod daemon;
 #[cfg(test)]
 mod fuzz;
 mod histogram;
+mod hold;
 mod ports;
 mod stats;
 mod worker;
@@ -100,6 +101,17 @@ struct Args {
     /// Iteration cap per solve.
     #[arg(long)]
     max_iterations: Option<usize>,
+    /// Starting configuration, comma-separated in the robot's joint order (rad or m), e.g.
+    /// `--start 0,-1.2,2.4,0,1.57,0`: for a bare URDF, whose zero configuration is often
+    /// singular, or to override `cik.toml`'s `start`. Checked like a configuration a client
+    /// sets: one finite value per joint, inside its limits.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "Q1,Q2,..."
+    )]
+    start: Option<Vec<f64>>,
     /// Print the robot model and the forward kinematics of its start, then exit.
     #[arg(long)]
     describe: bool,
@@ -149,6 +161,36 @@ fn describe(robot: &Robot) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Checks a `--start` configuration as the solver will: one finite value per joint, inside
+/// its limits; the error names the flag and the joint.
+fn check_start(robot: &Robot, start: &[f64]) -> anyhow::Result<()> {
+    let joints = robot.model.joints();
+    if start.len() != joints.len() {
+        bail!(
+            "--start has {} values; robot {} has {} joints ({})",
+            start.len(),
+            robot.config.name,
+            joints.len(),
+            joints
+                .iter()
+                .map(|j| j.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    for (j, &v) in joints.iter().zip(start) {
+        if !v.is_finite() || v < j.lower || v > j.upper {
+            bail!(
+                "--start: joint {} is {v}, outside its limits [{}, {}]",
+                j.name,
+                j.lower,
+                j.upper
+            );
+        }
+    }
+    Ok(())
+}
+
 /// What the OS granted of a request, or `None` after logging its refusal as
 /// `cik-service: <what> (<error>); <fallback>`.
 fn granted<T>(
@@ -181,7 +223,7 @@ fn main() -> anyhow::Result<()> {
         e.exit()
     });
     set_log_level(LogLevel::Error);
-    let robot = if args.robot.ends_with(".urdf") {
+    let mut robot = if args.robot.ends_with(".urdf") {
         Robot::from_urdf(
             std::path::Path::new(&args.robot),
             args.base.as_deref(),
@@ -190,6 +232,10 @@ fn main() -> anyhow::Result<()> {
     } else {
         Robot::load(&args.robot, &robot_search_path())?
     };
+    if let Some(start) = &args.start {
+        check_start(&robot, start)?;
+        robot.config.start.clone_from(start);
+    }
     if args.describe {
         return describe(&robot);
     }

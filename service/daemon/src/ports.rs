@@ -248,6 +248,8 @@ impl SolverPorts {
 pub struct WorkerPorts {
     pub shapes: iceoryx2::port::subscriber::Subscriber<ipc::Service, [[f64; 3]], ShapeCommand>,
     pub shapes_ready: iceoryx2::port::listener::Listener<ipc::Service>,
+    /// Wakes the solver loop when a shape is ready for it.
+    pub wake: iceoryx2::port::notifier::Notifier<ipc::Service>,
     services: Services,
 }
 
@@ -272,6 +274,11 @@ impl WorkerPorts {
                 .listener_builder()
                 .create()
                 .context("shapes-ready listener")?,
+            wake: services
+                .wake
+                .notifier_builder()
+                .create()
+                .context("wake notifier")?,
             services,
         })
     }

@@ -5,7 +5,7 @@ use std::sync::mpsc::{Receiver, SyncSender};
 use std::time::Duration;
 
 use cik_engine::{HullSettings, Obstacle, ObstacleId};
-use cik_schemas::{ServiceName, ShapeOp};
+use cik_schemas::{ServiceName, ShapeOp, wake};
 use iceoryx2::prelude::*;
 
 use crate::convert::{ShapeReject, build_obstacle};
@@ -129,6 +129,11 @@ pub fn run(
             {
                 return Ok(());
             }
+            // The solver loop sleeps on its wake event in event mode: the new shape is
+            // applied, and solved against, now rather than at its next wake-up.
+            let _ = ports
+                .wake
+                .notify_with_custom_event_id(EventId::new(wake::SHAPES));
         }
     }
     Ok(())

@@ -276,7 +276,12 @@ impl<O: BoxOptimizer> Solver<O> {
             rotation_error_rad =
                 rotation_error_rad.max(q.angle_between(DQuat::from_mat3(&r).normalize()));
         }
-        let blocked = !lagging && self.tips_blocked(out, position_error_m, rotation_error_rad);
+        let blocked = !lagging
+            && self.tips_blocked(
+                out,
+                (position_error_m, rotation_error_rad),
+                terms.get(Term::SelfCollision),
+            );
         // Distances at the output: reported now, and the warm start of the next solve.
         self.scene.update(self.objective.kinematics());
         self.scene_seen = Some(self.scene.version());

@@ -91,13 +91,18 @@ impl<O: BoxOptimizer> Solver<O> {
     /// as it lowers the pose terms: `-(g_c . g_p) >= |g_p|^2 / 2`. At a point where the
     /// optimizer stopped inside the velocity box, `g_p + g_c + g_rest = 0`, so this says that
     /// the collision terms, not the joint limits, the singularity term or the smoothness
-    /// terms, take up the pull toward the goal. Allocation-free (two evaluations at `out`).
+    /// terms, take up the pull toward the goal. Allocation-free; two evaluations at `out`,
+    /// only when a collision term is active there (`self_collision`, the self-collision
+    /// term's value at `out`, above zero, or an obstacle pair in the active set).
     pub(super) fn tips_blocked(
         &mut self,
         out: &[f64],
-        position_error_m: f64,
-        rotation_error_rad: f64,
+        (position_error_m, rotation_error_rad): (f64, f64),
+        self_collision: f64,
     ) -> bool {
+        if self_collision <= 0.0 && self.scene.pairs().is_empty() {
+            return false;
+        }
         let w = *self.objective.weights();
         let not_at_goal = position_error_m > self.settings.at_goal_m
             || (rotation_error_rad > self.settings.at_goal_rad && w.get(Term::EeOrientation) > 0.0);
