@@ -124,3 +124,42 @@ fn every_robot_holds_its_start_and_a_synced_configuration_on_events() {
         holds("ur5", Some(&UR5_FOLDED), true);
     });
 }
+
+#[test]
+fn a_bare_urdf_starts_and_holds_where_start_says() {
+    with_timeout(Duration::from_secs(60), || {
+        let urdf = cik_tests::robots_dir().join("ur5/robot.urdf");
+        let urdf = urdf.to_str().expect("a UTF-8 path");
+        let start = "0.5,-1.2,1.8,-1.0,1.2,0.3";
+        let service = start_service(
+            "bare",
+            &["--robot", urdf, "--rate-hz", "1000", "--start", start],
+        );
+        let mut c = service.connect().unwrap();
+        let held: Vec<f64> = start.split(',').map(|v| v.parse().unwrap()).collect();
+        assert_eq!(c.robot_info().start, held);
+        let seen = watch_hold(&mut c, &held, false, "bare ur5 URDF");
+        assert!(seen > 20, "only {seen} solutions in 2 s");
+    });
+}
+
+#[test]
+fn a_bad_start_is_refused_naming_the_flag_and_the_joint() {
+    with_timeout(Duration::from_secs(60), || {
+        for (start, expect) in [
+            ("0,0", "--start has 2 values"),
+            ("3.0,-0.38,99,-1.57,-1.57,-1.57", "elbow_joint"),
+            ("3.0,-0.38,NaN,-1.57,-1.57,-1.57", "elbow_joint"),
+        ] {
+            let err = cik_client::ServiceProcess::builder()
+                .args(["--robot", "ur5", "--start", start])
+                .start()
+                .expect_err("a bad --start is refused");
+            let cik_client::ServiceStartError::Exited { status, output, .. } = &err else {
+                panic!("expected an early exit, got {err}");
+            };
+            assert!(!status.success());
+            assert!(output.contains(expect), "{start}: {output}");
+        }
+    });
+}
