@@ -53,8 +53,14 @@ fn watch_hold(c: &mut Client, held: &[f64], events: bool, what: &str) -> usize {
 /// The robot `name` (with `start`, if given) held for 2 s, then re-synced to another
 /// configuration and held there for 2 s.
 fn holds(name: &str, start: Option<&[f64]>, events: bool) {
+    holds_with(name, &[], start, events);
+}
+
+/// [`holds`] with `extra` arguments for the service.
+fn holds_with(name: &str, extra: &[&str], start: Option<&[f64]>, events: bool) {
     let start_arg = start.map(|q| q.iter().map(f64::to_string).collect::<Vec<_>>().join(","));
     let mut args = vec!["--robot", name];
+    args.extend(extra);
     if !events {
         args.extend(["--rate-hz", "1000"]);
     }
@@ -122,6 +128,21 @@ fn every_robot_holds_its_start_and_a_synced_configuration_on_events() {
             holds(&name, None, true);
         }
         holds("ur5", Some(&UR5_FOLDED), true);
+    });
+}
+
+#[test]
+fn example_robot_datas_ur5_folded_holds_still() {
+    let Some(data) = cik_tests::example_robot_data() else {
+        return;
+    };
+    with_timeout(Duration::from_secs(60), move || {
+        let urdf = data.join("robots/ur_description/urdf/ur5_robot.urdf");
+        let urdf = urdf.to_str().expect("a UTF-8 path");
+        // The elbow folded to 0.24 rad from its limit of pi: the forearm back over the upper arm.
+        let folded = [0.0, -1.2, 2.9, -1.57, -1.57, 0.0];
+        holds_with(urdf, &["--tip", "ee_link"], Some(&folded), false);
+        holds_with(urdf, &["--tip", "ee_link"], Some(&folded), true);
     });
 }
 

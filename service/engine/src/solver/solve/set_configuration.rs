@@ -36,8 +36,8 @@ impl<O: BoxOptimizer> Solver<O> {
     }
 
     /// What other parts of the solver recompute from a synced configuration.
-    // MERGE: the self-collision floors of pairs that overlap at `q` (branch `tree`) are
-    // recomputed here.
+    // MERGE (branch `tree`): the body becomes `self.rebase_self_collision();`, the floors of
+    // the self-collision pairs closer than the margin at the synced configuration.
     fn after_resync(&mut self) {}
 }
 
