@@ -8,6 +8,7 @@ mod describe;
 #[cfg(test)]
 mod fuzz;
 mod histogram;
+mod hold;
 mod ports;
 mod stats;
 mod worker;
@@ -101,6 +102,17 @@ struct Args {
     /// Iteration cap per solve.
     #[arg(long)]
     max_iterations: Option<usize>,
+    /// Starting configuration, comma-separated in the robot's joint order (rad or m), e.g.
+    /// `--start 0,-1.2,2.4,0,1.57,0`: for a bare URDF, whose zero configuration is often
+    /// singular, or to override `cik.toml`'s `start`. Checked like a configuration a client
+    /// sets: one finite value per joint, inside its limits.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        value_name = "Q1,Q2,..."
+    )]
+    start: Option<Vec<f64>>,
     /// Print the robot model (joints, forward kinematics of its start, every link's collision
     /// capsules and the self-collision pairs the solver checks), then exit.
     #[arg(long)]
@@ -108,6 +120,36 @@ struct Args {
     /// With `--describe`: print it as one JSON object.
     #[arg(long, requires = "describe")]
     json: bool,
+}
+
+/// Checks a `--start` configuration as the solver will: one finite value per joint, inside
+/// its limits; the error names the flag and the joint.
+fn check_start(robot: &Robot, start: &[f64]) -> anyhow::Result<()> {
+    let joints = robot.model.joints();
+    if start.len() != joints.len() {
+        bail!(
+            "--start has {} values; robot {} has {} joints ({})",
+            start.len(),
+            robot.config.name,
+            joints.len(),
+            joints
+                .iter()
+                .map(|j| j.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    for (j, &v) in joints.iter().zip(start) {
+        if !v.is_finite() || v < j.lower || v > j.upper {
+            bail!(
+                "--start: joint {} is {v}, outside its limits [{}, {}]",
+                j.name,
+                j.lower,
+                j.upper
+            );
+        }
+    }
+    Ok(())
 }
 
 /// What the OS granted of a request, or `None` after logging its refusal as
@@ -142,7 +184,7 @@ fn main() -> anyhow::Result<()> {
         e.exit()
     });
     set_log_level(LogLevel::Error);
-    let robot = if args.robot.ends_with(".urdf") {
+    let mut robot = if args.robot.ends_with(".urdf") {
         Robot::from_urdf(
             std::path::Path::new(&args.robot),
             args.base.as_deref(),
@@ -151,6 +193,10 @@ fn main() -> anyhow::Result<()> {
     } else {
         Robot::load(&args.robot, &robot_search_path())?
     };
+    if let Some(start) = &args.start {
+        check_start(&robot, start)?;
+        robot.config.start.clone_from(start);
+    }
     if args.wait == WaitKind::BusyPoll && args.rt_priority.is_some() {
         bail!(
             "--wait busy-poll with --rt-priority is refused: on this kernel a SCHED_FIFO thread that \

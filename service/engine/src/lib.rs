@@ -51,6 +51,6 @@ pub use scene::{
     fit_link_capsules, pair_cost, self_collision_pairs,
 };
 pub use solver::{
-    EeGoal, GoalFrame, Mode, ResetError, SettingsError, SolveError, SolveStatus, Solver,
+    EeGoal, GoalFrame, Mode, SetConfigurationError, SettingsError, SolveError, SolveStatus, Solver,
     SolverCreateError, SolverSettings,
 };
