@@ -61,9 +61,14 @@ struct Args {
     /// With a URDF file: base link of the chain (default: the URDF's root).
     #[arg(long)]
     base: Option<String>,
-    /// With a URDF file: tip link of the chain (default: its only leaf).
+    /// With a URDF file: tip link of the chain (default: the SRDF's end effector's parent
+    /// link, else the arm's last moving link, gripper branches not counted).
     #[arg(long)]
     tip: Option<String>,
+    /// With a URDF file: its SRDF, whose `<disable_collisions>` pairs are never checked and
+    /// whose `home`/`ready`/`default` group state is the start.
+    #[arg(long)]
+    srdf: Option<std::path::PathBuf>,
     /// Instance name: services are `cik/<instance>/...` (default: the robot name).
     #[arg(long)]
     instance: Option<String>,
@@ -182,12 +187,18 @@ fn main() -> anyhow::Result<()> {
     });
     set_log_level(LogLevel::Error);
     let robot = if args.robot.ends_with(".urdf") {
-        Robot::from_urdf(
+        Robot::from_urdf_with_srdf(
             std::path::Path::new(&args.robot),
             args.base.as_deref(),
             args.tip.as_deref(),
+            args.srdf.as_deref(),
         )?
     } else {
+        if args.srdf.is_some() {
+            bail!(
+                "--srdf is for a bare URDF; a robot folder names its SRDF in cik.toml (`srdf = \"...\"`)"
+            );
+        }
         Robot::load(&args.robot, &robot_search_path())?
     };
     if args.describe {
@@ -231,6 +242,21 @@ fn main() -> anyhow::Result<()> {
     // The time cap leaves a fixed-rate cycle room to publish.
     settings.max_time_s = Some(period_s.map_or(0.002, |p| 0.8 * p));
     let solver = Solver::for_robot(&robot, settings).context("building the solver")?;
+    for pair in solver.floored_self_pairs() {
+        let (a, b, d_mm) = (&pair.link_a, &pair.link_b, pair.distance_m * 1e3);
+        if d_mm < 0.0 {
+            eprintln!(
+                "cik-service: links {a} and {b} overlap by {:.1} mm at the start configuration; \
+                 the pair may not get closer",
+                -d_mm
+            );
+        } else {
+            eprintln!(
+                "cik-service: links {a} and {b} are {d_mm:.1} mm apart at the start configuration, \
+                 inside the self-collision margin; the pair may not get closer"
+            );
+        }
+    }
 
     let cleaned = worker::clean_stale_resources();
     let node = NodeBuilder::new()

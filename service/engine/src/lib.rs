@@ -30,8 +30,9 @@ mod scene;
 mod solver;
 
 pub use config::{
-    CONFIG_FILE, ChainConfig, CollisionConfig, Robot, RobotConfig, RobotLoadError, RobotSearchPath,
-    SceneConfig, SphereConfig, WeightsConfig,
+    CONFIG_FILE, ChainConfig, CollisionConfig, DisabledPair, EndEffector, GroupState, Robot,
+    RobotConfig, RobotLoadError, RobotSearchPath, SceneConfig, SelfCollisionConfig, SphereConfig,
+    Srdf, SrdfLoadError, WeightsConfig,
 };
 pub use glam;
 pub use groove::Groove;
@@ -39,8 +40,8 @@ pub use groove::Groove;
 pub use objective::*;
 pub use optimizer::{BoxOptimizer, Budget, OptimizerReport, ProjectedLbfgs, Termination};
 pub use robot::{
-    Chain, ChainSpec, DofMismatchError, Joint, JointKind, Kinematics, Link, LinkCollision,
-    LinkGeometry, LinkId, Pose, RobotModel, UrdfLoadError,
+    Chain, ChainSpec, DofMismatchError, HeldJoint, Joint, JointKind, Kinematics, Link,
+    LinkCollision, LinkGeometry, LinkId, Pose, RobotModel, UrdfLoadError,
 };
 pub use scene::{
     CollisionScene, ConvexHull, DecomposeError, DecomposeSettings, EnvPair, HullBuildError,
@@ -50,6 +51,6 @@ pub use scene::{
     self_collision_pairs,
 };
 pub use solver::{
-    EeGoal, GoalFrame, Mode, ResetError, SettingsError, SolveError, SolveStatus, Solver,
-    SolverCreateError, SolverSettings,
+    EeGoal, FlooredSelfPair, GoalFrame, Mode, ResetError, SettingsError, SolveError, SolveStatus,
+    Solver, SolverCreateError, SolverSettings,
 };

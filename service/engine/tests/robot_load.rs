@@ -364,19 +364,31 @@ fn config_broken_urdf_is_reported_with_its_path() {
 }
 
 #[test]
-fn bare_urdf_loads_with_its_only_chain_or_names_the_ambiguity() {
+fn bare_urdf_tip_is_the_arms_last_moving_link_or_the_tie_is_named() {
     let dir = std::env::temp_dir().join(format!("cik-bare-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("arm.urdf");
-    // Two leaves below the base (tip and side): ambiguous without a tip.
-    std::fs::write(&path, arm("fixed", "0 0 1")).unwrap();
+    // A fixed leaf (side) and a one-joint branch beside the three-joint arm: the arm wins.
+    for side in ["fixed", "revolute"] {
+        std::fs::write(&path, arm(side, "0 0 1")).unwrap();
+        let robot = Robot::from_urdf(&path, None, None).unwrap();
+        assert_eq!(robot.config.chain[0].tip, "tip", "{side}");
+        assert_eq!(robot.model.dof(), 3);
+        assert_eq!(robot.config.start, vec![0.0, 0.0, 0.0]);
+    }
+    // Two arms of one joint each: a tie, named.
+    let two = r#"<robot name="two"><link name="base"/><link name="left"/><link name="right"/>
+      <joint name="jl" type="revolute"><parent link="base"/><child link="left"/><axis xyz="0 0 1"/>
+        <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+      <joint name="jr" type="revolute"><parent link="base"/><child link="right"/><axis xyz="0 0 1"/>
+        <limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>"#;
+    std::fs::write(&path, two).unwrap();
     let e = Robot::from_urdf(&path, None, None).unwrap_err();
     assert!(
-        matches!(e, RobotLoadError::AmbiguousChain { ref reason, .. } if reason.contains("tip") && reason.contains("side")),
+        matches!(e, RobotLoadError::AmbiguousChain { ref reason, .. } if reason.contains("left") && reason.contains("right")),
         "{e}"
     );
-    let robot = Robot::from_urdf(&path, None, Some("tip")).unwrap();
-    assert_eq!(robot.model.dof(), 3);
-    assert_eq!(robot.config.start, vec![0.0, 0.0, 0.0]);
+    let robot = Robot::from_urdf(&path, None, Some("right")).unwrap();
+    assert_eq!(robot.model.dof(), 1);
     std::fs::remove_dir_all(&dir).unwrap();
 }

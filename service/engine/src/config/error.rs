@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use super::srdf::SrdfLoadError;
 use crate::robot::UrdfLoadError;
 
 /// Why a robot folder could not be loaded.
@@ -99,4 +100,7 @@ pub enum RobotLoadError {
         /// What went wrong.
         source: UrdfLoadError,
     },
+    /// The SRDF could not be loaded.
+    #[error(transparent)]
+    Srdf(#[from] SrdfLoadError),
 }

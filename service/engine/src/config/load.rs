@@ -3,10 +3,12 @@
 
 use std::path::{Path, PathBuf};
 
+use super::disabled_pairs::disabled_pairs;
 use super::error::RobotLoadError;
 use super::schema::{CONFIG_FILE, RobotConfig};
 use super::search_path::RobotSearchPath;
-use crate::robot::{ChainSpec, RobotModel};
+use super::srdf::Srdf;
+use crate::robot::{ChainSpec, RobotModel, UrdfLoadError, parse_urdf};
 
 /// A loaded robot: its validated configuration and its kinematic model, limits applied.
 #[derive(Debug, Clone)]
@@ -17,6 +19,9 @@ pub struct Robot {
     pub config: RobotConfig,
     /// The model, with `cik.toml`'s limits applied.
     pub model: RobotModel,
+    /// Link pairs the self-collision term never checks (`[self-collision] disable` and the
+    /// SRDF's `<disable_collisions>`), by link name.
+    pub disabled_pairs: Vec<[String; 2]>,
 }
 
 impl Robot {
@@ -48,13 +53,36 @@ impl Robot {
             .iter()
             .map(|c| ChainSpec::new(&c.base, &c.tip))
             .collect();
-        let model = RobotModel::from_urdf_file(&urdf_path, &chains, Some(&config.joints))
-            .map_err(|source| config.map_urdf_error(&path, &urdf_path, source))?;
+        let urdf_err = |source| config.map_urdf_error(&path, &urdf_path, source);
+        let urdf_text = std::fs::read_to_string(&urdf_path).map_err(|e| {
+            urdf_err(UrdfLoadError::FileNotFound {
+                path: urdf_path.clone(),
+                reason: e.to_string(),
+            })
+        })?;
+        let urdf = parse_urdf(&urdf_text).map_err(urdf_err)?;
+        let model = RobotModel::from_urdf_holding(
+            &urdf,
+            &chains,
+            Some(&config.joints),
+            &config.held_joints,
+        )
+        .map_err(urdf_err)?;
         let model = config.apply(model, &path)?;
+        let srdf_path = config.srdf.as_ref().map(|p| dir.join(p));
+        let srdf = srdf_path.as_deref().map(Srdf::from_file).transpose()?;
+        let disabled_pairs = disabled_pairs(
+            &config,
+            &path,
+            &model,
+            &urdf,
+            srdf.as_ref().zip(srdf_path.as_deref()),
+        )?;
         Ok(Self {
             dir: dir.to_path_buf(),
             config,
             model,
+            disabled_pairs,
         })
     }
 }

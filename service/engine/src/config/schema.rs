@@ -30,6 +30,17 @@ pub struct RobotConfig {
     pub joint_limits_rad: BTreeMap<String, [f64; 2]>,
     /// Chains from the base link to each end effector.
     pub chain: Vec<ChainConfig>,
+    /// Joints off the chains (gripper fingers, mimic joints) held at a position (rad or m),
+    /// by joint name; a joint not given is held at zero clamped into its limits.
+    #[serde(default)]
+    pub held_joints: BTreeMap<String, f64>,
+    /// SRDF file, relative to the folder holding `cik.toml`: its `<disable_collisions>`
+    /// pairs are never checked for self-collision.
+    #[serde(default)]
+    pub srdf: Option<PathBuf>,
+    /// Self-collision pairs to leave unchecked.
+    #[serde(default)]
+    pub self_collision: SelfCollisionConfig,
     /// Link capsule radii.
     #[serde(default)]
     pub collision: CollisionConfig,
@@ -49,6 +60,16 @@ pub struct ChainConfig {
     pub base: String,
     /// Tip (end-effector) link name.
     pub tip: String,
+}
+
+/// `[self-collision]`: link pairs the self-collision term never checks, on top of the
+/// SRDF's and of those the sampled allowed-collision matrix drops.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case", deny_unknown_fields)]
+pub struct SelfCollisionConfig {
+    /// Pairs of link names, e.g. `[["forearm_link", "wrist_3_link"]]`.
+    #[serde(default)]
+    pub disable: Vec<[String; 2]>,
 }
 
 /// Radii of the capsules wrapped around links that have no collision geometry.

@@ -77,6 +77,22 @@ impl RobotConfig {
                 "must be a positive number".into(),
             ));
         }
+        for (joint, v) in &self.held_joints {
+            if !v.is_finite() {
+                return Err(invalid(
+                    &format!("held-joints.{joint}"),
+                    "must be a finite number".into(),
+                ));
+            }
+        }
+        for (i, [a, b]) in self.self_collision.disable.iter().enumerate() {
+            if a == b {
+                return Err(invalid(
+                    &format!("self-collision.disable[{i}]"),
+                    format!("pairs link `{a}` with itself"),
+                ));
+            }
+        }
         for (link, r) in &self.collision.radius_m {
             if !radius_ok(*r) {
                 return Err(invalid(
@@ -146,6 +162,14 @@ impl RobotConfig {
                 path: path.to_path_buf(),
                 key: "joints".into(),
                 joint,
+            },
+            UrdfLoadError::HeldJointUnknown { ref joint }
+            | UrdfLoadError::HeldJointOnChain { ref joint }
+            | UrdfLoadError::HeldJointNotModelled { ref joint }
+            | UrdfLoadError::HeldJointValue { ref joint, .. } => RobotLoadError::InvalidValue {
+                path: path.to_path_buf(),
+                key: format!("held-joints.{joint}"),
+                reason: e.to_string(),
             },
             UrdfLoadError::JointCountMismatch { expected, found } => {
                 RobotLoadError::JointCountMismatch {

@@ -65,6 +65,8 @@ pub(crate) struct EvalContext<'a> {
     pub chains: &'a [ChainState],
     pub capsules: &'a [LinkCapsule],
     pub self_pairs: &'a [(usize, usize)],
+    /// Distance (m) of each checked pair at the last rebase, aligned with `self_pairs`.
+    pub self_floors_m: &'a [f64],
     pub env_pairs: &'a [EnvPair],
 }
 

@@ -9,15 +9,26 @@ use super::context::{EvalContext, ObjectiveTerm, TermBuild};
 /// `sum over checked pairs of u^2`, `u = max(0, margin - dis) / margin`, where `dis` is the
 /// exact distance between the two capsules at each evaluation. Zero while every pair is
 /// farther than `margin_m`, 1 per pair at contact, rising further inside.
+///
+/// A pair closer than the margin at the last rebase
+/// ([`crate::Objective::rebase_self_collision`], at the start configuration), at distance
+/// `floor`, instead scores `u = max(0, floor - dis) / floor_band_m`: nothing at that distance
+/// (it never pushes the arm away), and as much as a pair at contact once it is
+/// `floor_band_m` closer (it may only not get closer).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SelfCollision {
     /// Distance below which a pair starts to cost (m).
     pub margin_m: f64,
+    /// How much closer than its floor a floored pair costs as much as a pair at contact (m).
+    pub floor_band_m: f64,
 }
 
 impl Default for SelfCollision {
     fn default() -> Self {
-        Self { margin_m: 0.03 }
+        Self {
+            margin_m: 0.03,
+            floor_band_m: 0.003,
+        }
     }
 }
 
@@ -29,7 +40,7 @@ impl ObjectiveTerm for SelfCollision {
     #[inline]
     fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
         let mut value = 0.0;
-        for &(i, j) in ctx.self_pairs {
+        for (&(i, j), &floor) in ctx.self_pairs.iter().zip(ctx.self_floors_m) {
             let (ci, cj) = (&ctx.capsules[i], &ctx.capsules[j]);
             let (a0, a1) = ci.world_segment(ctx.kin.link_pose(ci.link));
             let (b0, b1) = cj.world_segment(ctx.kin.link_pose(cj.link));
@@ -44,15 +55,21 @@ impl ObjectiveTerm for SelfCollision {
             let (p, r) = closest_between_segments(a0, a1, b0, b1);
             let v = p - r;
             let len = v.length();
+            // A floor only lowers the pair's threshold, so the bounding test above stays safe.
+            let (zero_at, scale) = if floor < self.margin_m {
+                (floor, self.floor_band_m)
+            } else {
+                (self.margin_m, self.margin_m)
+            };
             let dis = len - ci.radius_m - cj.radius_m;
-            if dis >= self.margin_m || len < 1e-12 {
+            if dis >= zero_at || len < 1e-12 {
                 continue;
             }
-            let u = (self.margin_m - dis) / self.margin_m;
+            let u = (zero_at - dis) / scale;
             value += u * u;
-            // d dis / dq = n . (J_i(p) - J_j(r)); d value / d dis = -2 u / margin.
+            // d dis / dq = n . (J_i(p) - J_j(r)); d value / d dis = -2 u / scale.
             let n: DVec3 = v / len;
-            let s = weight * -2.0 * u / self.margin_m;
+            let s = weight * -2.0 * u / scale;
             for &dof in ctx.model.dof_path(ci.link) {
                 let c = ctx.kin.jacobian_column(ctx.model, dof, p);
                 grad[dof] += s * (n.x * c[0] + n.y * c[1] + n.z * c[2]);

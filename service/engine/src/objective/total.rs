@@ -24,6 +24,8 @@ pub struct Objective {
     pub terms: Terms,
     capsules: Vec<LinkCapsule>,
     self_pairs: Vec<(usize, usize)>,
+    /// Distance of each checked pair at the last rebase (m), aligned with `self_pairs`.
+    self_floors_m: Vec<f64>,
     env_pairs: Vec<EnvPair>,
 }
 
@@ -68,12 +70,14 @@ impl Objective {
             }),
             capsules: Vec::new(),
             self_pairs: Vec::new(),
+            self_floors_m: Vec::new(),
             env_pairs: Vec::new(),
         }
     }
 
     /// Sets the link capsules and the capsule pairs the self-collision term checks, and
-    /// sizes the active-pair storage for `max_env_pairs`. Allocates: call at set-up.
+    /// sizes the active-pair storage for `max_env_pairs`. Allocates: call at set-up. No pair
+    /// has a floor until [`Objective::rebase_self_collision`].
     pub fn set_collision_model(
         &mut self,
         capsules: Vec<LinkCapsule>,
@@ -81,8 +85,30 @@ impl Objective {
         max_env_pairs: usize,
     ) {
         self.capsules = capsules;
+        self.self_floors_m = vec![f64::INFINITY; self_pairs.len()];
         self.self_pairs = self_pairs;
         self.env_pairs = Vec::with_capacity(max_env_pairs);
+    }
+
+    /// Takes each checked pair's distance at `q` as its floor: a pair closer than the
+    /// self-collision margin there (overlapping, or inside the margin) costs nothing at that
+    /// distance and only as it gets closer (see [`super::SelfCollision`]); the others are as
+    /// before. Allocation-free.
+    ///
+    /// # Panics
+    /// If `q` does not have one entry per dof.
+    pub fn rebase_self_collision(&mut self, model: &RobotModel, q: &[f64]) {
+        self.kin.update(model, q).expect("q has one value per dof");
+        for (floor, &(i, j)) in self.self_floors_m.iter_mut().zip(&self.self_pairs) {
+            *floor = self.capsules[i].distance_to_m(&self.capsules[j], &self.kin);
+        }
+    }
+
+    /// Distance (m) of each checked pair at the last rebase, aligned with
+    /// [`Objective::self_pairs`]; `+inf` before the first.
+    #[must_use]
+    pub fn self_floors_m(&self) -> &[f64] {
+        &self.self_floors_m
     }
 
     /// Sets the active environment pairs for the next evaluations. Allocation-free up to the
@@ -204,6 +230,7 @@ impl Objective {
             chains: &self.chains,
             capsules: &self.capsules,
             self_pairs: &self.self_pairs,
+            self_floors_m: &self.self_floors_m,
             env_pairs: &self.env_pairs,
         };
         let mut total = 0.0;

@@ -92,4 +92,38 @@ pub enum UrdfLoadError {
         /// Joints in the given order.
         found: usize,
     },
+    /// `held-joints` names a joint that is not in the URDF.
+    #[error("held joint `{joint}` is not a joint of the URDF")]
+    HeldJointUnknown {
+        /// The joint.
+        joint: String,
+    },
+    /// `held-joints` names a joint on a chain (a degree of freedom, not held).
+    #[error("held joint `{joint}` is on a chain: it is a degree of freedom, not held")]
+    HeldJointOnChain {
+        /// The joint.
+        joint: String,
+    },
+    /// `held-joints` names a joint outside the modelled links (another limb).
+    #[error(
+        "held joint `{joint}` is not below the chains' tips nor on a fixed branch of them, so it is not in the model"
+    )]
+    HeldJointNotModelled {
+        /// The joint.
+        joint: String,
+    },
+    /// A held joint's value is not finite or outside its limits.
+    #[error(
+        "held joint `{joint}` value {value} is not finite or outside its limits [{lower}, {upper}]"
+    )]
+    HeldJointValue {
+        /// The joint.
+        joint: String,
+        /// The value given (rad or m).
+        value: f64,
+        /// Lower limit.
+        lower: f64,
+        /// Upper limit.
+        upper: f64,
+    },
 }

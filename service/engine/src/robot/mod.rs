@@ -1,5 +1,6 @@
 //! Robot model layer: URDF loading, link tree, forward kinematics and Jacobians.
 
+mod beyond;
 mod error;
 mod kinematics;
 mod model;
@@ -9,6 +10,8 @@ mod urdf;
 pub use error::UrdfLoadError;
 pub use kinematics::{DofMismatchError, Kinematics};
 pub use model::{
-    Chain, ChainSpec, Joint, JointKind, Link, LinkCollision, LinkGeometry, LinkId, RobotModel,
+    Chain, ChainSpec, HeldJoint, Joint, JointKind, Link, LinkCollision, LinkGeometry, LinkId,
+    RobotModel,
 };
 pub use pose::Pose;
+pub(crate) use urdf::parse_urdf;

@@ -1,5 +1,5 @@
-//! The robot model: a kinematic tree of the links on the chains, its joints and chains, and
-//! queries on them. Building one from a URDF is the business of `urdf.rs`.
+//! The robot model: a kinematic tree of the links on the chains and beyond them (tools,
+//! grippers, brackets), its joints, held joints and chains, and queries on them. Building one from a URDF is the business of `urdf.rs`.
 
 use glam::DVec3;
 
@@ -55,6 +55,18 @@ pub struct Joint {
     /// Velocity limit (rad/s or m/s); `+inf` if the URDF gives none.
     pub velocity_limit: f64,
     /// The link this joint moves.
+    pub child: LinkId,
+}
+
+/// A movable URDF joint off the chains (a gripper finger, a mimic joint), held at one value
+/// as a fixed transform: it is no degree of freedom.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HeldJoint {
+    /// URDF joint name.
+    pub name: String,
+    /// The position it is held at (rad or m).
+    pub value: f64,
+    /// The link it carries.
     pub child: LinkId,
 }
 
@@ -139,14 +151,16 @@ pub struct Chain {
     pub dofs: Vec<usize>,
 }
 
-/// A kinematic tree: every link on the robot's chains, topologically ordered, plus its
-/// movable joints in the configured joint order.
+/// A kinematic tree: every link on the robot's chains and the links carried beyond them,
+/// topologically ordered, plus the chains' movable joints in the configured joint order and
+/// the joints off the chains, held.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobotModel {
     name: String,
     links: Vec<Link>,
     joints: Vec<Joint>,
     chains: Vec<Chain>,
+    held: Vec<HeldJoint>,
 }
 
 impl RobotModel {
@@ -158,12 +172,14 @@ impl RobotModel {
         links: Vec<Link>,
         joints: Vec<Joint>,
         chains: Vec<Chain>,
+        held: Vec<HeldJoint>,
     ) -> Self {
         Self {
             name,
             links,
             joints,
             chains,
+            held,
         }
     }
 
@@ -185,7 +201,14 @@ impl RobotModel {
         &self.joints
     }
 
-    /// Links in topological order; link 0 is the base.
+    /// The movable joints off the chains, held as fixed transforms, in tree order.
+    #[must_use]
+    pub fn held_joints(&self) -> &[HeldJoint] {
+        &self.held
+    }
+
+    /// Links in topological order; link 0 is the base. The chains' links come first, then
+    /// the links beyond them (see [`RobotModel::from_urdf_holding`]).
     #[must_use]
     pub fn links(&self) -> &[Link] {
         &self.links

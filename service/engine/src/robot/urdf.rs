@@ -1,15 +1,15 @@
 //! URDF import: parsing a URDF (urdf-rs) and building the [`RobotModel`] of the given chains
 //! from it, with every malformed file, link or joint reported as a [`UrdfLoadError`].
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
 use glam::DVec3;
 
 use super::error::UrdfLoadError;
 use super::model::{
-    Chain, ChainSpec, Joint, JointKind, Link, LinkCollision, LinkGeometry, LinkId, Motion,
-    RobotModel,
+    Chain, ChainSpec, HeldJoint, Joint, JointKind, Link, LinkCollision, LinkGeometry, LinkId,
+    Motion, RobotModel,
 };
 use super::pose::Pose;
 
@@ -46,7 +46,8 @@ impl RobotModel {
         Self::from_urdf(&robot, chains, joint_order)
     }
 
-    /// Builds the tree of the given chains from a parsed URDF.
+    /// Builds the tree of the given chains from a parsed URDF, every joint outside the chains
+    /// held at its default (see [`RobotModel::from_urdf_holding`]).
     ///
     /// # Errors
     /// [`UrdfLoadError`] naming the link or joint at fault.
@@ -54,6 +55,29 @@ impl RobotModel {
         robot: &urdf_rs::Robot,
         chains: &[ChainSpec],
         joint_order: Option<&[String]>,
+    ) -> Result<Self, UrdfLoadError> {
+        Self::from_urdf_holding(robot, chains, joint_order, &BTreeMap::new())
+    }
+
+    /// Builds the tree of the given chains from a parsed URDF, with the links beyond them.
+    ///
+    /// The model holds the links on the base-to-tip paths and, below them (see
+    /// [`super::beyond`]): everything under a link that moves rigidly with a chain's tip
+    /// (flange, tool, gripper body, fingers), and the side branches of the other chain links
+    /// that hold no movable joint (a camera bracket). A movable joint off the chains is held
+    /// at `held[name]` (rad or m), else at its mimicked joint's value times the multiplier plus
+    /// the offset when it mimics a held joint, else at zero, clamped into its limits; it
+    /// becomes a fixed transform, so the configuration vector is that of the chains alone.
+    ///
+    /// # Errors
+    /// [`UrdfLoadError`] naming the link or joint at fault; for `held`, a joint that is not in
+    /// the URDF, is on a chain, is outside the modelled links, or whose value is not finite or
+    /// outside its limits.
+    pub fn from_urdf_holding(
+        robot: &urdf_rs::Robot,
+        chains: &[ChainSpec],
+        joint_order: Option<&[String]>,
+        held: &BTreeMap<String, f64>,
     ) -> Result<Self, UrdfLoadError> {
         let first = chains.first().ok_or(UrdfLoadError::NoChain)?;
         if let Some(other) = chains.iter().find(|c| c.base != first.base) {
@@ -87,6 +111,7 @@ impl RobotModel {
             }],
             joints: Vec::new(),
             chains: Vec::new(),
+            held: Vec::new(),
         };
         let mut index: HashMap<String, LinkId> = HashMap::from([(base.to_string(), 0)]);
 
@@ -139,6 +164,7 @@ impl RobotModel {
             });
         }
 
+        super::beyond::add_links_beyond(&mut tree, robot, &mut index, held)?;
         if let Some(order) = joint_order {
             tree.reorder_joints(order)?;
         }
@@ -147,19 +173,21 @@ impl RobotModel {
             tree.links,
             tree.joints,
             tree.chains,
+            tree.held,
         ))
     }
 }
 
 /// The links, joints and chains of a model being built, in the model's own layout.
-struct Tree {
-    links: Vec<Link>,
-    joints: Vec<Joint>,
-    chains: Vec<Chain>,
+pub(super) struct Tree {
+    pub(super) links: Vec<Link>,
+    pub(super) joints: Vec<Joint>,
+    pub(super) chains: Vec<Chain>,
+    pub(super) held: Vec<HeldJoint>,
 }
 
 impl Tree {
-    fn add_link(
+    pub(super) fn add_link(
         &mut self,
         joint: &urdf_rs::Joint,
         urdf_link: Option<&urdf_rs::Link>,
@@ -188,39 +216,14 @@ impl Tree {
             kind @ (urdf_rs::JointType::Revolute
             | urdf_rs::JointType::Continuous
             | urdf_rs::JointType::Prismatic) => {
-                let axis = DVec3::from_array(*joint.axis.xyz);
-                let norm = axis.length();
-                if !norm.is_finite() || norm < 1e-12 {
-                    return Err(UrdfLoadError::DegenerateAxis {
-                        joint: joint.name.clone(),
-                    });
-                }
-                let axis = axis / norm;
+                let axis = unit_axis(joint)?;
                 let limit = &joint.limit;
-                let (jkind, lower, upper) = match kind {
-                    urdf_rs::JointType::Continuous => {
-                        (JointKind::Continuous, f64::NEG_INFINITY, f64::INFINITY)
-                    }
-                    urdf_rs::JointType::Prismatic => {
-                        (JointKind::Prismatic, limit.lower, limit.upper)
-                    }
-                    _ => (JointKind::Revolute, limit.lower, limit.upper),
+                let jkind = match kind {
+                    urdf_rs::JointType::Continuous => JointKind::Continuous,
+                    urdf_rs::JointType::Prismatic => JointKind::Prismatic,
+                    _ => JointKind::Revolute,
                 };
-                if jkind != JointKind::Continuous {
-                    if !lower.is_finite() || !upper.is_finite() {
-                        return Err(UrdfLoadError::MalformedNumber {
-                            element: format!("joint `{}` limit", joint.name),
-                            message: format!("lower {lower} upper {upper} is not finite"),
-                        });
-                    }
-                    if lower > upper {
-                        return Err(UrdfLoadError::InvalidLimits {
-                            joint: joint.name.clone(),
-                            lower,
-                            upper,
-                        });
-                    }
-                }
+                let (lower, upper) = position_limits(joint)?;
                 let velocity_limit = if limit.velocity.is_finite() && limit.velocity > 0.0 {
                     limit.velocity
                 } else {
@@ -316,7 +319,7 @@ impl Tree {
     }
 }
 
-fn link_collision(link: &urdf_rs::Link) -> Result<Vec<LinkCollision>, UrdfLoadError> {
+pub(super) fn link_collision(link: &urdf_rs::Link) -> Result<Vec<LinkCollision>, UrdfLoadError> {
     let mut out = Vec::new();
     for c in &link.collision {
         let bad = |what: &str| UrdfLoadError::MalformedNumber {
@@ -357,6 +360,48 @@ fn link_collision(link: &urdf_rs::Link) -> Result<Vec<LinkCollision>, UrdfLoadEr
         });
     }
     Ok(out)
+}
+
+/// The unit axis of a movable joint.
+pub(super) fn unit_axis(joint: &urdf_rs::Joint) -> Result<DVec3, UrdfLoadError> {
+    let axis = DVec3::from_array(*joint.axis.xyz);
+    let norm = axis.length();
+    if !norm.is_finite() || norm < 1e-12 {
+        return Err(UrdfLoadError::DegenerateAxis {
+            joint: joint.name.clone(),
+        });
+    }
+    Ok(axis / norm)
+}
+
+/// The position limits of a movable joint; a continuous joint has none (`-inf`, `+inf`).
+pub(super) fn position_limits(joint: &urdf_rs::Joint) -> Result<(f64, f64), UrdfLoadError> {
+    if matches!(joint.joint_type, urdf_rs::JointType::Continuous) {
+        return Ok((f64::NEG_INFINITY, f64::INFINITY));
+    }
+    let (lower, upper) = (joint.limit.lower, joint.limit.upper);
+    if !(lower.is_finite() && upper.is_finite()) {
+        return Err(UrdfLoadError::MalformedNumber {
+            element: format!("joint `{}` limit", joint.name),
+            message: format!("lower {lower} upper {upper} is not finite"),
+        });
+    }
+    if lower > upper {
+        return Err(UrdfLoadError::InvalidLimits {
+            joint: joint.name.clone(),
+            lower,
+            upper,
+        });
+    }
+    Ok((lower, upper))
+}
+
+/// Parses URDF text (urdf-rs), its errors sorted as [`UrdfLoadError`].
+///
+/// # Errors
+/// [`UrdfLoadError::Parse`] or [`UrdfLoadError::MalformedNumber`].
+pub(crate) fn parse_urdf(text: &str) -> Result<urdf_rs::Robot, UrdfLoadError> {
+    urdf_rs::read_from_string(text).map_err(classify_parse_error)
 }
 
 /// Sorts urdf-rs's parse errors into a malformed number or a plain parse error.

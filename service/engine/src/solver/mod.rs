@@ -9,5 +9,5 @@ mod status;
 pub use error::{ResetError, SolveError, SolverCreateError};
 pub use goal::{EeGoal, GoalFrame};
 pub use settings::{Mode, SettingsError, SolverSettings};
-pub use solve::Solver;
+pub use solve::{FlooredSelfPair, Solver};
 pub use status::SolveStatus;

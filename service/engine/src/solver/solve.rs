@@ -6,6 +6,9 @@ use glam::{DMat3, DQuat, DVec3};
 
 mod build;
 mod cholesky;
+mod self_floor;
+
+pub use self_floor::FlooredSelfPair;
 mod warm_start;
 
 use super::{EeGoal, GoalFrame, Mode, ResetError, SolveError, SolveStatus, SolverSettings};

@@ -1,11 +1,11 @@
-//! Building a `Solver`: from a model and capsules, or from a loaded robot; everything the
-//! solves use is allocated here.
+//! Building a `Solver`: from a model and capsules, or from a loaded robot (its disabled
+//! self-collision pairs dropped); everything the solves use is allocated here.
 
 use super::{Solver, check_configuration};
 use crate::config::Robot;
 use crate::objective::{Objective, Singularity};
 use crate::optimizer::{BoxOptimizer, ProjectedLbfgs};
-use crate::robot::{Kinematics, Pose, RobotModel};
+use crate::robot::{Kinematics, LinkId, Pose, RobotModel};
 use crate::scene::{CollisionScene, LinkCapsule, fit_link_capsules, self_collision_pairs};
 use crate::solver::{ResetError, SolverCreateError, SolverSettings};
 
@@ -62,6 +62,18 @@ impl<O: BoxOptimizer> Solver<O> {
         capsules: Vec<LinkCapsule>,
         optimizer: O,
     ) -> Result<Self, SolverCreateError> {
+        Self::build(model, start, settings, capsules, optimizer, &[])
+    }
+
+    /// The solver, the self-collision pairs between the links of `disabled` never checked.
+    fn build(
+        model: RobotModel,
+        start: &[f64],
+        settings: SolverSettings,
+        capsules: Vec<LinkCapsule>,
+        optimizer: O,
+        disabled: &[(LinkId, LinkId)],
+    ) -> Result<Self, SolverCreateError> {
         settings.validate()?;
         let n = model.dof();
         if n == 0 {
@@ -99,17 +111,23 @@ impl<O: BoxOptimizer> Solver<O> {
             &settings,
             f64::INFINITY,
         ));
-        let self_pairs = self_collision_pairs(
+        let mut self_pairs = self_collision_pairs(
             &model,
             &capsules,
             settings.acm_samples,
             settings.acm_never_m,
         );
+        self_pairs.retain(|&(i, j)| {
+            let (a, b) = (capsules[i].link, capsules[j].link);
+            !disabled.contains(&(a, b)) && !disabled.contains(&(b, a))
+        });
         objective.set_collision_model(
             capsules.clone(),
             self_pairs,
             settings.scene.max_active * capsules.len(),
         );
+        // A pair closer than the margin at the start may only not get closer.
+        objective.rebase_self_collision(&model, start);
         let scene = CollisionScene::new(capsules, settings.scene);
         Ok(Self {
             model,
@@ -155,12 +173,19 @@ impl<O: BoxOptimizer> Solver<O> {
             |link| config.link_radius_m(link),
             |link| config.collision.radius_m.get(link).copied(),
         );
-        Self::with_optimizer(
+        let model = &robot.model;
+        let disabled: Vec<(LinkId, LinkId)> = robot
+            .disabled_pairs
+            .iter()
+            .filter_map(|[a, b]| Some((model.link_id(a)?, model.link_id(b)?)))
+            .collect();
+        Self::build(
             robot.model.clone(),
             &robot.config.start,
             settings,
             capsules,
             optimizer,
+            &disabled,
         )
     }
 }

@@ -1,0 +1,51 @@
+//! Self-collision floors: the pairs closer than the margin at the configuration the solver
+//! started or was re-synced at may only not get closer; rebasing them and listing them.
+
+use super::Solver;
+use crate::optimizer::BoxOptimizer;
+
+/// A checked self-collision pair that was closer than the self-collision margin at the last
+/// rebase: it never pushes the arm away, it only keeps it from getting closer.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlooredSelfPair {
+    /// One link of the pair.
+    pub link_a: String,
+    /// The other link.
+    pub link_b: String,
+    /// Distance between their capsules at the rebase (m); negative when they overlap.
+    pub distance_m: f64,
+}
+
+impl<O: BoxOptimizer> Solver<O> {
+    /// Takes the distances of the checked self-collision pairs at the current configuration
+    /// ([`Solver::current`]) as their floors: a pair closer than the self-collision margin
+    /// there (overlapping, or within the margin) costs nothing at that distance and rises
+    /// only if it gets closer. Done at construction; call it after moving the solver to a
+    /// measured configuration. Allocation-free.
+    pub fn rebase_self_collision(&mut self) {
+        self.objective.rebase_self_collision(&self.model, &self.q);
+    }
+
+    /// The pairs closer than the self-collision margin at the last rebase, closest first.
+    /// Allocates: call it off the real-time path.
+    #[must_use]
+    pub fn floored_self_pairs(&self) -> Vec<FlooredSelfPair> {
+        let margin_m = self.objective.terms.self_collision.margin_m;
+        let capsules = self.objective.capsules();
+        let links = self.model.links();
+        let mut out: Vec<FlooredSelfPair> = self
+            .objective
+            .self_pairs()
+            .iter()
+            .zip(self.objective.self_floors_m())
+            .filter(|(_, d)| **d < margin_m)
+            .map(|(&(i, j), &distance_m)| FlooredSelfPair {
+                link_a: links[capsules[i].link].name.clone(),
+                link_b: links[capsules[j].link].name.clone(),
+                distance_m,
+            })
+            .collect();
+        out.sort_by(|a, b| a.distance_m.total_cmp(&b.distance_m));
+        out
+    }
+}
