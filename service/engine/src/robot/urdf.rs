@@ -62,7 +62,7 @@ impl RobotModel {
     /// Builds the tree of the given chains from a parsed URDF, with the links beyond them.
     ///
     /// The model holds the links on the base-to-tip paths and, below them (see
-    /// [`super::beyond`]): everything under a link that moves rigidly with a chain's tip
+    /// `robot/beyond.rs`): everything under a link that moves rigidly with a chain's tip
     /// (flange, tool, gripper body, fingers), and the side branches of the other chain links
     /// that hold no movable joint (a camera bracket). A movable joint off the chains is held
     /// at `held[name]` (rad or m), else at its mimicked joint's value times the multiplier plus
