@@ -1,0 +1,271 @@
+//! Robots as vendors ship them: example-robot-data's UR5 and Panda as bare URDFs get the chain
+//! a user expects (tip the arm's last moving link, or the SRDF's end effector), carry their
+//! tools and fingers beyond the tip, and the Panda's SRDF pairs are read and never checked;
+//! `srdf` and `[self-collision]` in cik.toml, and the SRDF's errors.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+use cik_engine::{Robot, RobotLoadError, Solver, SolverSettings, SrdfLoadError};
+
+fn erd(relative: &str) -> Option<PathBuf> {
+    cik_tests::example_robot_data().map(|d| d.join("robots").join(relative))
+}
+
+fn link_names(robot: &Robot) -> Vec<&str> {
+    robot
+        .model
+        .links()
+        .iter()
+        .map(|l| l.name.as_str())
+        .collect()
+}
+
+/// The checked self-collision pairs of a solver, as sorted link-name pairs.
+fn checked_pairs(robot: &Robot) -> BTreeSet<(String, String)> {
+    let solver = Solver::for_robot(robot, SolverSettings::default()).unwrap();
+    let caps = solver.objective().capsules();
+    let links = robot.model.links();
+    solver
+        .objective()
+        .self_pairs()
+        .iter()
+        .map(|&(i, j)| sorted(&links[caps[i].link].name, &links[caps[j].link].name))
+        .collect()
+}
+
+fn sorted(a: &str, b: &str) -> (String, String) {
+    if a <= b {
+        (a.into(), b.into())
+    } else {
+        (b.into(), a.into())
+    }
+}
+
+/// `<disable_collisions link1=".." link2=".."/>` pairs by a plain text scan, no XML parser.
+fn scan_disabled(srdf: &Path) -> Vec<(String, String)> {
+    let text = std::fs::read_to_string(srdf).unwrap();
+    let attr = |element: &str, name: &str| {
+        let key = format!("{name}=\"");
+        let start = element.find(&key).unwrap() + key.len();
+        element[start..].split('"').next().unwrap().to_string()
+    };
+    text.split("<disable_collisions")
+        .skip(1)
+        .map(|rest| {
+            let element = rest.split("/>").next().unwrap();
+            sorted(&attr(element, "link1"), &attr(element, "link2"))
+        })
+        .collect()
+}
+
+#[test]
+fn ur5_bare_urdfs_end_at_wrist_3_with_tool0_beyond() {
+    for file in ["ur5_robot.urdf", "ur5_gripper.urdf"] {
+        let Some(path) = erd(&format!("ur_description/urdf/{file}")) else {
+            return;
+        };
+        let robot = Robot::from_urdf(&path, None, None).unwrap_or_else(|e| panic!("{file}: {e}"));
+        assert_eq!(robot.config.chain[0].tip, "wrist_3_link", "{file}");
+        assert_eq!(robot.model.dof(), 6, "{file}");
+        let names = link_names(&robot);
+        for beyond in ["ee_link", "tool0"] {
+            assert!(names.contains(&beyond), "{file}: {beyond} not in {names:?}");
+        }
+        // tool0 rides on wrist_3_link: the same joints move it.
+        let tip = robot.model.chains()[0].tip;
+        let tool0 = robot.model.link_id("tool0").unwrap();
+        assert_eq!(robot.model.dof_path(tool0), robot.model.dof_path(tip));
+    }
+}
+
+#[test]
+fn panda_bare_urdf_ends_at_the_hands_moving_parent_its_fingers_held() {
+    let Some(path) = erd("panda_description/urdf/panda.urdf") else {
+        return;
+    };
+    let robot = Robot::from_urdf(&path, None, None).unwrap();
+    assert_eq!(robot.config.chain[0].tip, "panda_link7");
+    assert_eq!(
+        robot.model.dof(),
+        7,
+        "the fingers are held, not degrees of freedom"
+    );
+    let names = link_names(&robot);
+    for beyond in [
+        "panda_link8",
+        "panda_hand",
+        "panda_hand_tcp",
+        "panda_leftfinger",
+        "panda_rightfinger",
+    ] {
+        assert!(names.contains(&beyond), "{beyond} not in {names:?}");
+    }
+    let held: Vec<&str> = robot
+        .model
+        .held_joints()
+        .iter()
+        .map(|h| h.name.as_str())
+        .collect();
+    assert_eq!(held, ["panda_finger_joint1", "panda_finger_joint2"]);
+}
+
+#[test]
+fn panda_srdf_gives_the_tcp_tip_the_start_and_pairs_never_checked() {
+    let (Some(urdf), Some(srdf)) = (
+        erd("panda_description/urdf/panda.urdf"),
+        erd("panda_description/srdf/panda.srdf"),
+    ) else {
+        return;
+    };
+    let robot = Robot::from_urdf_with_srdf(&urdf, None, None, Some(&srdf)).unwrap();
+    assert_eq!(robot.config.chain[0].tip, "panda_hand_tcp");
+    // The SRDF's group state `default` (its only one) is the start: each arm joint's value as
+    // a plain text scan of the file reads it.
+    let text = std::fs::read_to_string(&srdf).unwrap();
+    for (dof, joint) in robot.model.joints().iter().enumerate() {
+        let key = format!("name=\"{}\" value=\"", joint.name);
+        let at = text
+            .find(&key)
+            .unwrap_or_else(|| panic!("{} not in the SRDF", joint.name))
+            + key.len();
+        let written: f64 = text[at..].split('"').next().unwrap().parse().unwrap();
+        assert_eq!(robot.config.start[dof], written, "{}", joint.name);
+    }
+
+    let scanned = scan_disabled(&srdf);
+    assert!(scanned.len() > 20, "{} pairs scanned", scanned.len());
+    let read: BTreeSet<(String, String)> = robot
+        .disabled_pairs
+        .iter()
+        .map(|[a, b]| sorted(a, b))
+        .collect();
+    let scanned: BTreeSet<(String, String)> = scanned.into_iter().collect();
+    // Every SRDF link is in this model, so every pair is read.
+    assert_eq!(read, scanned);
+
+    let with = checked_pairs(&robot);
+    assert!(with.is_disjoint(&read), "{:?}", with.intersection(&read));
+    // Without the SRDF some of those pairs are checked: the SRDF is what drops them.
+    let bare = Robot::from_urdf(&urdf, None, Some("panda_hand_tcp")).unwrap();
+    let without = checked_pairs(&bare);
+    let dropped: Vec<_> = without.intersection(&read).collect();
+    assert!(!dropped.is_empty(), "no SRDF pair would have been checked");
+}
+
+/// robots/ur5 copied into a temp folder, `cik.toml` with `extra` appended (before any table).
+fn ur5_with(tag: &str, extra: &str, files: &[(&str, &str)]) -> Result<Robot, RobotLoadError> {
+    let src = cik_tests::robots_dir().join("ur5");
+    let dir = std::env::temp_dir().join(format!("cik-tree-{}-{tag}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::copy(src.join("robot.urdf"), dir.join("robot.urdf")).unwrap();
+    let toml = std::fs::read_to_string(src.join("cik.toml")).unwrap();
+    let at = toml.find("\n[").unwrap();
+    std::fs::write(
+        dir.join("cik.toml"),
+        format!("{}\n{extra}\n{}", &toml[..at], &toml[at..]),
+    )
+    .unwrap();
+    for (name, text) in files {
+        std::fs::write(dir.join(name), text).unwrap();
+    }
+    let robot = Robot::from_dir(&dir);
+    std::fs::remove_dir_all(&dir).unwrap();
+    robot
+}
+
+#[test]
+fn cik_toml_srdf_and_self_collision_disable_drop_their_pairs() {
+    let plain = ur5_with("plain", "", &[]).unwrap();
+    let checked = checked_pairs(&plain);
+    let mut it = checked.iter();
+    let (a, b) = it.next().expect("ur5 checks some pair").clone();
+    let (c, d) = it.next().expect("ur5 checks two pairs").clone();
+    let srdf = format!(
+        "<robot name=\"ur5\"><disable_collisions link1=\"{c}\" link2=\"{d}\" reason=\"Never\"/></robot>"
+    );
+    let robot = ur5_with(
+        "both",
+        &format!("srdf = \"ur5.srdf\"\n[self-collision]\ndisable = [[\"{a}\", \"{b}\"]]"),
+        &[("ur5.srdf", &srdf)],
+    )
+    .unwrap();
+    let now = checked_pairs(&robot);
+    assert!(
+        !now.contains(&(a.clone(), b.clone())),
+        "{a}-{b} still checked"
+    );
+    assert!(
+        !now.contains(&(c.clone(), d.clone())),
+        "{c}-{d} still checked"
+    );
+    assert_eq!(now.len(), checked.len() - 2);
+
+    let e = ur5_with(
+        "bad-link",
+        "[self-collision]\ndisable = [[\"base_link\", \"nope\"]]",
+        &[],
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e, RobotLoadError::MissingLink { ref key, ref link, .. } if key == "self-collision.disable[0]" && link == "nope"),
+        "{e}"
+    );
+}
+
+#[test]
+fn srdf_errors_name_the_file_the_element_and_the_link() {
+    let e = ur5_with("missing", "srdf = \"none.srdf\"", &[]).unwrap_err();
+    assert!(
+        matches!(e, RobotLoadError::Srdf(SrdfLoadError::Unreadable { ref path, .. }) if path.ends_with("none.srdf")),
+        "{e}"
+    );
+    let e = ur5_with(
+        "broken",
+        "srdf = \"x.srdf\"",
+        &[("x.srdf", "<robot><disable_collisions")],
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e, RobotLoadError::Srdf(SrdfLoadError::Parse { .. })),
+        "{e}"
+    );
+    let e = ur5_with(
+        "no-attr",
+        "srdf = \"x.srdf\"",
+        &[(
+            "x.srdf",
+            "<robot>\n<disable_collisions link1=\"base_link\"/></robot>",
+        )],
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            RobotLoadError::Srdf(SrdfLoadError::MissingAttribute {
+                attribute: "link2",
+                line: 2,
+                ..
+            })
+        ),
+        "{e}"
+    );
+    let unknown = "<robot><disable_collisions link1=\"base_link\" link2=\"panda_link3\"/></robot>";
+    let e = ur5_with("unknown", "srdf = \"x.srdf\"", &[("x.srdf", unknown)]).unwrap_err();
+    assert!(
+        matches!(e, RobotLoadError::Srdf(SrdfLoadError::UnknownLink { ref link, .. }) if link == "panda_link3"),
+        "{e}"
+    );
+}
+
+#[test]
+fn held_joints_in_cik_toml_are_checked_against_the_model() {
+    // ur5 has no joint off its chain: any held joint is refused, naming the key.
+    for (joint, why) in [("elbow_joint", "on a chain"), ("nope", "not a joint")] {
+        let e = ur5_with(joint, &format!("[held-joints]\n{joint} = 0.0"), &[]).unwrap_err();
+        assert!(
+            matches!(e, RobotLoadError::InvalidValue { ref key, .. } if *key == format!("held-joints.{joint}")),
+            "{why}: {e}"
+        );
+    }
+}
