@@ -43,6 +43,23 @@ fn pair_distance(solver: &Solver, (i, j): (usize, usize), q: &[f64]) -> f64 {
     caps[i].distance_to_m(&caps[j], &kin)
 }
 
+/// The goal at the start tip pose: the arm has no reason to move.
+fn start_goal(solver: &Solver) -> EeGoal {
+    let pose = *solver.start_pose(0);
+    EeGoal::absolute(pose.translation, pose.quaternion())
+}
+
+/// Asserts that no joint moves more than 1e-6 rad over 2000 solves (dt 1 ms) with the goal
+/// at the start pose.
+fn assert_holds_still(solver: &mut Solver) {
+    let goal = start_goal(solver);
+    let moved = hold_start_pose(solver, goal, 2000);
+    assert!(
+        moved <= 1e-6,
+        "a joint moved {moved} rad with the goal at the start pose"
+    );
+}
+
 fn hold_start_pose(solver: &mut Solver, goal: EeGoal, solves: usize) -> f64 {
     let start = solver.current().to_vec();
     let mut q = start.clone();
@@ -65,13 +82,7 @@ fn an_overlapping_start_pair_does_not_push_the_arm_away() {
         floored.iter().any(|p| (p.distance_m - d0).abs() < 1e-12),
         "the overlap {d0} m is not reported: {floored:?}"
     );
-    let pose = *solver.start_pose(0);
-    let goal = EeGoal::absolute(pose.translation, pose.quaternion());
-    let moved = hold_start_pose(&mut solver, goal, 2000);
-    assert!(
-        moved <= 1e-6,
-        "a joint moved {moved} rad with the goal at the start pose"
-    );
+    assert_holds_still(&mut solver);
 
     // The same solver with its floors taken where that pair is apart pushes the arm: the
     // hold above is the floors' doing.
@@ -81,7 +92,7 @@ fn an_overlapping_start_pair_does_not_push_the_arm_away() {
     control
         .objective_mut()
         .rebase_self_collision(&robot.model, &apart);
-    let moved = hold_start_pose(&mut control, goal, 2000);
+    let moved = hold_start_pose(&mut control, start_goal(&solver), 2000);
     assert!(
         moved > 1e-3,
         "without floors the overlap moved the arm only {moved} rad"
@@ -146,4 +157,17 @@ fn an_overlapping_start_pair_is_kept_from_getting_closer() {
         with_term > d0 - 0.005,
         "with its floor the pair still closed from {d0} to {with_term}"
     );
+}
+
+#[test]
+fn a_start_pair_inside_the_margin_does_not_push_the_arm_away() {
+    // iiwa7's own start puts links 5 and 7 within the 3 cm margin (they do not overlap).
+    let robot = common::robot("iiwa7");
+    let mut solver = Solver::for_robot(&robot, SolverSettings::default()).unwrap();
+    let floored = solver.floored_self_pairs();
+    assert!(
+        floored.iter().any(|p| (0.0..0.03).contains(&p.distance_m)),
+        "{floored:?}"
+    );
+    assert_holds_still(&mut solver);
 }

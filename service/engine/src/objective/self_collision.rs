@@ -12,9 +12,10 @@ use super::context::{EvalContext, ObjectiveTerm, TermBuild};
 ///
 /// A pair closer than the margin at the last rebase
 /// ([`crate::Objective::rebase_self_collision`], at the start configuration), at distance
-/// `floor`, instead scores `u = max(0, floor - dis) / floor_band_m`: nothing at that distance
-/// (it never pushes the arm away), and as much as a pair at contact once it is
-/// `floor_band_m` closer (it may only not get closer).
+/// `floor`, instead scores `u = max(0, floor - dis) / max(floor, floor_band_m)`: nothing at
+/// that distance (it never pushes the arm away), and as much as a pair at contact once it is
+/// at contact (a pair apart at the start) or `floor_band_m` closer (a pair that overlaps, or
+/// nearly): it may only not get closer.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SelfCollision {
     /// Distance below which a pair starts to cost (m).
@@ -57,7 +58,7 @@ impl ObjectiveTerm for SelfCollision {
             let len = v.length();
             // A floor only lowers the pair's threshold, so the bounding test above stays safe.
             let (zero_at, scale) = if floor < self.margin_m {
-                (floor, self.floor_band_m)
+                (floor, floor.max(self.floor_band_m))
             } else {
                 (self.margin_m, self.margin_m)
             };
