@@ -269,3 +269,80 @@ fn held_joints_in_cik_toml_are_checked_against_the_model() {
         );
     }
 }
+
+/// The `cik-service` binary as the launcher finds it: `$CIK_SERVICE_BIN`, else beside the
+/// test binary or one folder up.
+fn service_bin() -> PathBuf {
+    if let Some(p) = std::env::var_os("CIK_SERVICE_BIN").filter(|v| !v.is_empty()) {
+        return p.into();
+    }
+    let exe = std::env::current_exe().unwrap();
+    let dir = exe.parent().unwrap();
+    [dir.join("cik-service"), dir.join("../cik-service")]
+        .into_iter()
+        .find(|p| p.is_file())
+        .expect("cik-service built (or $CIK_SERVICE_BIN)")
+}
+
+#[test]
+fn the_service_logs_the_start_pairs_that_may_only_not_get_closer() {
+    use std::io::BufRead;
+    // iiwa7's own start has links 5 and 7 within the self-collision margin.
+    let instance = cik_tests::unique_instance("floor-log");
+    let mut child = std::process::Command::new(service_bin())
+        .args(["--robot", "iiwa7", "--instance", &instance])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr = child.stderr.take().unwrap();
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        for line in std::io::BufReader::new(stderr)
+            .lines()
+            .map_while(Result::ok)
+        {
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    let mut found = None;
+    while let Ok(line) = rx.recv_timeout(std::time::Duration::from_secs(30)) {
+        if line.contains("may not get closer") {
+            found = Some(line);
+            break;
+        }
+    }
+    child.kill().ok();
+    child.wait().ok();
+    let line = found.expect("no floored pair logged");
+    assert!(
+        line.contains("links iiwa_link_5 and iiwa_link_7 are 1.2 mm apart"),
+        "{line}"
+    );
+}
+
+#[test]
+fn the_service_takes_a_bare_urdf_with_its_srdf() {
+    let (Some(urdf), Some(srdf)) = (
+        erd("panda_description/urdf/panda.urdf"),
+        erd("panda_description/srdf/panda.srdf"),
+    ) else {
+        return;
+    };
+    let (urdf, srdf) = (
+        urdf.to_string_lossy().into_owned(),
+        srdf.to_string_lossy().into_owned(),
+    );
+    cik_tests::with_timeout(std::time::Duration::from_secs(60), move || {
+        let service = cik_tests::start_service("srdf", &["--robot", &urdf, "--srdf", &srdf]);
+        let c = cik_client::Client::connect(service.instance()).expect("connect");
+        let info = c.robot_info();
+        assert_eq!(info.dof(), 7);
+        assert_eq!(
+            info.chains,
+            vec![("panda_link0".to_string(), "panda_hand_tcp".to_string())]
+        );
+    });
+}

@@ -11,8 +11,9 @@ use super::context::{EvalContext, ObjectiveTerm, TermBuild};
 /// farther than `margin_m`, 1 per pair at contact, rising further inside.
 ///
 /// A pair closer than the margin at the last rebase
-/// ([`crate::Objective::rebase_self_collision`], at the start configuration), at distance
-/// `floor`, instead scores `u = max(0, floor - dis) / max(floor, floor_band_m)`: nothing at
+/// ([`crate::Objective::rebase_self_collision`], at the start configuration) has a floor:
+/// that distance, raised by each solve to the pair's distance at its output when farther
+/// ([`crate::Objective::raise_self_floors`]), until it leaves the margin. It scores `u = max(0, floor - dis) / max(floor, floor_band_m)`: nothing at
 /// that distance (it never pushes the arm away), and as much as a pair at contact once it is
 /// at contact (a pair apart at the start) or `floor_band_m` closer (a pair that overlaps, or
 /// nearly): it may only not get closer.

@@ -104,6 +104,20 @@ impl Objective {
         }
     }
 
+    /// Raises each floor below the self-collision margin to the pair's distance at the last
+    /// evaluated configuration, if that is farther: a floored pair may come back to no closer
+    /// than it has been since the rebase, and once it has left the margin it is a pair like
+    /// any other. Allocation-free; only the floored pairs are measured.
+    pub fn raise_self_floors(&mut self) {
+        let margin_m = self.terms.self_collision.margin_m;
+        for (floor, &(i, j)) in self.self_floors_m.iter_mut().zip(&self.self_pairs) {
+            if *floor < margin_m {
+                let d = self.capsules[i].distance_to_m(&self.capsules[j], &self.kin);
+                *floor = floor.max(d);
+            }
+        }
+    }
+
     /// Distance (m) of each checked pair at the last rebase, aligned with
     /// [`Objective::self_pairs`]; `+inf` before the first.
     #[must_use]

@@ -270,6 +270,8 @@ impl<O: BoxOptimizer> Solver<O> {
         // Term values and errors at the output itself (the optimizer's last call may have
         // been a rejected trial point).
         let objective_value = self.evaluate_at(out);
+        // A pair floored at the start that has moved apart keeps its new distance as floor.
+        self.objective.raise_self_floors();
         let mut position_error_m = 0.0f64;
         let mut rotation_error_rad = 0.0f64;
         // Errors to the goals as given (the objective's may be smoothed).

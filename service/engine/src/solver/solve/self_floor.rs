@@ -12,7 +12,8 @@ pub struct FlooredSelfPair {
     pub link_a: String,
     /// The other link.
     pub link_b: String,
-    /// Distance between their capsules at the rebase (m); negative when they overlap.
+    /// The pair's floor: its distance at the rebase, or the farthest since (m); negative when
+    /// they overlap.
     pub distance_m: f64,
 }
 
@@ -20,13 +21,16 @@ impl<O: BoxOptimizer> Solver<O> {
     /// Takes the distances of the checked self-collision pairs at the current configuration
     /// ([`Solver::current`]) as their floors: a pair closer than the self-collision margin
     /// there (overlapping, or within the margin) costs nothing at that distance and rises
-    /// only if it gets closer. Done at construction; call it after moving the solver to a
-    /// measured configuration. Allocation-free.
+    /// only if it gets closer. Each solve raises a floor to the pair's distance at its
+    /// output if that is farther (a floored pair may come back to no closer than it has been;
+    /// once out of the margin it is a pair like any other). Done at construction; call it
+    /// after moving the solver to a measured configuration. Allocation-free.
     pub fn rebase_self_collision(&mut self) {
         self.objective.rebase_self_collision(&self.model, &self.q);
     }
 
-    /// The pairs closer than the self-collision margin at the last rebase, closest first.
+    /// The pairs whose floor is below the self-collision margin (closer than the margin at the
+    /// last rebase, and not yet out of it since), closest first, with their floor.
     /// Allocates: call it off the real-time path.
     #[must_use]
     pub fn floored_self_pairs(&self) -> Vec<FlooredSelfPair> {
