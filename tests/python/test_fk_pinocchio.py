@@ -118,14 +118,26 @@ ERD_UR5_CHAINS = [
 
 @pytest.mark.parametrize(("base", "tip"), ERD_UR5_CHAINS, ids=[f"{b}-{t}" for b, t in ERD_UR5_CHAINS])
 def test_example_robot_data_ur5(base, tip, run_fk, write_configs):
-    urdf = example_robot_data_urdf("ur_description/urdf/ur5_robot.urdf")
+    check_example_robot_data("ur5", "ur_description/urdf/ur5_robot.urdf", base, tip, run_fk, write_configs)
+
+
+# The Panda's TCP frame hangs below two fixed joints off panda_link7, beside the fingers
+# (prismatic, one a mimic): the chain ends there, the fingers move in pinocchio only.
+@pytest.mark.parametrize("tip", ["panda_link7", "panda_hand_tcp"])
+def test_example_robot_data_panda_tcp(tip, run_fk, write_configs):
+    check_example_robot_data("panda", "panda_description/urdf/panda.urdf", "panda_link0", tip, run_fk, write_configs)
+
+
+def check_example_robot_data(label: str, rel: str, base: str, tip: str, run_fk, write_configs) -> None:
+    """Every chain frame of `cik-bench fk --urdf` against pinocchio at random configurations."""
+    urdf = example_robot_data_urdf(rel)
     links, joints = urdf_chain(urdf, base, tip)
     order = [j.name for j in joints]
-    seed = seed_of(f"erd-ur5/{base}/{tip}")
+    seed = seed_of(f"erd-{label}/{base}/{tip}")
     configs = make_configs(joints, N_RANDOM, seed)
     out = run_fk("--urdf", str(urdf), "--base", base, "--tip", tip, "--q-file", str(write_configs(configs)), "--frames")
-    stats = compare(f"example-robot-data ur5 {base}..{tip}", configs, order, out, PinocchioFk(urdf), base, links, seed)
-    print(f"erd ur5 {base}..{tip}: {stats}")
+    stats = compare(f"example-robot-data {label} {base}..{tip}", configs, order, out, PinocchioFk(urdf), base, links, seed)
+    print(f"erd {label} {base}..{tip}: {stats}")
 
 
 SINGLE_CASES = [("robot", name) for name in ROBOTS] + [("urdf", "ur5")]
