@@ -1,5 +1,6 @@
 //! A tool below the chain's tip is part of the collision model of the real service: a sphere
-//! moved through where the tool is (not the arm) is kept out of the tool's capsule.
+//! moved through where the tool is (not the arm) is kept out of the tool's capsule; and the
+//! tool itself, below a fixed joint, can be the chain's tip, its goals reached.
 
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -27,14 +28,17 @@ const TOOL: &str = r#"
   </joint>
 </robot>"#;
 
-/// robots/ur5 with [`TOOL`] added to its URDF, in a fresh temp folder.
-fn ur5_with_tool() -> PathBuf {
+/// robots/ur5 with [`TOOL`] added to its URDF and its chain ending at `tip`, in a fresh temp
+/// folder.
+fn ur5_with_tool(tip: &str) -> PathBuf {
     let src = cik_tests::robots_dir().join("ur5");
-    let dir = std::env::temp_dir().join(format!("cik-tool-{}", std::process::id()));
+    let dir = std::env::temp_dir().join(format!("cik-tool-{}-{tip}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let urdf = std::fs::read_to_string(src.join("robot.urdf")).unwrap();
     std::fs::write(dir.join("robot.urdf"), urdf.replace("</robot>", TOOL)).unwrap();
-    std::fs::copy(src.join("cik.toml"), dir.join("cik.toml")).unwrap();
+    let toml = std::fs::read_to_string(src.join("cik.toml")).unwrap();
+    let toml = toml.replace("tip = \"ee_link\"", &format!("tip = \"{tip}\""));
+    std::fs::write(dir.join("cik.toml"), toml).unwrap();
     dir
 }
 
@@ -47,7 +51,7 @@ fn sphere_to_capsule_m(c: &LinkCapsule, kin: &Kinematics, center: DVec3, radius_
 
 #[test]
 fn a_sphere_moved_onto_the_tool_is_kept_out_of_it() {
-    let dir = ur5_with_tool();
+    let dir = ur5_with_tool("ee_link");
     // The engine's own model of the same folder: the tool's capsule, as the service builds it.
     let robot = Robot::from_dir(&dir).unwrap();
     let solver = Solver::for_robot(&robot, SolverSettings::default()).unwrap();
@@ -122,6 +126,49 @@ fn a_sphere_moved_onto_the_tool_is_kept_out_of_it() {
         assert!(
             tool_moved_m > 0.03,
             "the tool moved only {tool_moved_m} m out of the way"
+        );
+    });
+    std::fs::remove_dir_all(Path::new(&dir)).ok();
+}
+
+#[test]
+fn a_tool_below_a_fixed_joint_is_a_tip_whose_goals_are_reached() {
+    let dir = ur5_with_tool("tool");
+    let robot = Robot::from_dir(&dir).unwrap();
+    let tool = robot.model.link_id("tool").unwrap();
+    let mut kin = Kinematics::new(&robot.model);
+    kin.update(&robot.model, &robot.config.start).unwrap();
+    let start = *kin.link_pose(tool);
+    let goal = start.translation + DVec3::new(0.03, -0.02, 0.02);
+    let path = dir.to_string_lossy().into_owned();
+    with_timeout(Duration::from_secs(60), move || {
+        let service = start_service("tool-tip", &["--robot", &path]);
+        let mut c = Client::connect(service.instance()).expect("connect");
+        let info = c.robot_info().clone();
+        assert_eq!(
+            info.chains,
+            vec![("base_link".to_string(), "tool".to_string())]
+        );
+        let q = start.quaternion();
+        let target = ChainTarget::absolute(goal.to_array(), [q.x, q.y, q.z, q.w]);
+        let every = Duration::from_millis(5);
+        let s = cik_tests::poll_until(
+            Duration::from_secs(10),
+            every,
+            || {
+                c.set_goal(target).ok()?;
+                c.latest_solution()
+            },
+            |s| s.position_error_m < 1e-3,
+        )
+        .unwrap_or_else(|last| panic!("the tool's goal was not reached: {last:?}"));
+        // The engine's own forward kinematics of the tool frame at the service's answer.
+        kin.update(&robot.model, s.q()).unwrap();
+        let reached = kin.link_pose(tool).translation;
+        assert!(
+            reached.distance(goal) < 1e-3,
+            "the tool frame is {} m from its goal",
+            reached.distance(goal)
         );
     });
     std::fs::remove_dir_all(Path::new(&dir)).ok();
