@@ -1,7 +1,7 @@
 //! URDF import: parsing a URDF (urdf-rs) and building the [`RobotModel`] of the given chains
 //! from it, with every malformed file, link or joint reported as a [`UrdfLoadError`].
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
 use glam::DVec3;
@@ -9,8 +9,8 @@ use glam::DVec3;
 use super::error::UrdfLoadError;
 use super::mesh::{MeshResolver, load_mesh_vertices};
 use super::model::{
-    Chain, ChainSpec, Joint, JointKind, Link, LinkCollision, LinkGeometry, LinkId, Motion,
-    RobotModel,
+    Chain, ChainSpec, HeldJoint, Joint, JointKind, Link, LinkCollision, LinkGeometry, LinkId,
+    Motion, RobotModel,
 };
 use super::pose::Pose;
 
@@ -50,8 +50,9 @@ impl RobotModel {
         Self::from_urdf(&robot, chains, joint_order)
     }
 
-    /// Builds the tree of the given chains from a parsed URDF. Relative mesh paths are taken
-    /// from the current directory (a URDF held in memory has no folder of its own); see
+    /// Builds the tree of the given chains from a parsed URDF, every joint outside the chains
+    /// held at its default (see [`RobotModel::from_urdf_holding`]). Relative mesh paths are
+    /// taken from the current directory (a URDF held in memory has no folder of its own); see
     /// [`RobotModel::from_urdf_with_meshes`] to give one.
     ///
     /// # Errors
@@ -65,7 +66,7 @@ impl RobotModel {
     }
 
     /// Builds the tree of the given chains from a parsed URDF, its collision meshes found by
-    /// `meshes`.
+    /// `meshes`, every joint outside the chains held at its default.
     ///
     /// # Errors
     /// [`UrdfLoadError`] naming the link or joint at fault, or the mesh that cannot be loaded.
@@ -74,6 +75,31 @@ impl RobotModel {
         meshes: &MeshResolver,
         chains: &[ChainSpec],
         joint_order: Option<&[String]>,
+    ) -> Result<Self, UrdfLoadError> {
+        Self::from_urdf_holding(robot, meshes, chains, joint_order, &BTreeMap::new())
+    }
+
+    /// Builds the tree of the given chains from a parsed URDF, with the links beyond them, its
+    /// collision meshes found by `meshes`.
+    ///
+    /// The model holds the links on the base-to-tip paths and, below them (see
+    /// `robot/beyond.rs`): everything under a link that moves rigidly with a chain's tip
+    /// (flange, tool, gripper body, fingers), and the side branches of the other chain links
+    /// that hold no movable joint (a camera bracket). A movable joint off the chains is held
+    /// at `held[name]` (rad or m), else at its mimicked joint's value times the multiplier plus
+    /// the offset when it mimics a held joint, else at zero, clamped into its limits; it
+    /// becomes a fixed transform, so the configuration vector is that of the chains alone.
+    ///
+    /// # Errors
+    /// [`UrdfLoadError`] naming the link or joint at fault; for `held`, a joint that is not in
+    /// the URDF, is on a chain, is outside the modelled links, or whose value is not finite or
+    /// outside its limits; a mesh that cannot be loaded.
+    pub fn from_urdf_holding(
+        robot: &urdf_rs::Robot,
+        meshes: &MeshResolver,
+        chains: &[ChainSpec],
+        joint_order: Option<&[String]>,
+        held: &BTreeMap<String, f64>,
     ) -> Result<Self, UrdfLoadError> {
         let first = chains.first().ok_or(UrdfLoadError::NoChain)?;
         if let Some(other) = chains.iter().find(|c| c.base != first.base) {
@@ -107,6 +133,7 @@ impl RobotModel {
             }],
             joints: Vec::new(),
             chains: Vec::new(),
+            held: Vec::new(),
             meshes,
         };
         let mut index: HashMap<String, LinkId> = HashMap::from([(base.to_string(), 0)]);
@@ -160,6 +187,7 @@ impl RobotModel {
             });
         }
 
+        super::beyond::add_links_beyond(&mut tree, robot, &mut index, held)?;
         if let Some(order) = joint_order {
             tree.reorder_joints(order)?;
         }
@@ -168,21 +196,23 @@ impl RobotModel {
             tree.links,
             tree.joints,
             tree.chains,
+            tree.held,
         ))
     }
 }
 
-/// The links, joints and chains of a model being built, in the model's own layout, and where
-/// its meshes are found.
-struct Tree<'m> {
-    links: Vec<Link>,
-    joints: Vec<Joint>,
-    chains: Vec<Chain>,
-    meshes: &'m MeshResolver,
+/// The links, joints and chains of a model being built, in the model's own layout.
+pub(super) struct Tree<'m> {
+    pub(super) links: Vec<Link>,
+    pub(super) joints: Vec<Joint>,
+    pub(super) chains: Vec<Chain>,
+    pub(super) held: Vec<HeldJoint>,
+    /// Where the links' collision meshes are found.
+    pub(super) meshes: &'m MeshResolver,
 }
 
 impl Tree<'_> {
-    fn add_link(
+    pub(super) fn add_link(
         &mut self,
         joint: &urdf_rs::Joint,
         urdf_link: Option<&urdf_rs::Link>,
@@ -211,39 +241,14 @@ impl Tree<'_> {
             kind @ (urdf_rs::JointType::Revolute
             | urdf_rs::JointType::Continuous
             | urdf_rs::JointType::Prismatic) => {
-                let axis = DVec3::from_array(*joint.axis.xyz);
-                let norm = axis.length();
-                if !norm.is_finite() || norm < 1e-12 {
-                    return Err(UrdfLoadError::DegenerateAxis {
-                        joint: joint.name.clone(),
-                    });
-                }
-                let axis = axis / norm;
+                let axis = unit_axis(joint)?;
                 let limit = &joint.limit;
-                let (jkind, lower, upper) = match kind {
-                    urdf_rs::JointType::Continuous => {
-                        (JointKind::Continuous, f64::NEG_INFINITY, f64::INFINITY)
-                    }
-                    urdf_rs::JointType::Prismatic => {
-                        (JointKind::Prismatic, limit.lower, limit.upper)
-                    }
-                    _ => (JointKind::Revolute, limit.lower, limit.upper),
+                let jkind = match kind {
+                    urdf_rs::JointType::Continuous => JointKind::Continuous,
+                    urdf_rs::JointType::Prismatic => JointKind::Prismatic,
+                    _ => JointKind::Revolute,
                 };
-                if jkind != JointKind::Continuous {
-                    if !lower.is_finite() || !upper.is_finite() {
-                        return Err(UrdfLoadError::MalformedNumber {
-                            element: format!("joint `{}` limit", joint.name),
-                            message: format!("lower {lower} upper {upper} is not finite"),
-                        });
-                    }
-                    if lower > upper {
-                        return Err(UrdfLoadError::InvalidLimits {
-                            joint: joint.name.clone(),
-                            lower,
-                            upper,
-                        });
-                    }
-                }
+                let (lower, upper) = position_limits(joint)?;
                 let velocity_limit = if limit.velocity.is_finite() && limit.velocity > 0.0 {
                     limit.velocity
                 } else {
@@ -340,7 +345,7 @@ impl Tree<'_> {
 }
 
 /// The collision elements of `link`, its meshes loaded through `meshes`.
-fn link_collision(
+pub(super) fn link_collision(
     link: &urdf_rs::Link,
     meshes: &MeshResolver,
 ) -> Result<Vec<LinkCollision>, UrdfLoadError> {
@@ -393,6 +398,48 @@ fn link_collision(
         });
     }
     Ok(out)
+}
+
+/// The unit axis of a movable joint.
+pub(super) fn unit_axis(joint: &urdf_rs::Joint) -> Result<DVec3, UrdfLoadError> {
+    let axis = DVec3::from_array(*joint.axis.xyz);
+    let norm = axis.length();
+    if !norm.is_finite() || norm < 1e-12 {
+        return Err(UrdfLoadError::DegenerateAxis {
+            joint: joint.name.clone(),
+        });
+    }
+    Ok(axis / norm)
+}
+
+/// The position limits of a movable joint; a continuous joint has none (`-inf`, `+inf`).
+pub(super) fn position_limits(joint: &urdf_rs::Joint) -> Result<(f64, f64), UrdfLoadError> {
+    if matches!(joint.joint_type, urdf_rs::JointType::Continuous) {
+        return Ok((f64::NEG_INFINITY, f64::INFINITY));
+    }
+    let (lower, upper) = (joint.limit.lower, joint.limit.upper);
+    if !(lower.is_finite() && upper.is_finite()) {
+        return Err(UrdfLoadError::MalformedNumber {
+            element: format!("joint `{}` limit", joint.name),
+            message: format!("lower {lower} upper {upper} is not finite"),
+        });
+    }
+    if lower > upper {
+        return Err(UrdfLoadError::InvalidLimits {
+            joint: joint.name.clone(),
+            lower,
+            upper,
+        });
+    }
+    Ok((lower, upper))
+}
+
+/// Parses URDF text (urdf-rs), its errors sorted as [`UrdfLoadError`].
+///
+/// # Errors
+/// [`UrdfLoadError::Parse`] or [`UrdfLoadError::MalformedNumber`].
+pub(crate) fn parse_urdf(text: &str) -> Result<urdf_rs::Robot, UrdfLoadError> {
+    urdf_rs::read_from_string(text).map_err(classify_parse_error)
 }
 
 /// Sorts urdf-rs's parse errors into a malformed number or a plain parse error.

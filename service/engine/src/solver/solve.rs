@@ -8,8 +8,11 @@ mod build;
 mod cholesky;
 mod flags;
 mod hold;
+mod self_floor;
 mod set_configuration;
 mod warm_start;
+
+pub use self_floor::FlooredSelfPair;
 
 use super::{EeGoal, GoalFrame, Mode, SolveError, SolveStatus, SolverSettings};
 use crate::objective::{Objective, Term, Weights};
@@ -261,6 +264,8 @@ impl<O: BoxOptimizer> Solver<O> {
         let objective_value = self.evaluate_at(out);
         let terms = *self.objective.values();
         let lagging = self.step_lagging(out);
+        // A pair floored at the start that has moved apart keeps its new distance as floor.
+        self.objective.raise_self_floors();
         let mut position_error_m = 0.0f64;
         let mut rotation_error_rad = 0.0f64;
         // Errors to the goals as given (the objective's may be smoothed).

@@ -31,14 +31,10 @@ impl<O: BoxOptimizer> Solver<O> {
         // The scene's distances are those of the old configuration.
         self.scene_seen = None;
         self.solves_since_reset = 0;
-        self.after_resync();
+        // The self-collision pairs closer than the margin here may only not get closer.
+        self.rebase_self_collision();
         Ok(())
     }
-
-    /// What other parts of the solver recompute from a synced configuration.
-    // MERGE (branch `tree`): the body becomes `self.rebase_self_collision();`, the floors of
-    // the self-collision pairs closer than the margin at the synced configuration.
-    fn after_resync(&mut self) {}
 }
 
 /// Checks a configuration against `model`: one finite value per joint, inside its limits.
