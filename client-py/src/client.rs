@@ -283,6 +283,7 @@ impl Client {
         d.set_item("rate_hz", s.rate_hz)?;
         d.set_item("solve_ns", s.solve_ns.to_vec())?;
         d.set_item("max_lateness_ns", s.max_lateness_ns)?;
+        d.set_item("floored_self_pairs", s.floored_self_pairs)?;
         d.set_item("obstacles", s.obstacles)?;
         d.set_item("realtime", s.realtime != 0)?;
         Ok(d)

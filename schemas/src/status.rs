@@ -93,7 +93,7 @@ impl Default for RobotInfo {
 
 /// Loop statistics since the service started.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
-#[type_name("cik.LoopStats.v2")]
+#[type_name("cik.LoopStats.v3")]
 #[repr(C)]
 pub struct LoopStats {
     /// Cycles that solved (a wake-up with nothing to solve is none).
@@ -146,6 +146,9 @@ pub struct LoopStats {
     /// new obstacle excepted). The solver and our loop make none; iceoryx2's publish path
     /// currently makes about two per published sample, which this counter shows.
     pub loop_allocations: u64,
+    /// Self-collision pairs that overlapped at the start or the last synced configuration and
+    /// may only not get closer (they never push the arm away), until they leave the margin.
+    pub floored_self_pairs: u64,
     /// Obstacles in the scene.
     pub obstacles: u32,
     /// 1 when the solver thread runs SCHED_FIFO, 0 otherwise.
@@ -176,6 +179,7 @@ impl Default for LoopStats {
             solve_ns: [0; 5],
             histogram: [0; HISTOGRAM_BUCKETS],
             loop_allocations: 0,
+            floored_self_pairs: 0,
             obstacles: 0,
             realtime: 0,
         }
@@ -184,7 +188,7 @@ impl Default for LoopStats {
 
 /// Robot description plus loop statistics.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("cik.Status.v2")]
+#[type_name("cik.Status.v3")]
 #[repr(C)]
 pub struct Status {
     /// [`SCHEMA_VERSION`](crate::SCHEMA_VERSION) of the service.

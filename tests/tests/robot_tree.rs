@@ -284,13 +284,59 @@ fn service_bin() -> PathBuf {
         .expect("cik-service built (or $CIK_SERVICE_BIN)")
 }
 
+/// A ur5 configuration (inside its limits) at which exactly one checked self-collision pair
+/// overlaps, by 5 to 20 mm, found by a deterministic search; the pair's link names and the
+/// overlap (m).
+fn ur5_overlapping_start() -> (Vec<f64>, String, String, f64) {
+    let robot = Robot::from_dir(&cik_tests::robots_dir().join("ur5")).unwrap();
+    let solver = Solver::for_robot(&robot, SolverSettings::default()).unwrap();
+    let (caps, pairs) = (
+        solver.objective().capsules(),
+        solver.objective().self_pairs(),
+    );
+    let model = &robot.model;
+    let mut kin = cik_engine::Kinematics::new(model);
+    let mut state = 0x9E37_79B9_7F4A_7C15_u64;
+    let mut unit = || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for _ in 0..50_000 {
+        let q: Vec<f64> = model
+            .joints()
+            .iter()
+            .map(|j| {
+                let (lo, hi) = (j.lower.max(-3.1), j.upper.min(3.1));
+                lo + (hi - lo) * unit()
+            })
+            .collect();
+        kin.update(model, &q).unwrap();
+        let hits: Vec<(usize, usize, f64)> = pairs
+            .iter()
+            .map(|&(i, j)| (i, j, caps[i].distance_to_m(&caps[j], &kin)))
+            .filter(|(_, _, d)| *d < 0.0)
+            .collect();
+        if let [(i, j, d)] = hits.as_slice()
+            && (-0.02..-0.005).contains(d)
+        {
+            let name = |c: usize| model.links()[caps[c].link].name.clone();
+            return (q, name(*i), name(*j), -*d);
+        }
+    }
+    panic!("no ur5 start with one overlapping pair found");
+}
+
 #[test]
 fn the_service_logs_the_start_pairs_that_may_only_not_get_closer() {
     use std::io::BufRead;
-    // iiwa7's own start has links 5 and 7 within the self-collision margin.
+    let (start, a, b, overlap_m) = ur5_overlapping_start();
+    let start: Vec<String> = start.iter().map(|v| format!("{v}")).collect();
     let instance = cik_tests::unique_instance("floor-log");
     let mut child = std::process::Command::new(service_bin())
-        .args(["--robot", "iiwa7", "--instance", &instance])
+        .args(["--robot", "ur5", "--instance", &instance, "--start"])
+        .arg(start.join(","))
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
         .spawn()
@@ -314,13 +360,33 @@ fn the_service_logs_the_start_pairs_that_may_only_not_get_closer() {
             break;
         }
     }
+    // The status says so too.
+    let floored = found.as_ref().map(|_| {
+        // The line comes before the services exist: connect once they do.
+        let deadline = std::time::Instant::now() + std::time::Duration::from_secs(30);
+        let mut c = loop {
+            match cik_client::Client::connect(&instance) {
+                Ok(c) => break c,
+                Err(e) => {
+                    assert!(std::time::Instant::now() < deadline, "connect: {e:?}");
+                    std::thread::sleep(std::time::Duration::from_millis(50));
+                }
+            }
+        };
+        cik_tests::wait_stats(&mut c, std::time::Duration::from_secs(10), |s| {
+            s.floored_self_pairs > 0
+        })
+        .floored_self_pairs
+    });
     child.kill().ok();
     child.wait().ok();
     let line = found.expect("no floored pair logged");
-    assert!(
-        line.contains("links iiwa_link_5 and iiwa_link_7 are 1.2 mm apart"),
-        "{line}"
+    assert_eq!(floored, Some(1), "the status's floored_self_pairs");
+    let expected = format!(
+        "links {a} and {b} overlap by {:.1} mm at the start configuration",
+        overlap_m * 1e3
     );
+    assert!(line.contains(&expected), "{line}\nexpected: {expected}");
 }
 
 #[test]

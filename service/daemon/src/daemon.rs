@@ -442,6 +442,7 @@ impl Daemon {
         self.status.stats = self.stats.snapshot(now);
         self.status.stats.obstacles = self.solver.scene().len() as u32;
         self.status.stats.loop_allocations = crate::alloc_count::loop_allocations();
+        self.status.stats.floored_self_pairs = self.solver.floored_self_pair_count() as u64;
         self.status.published_ns = now;
         let _ = self.ports.status.send_copy(self.status);
     }

@@ -80,6 +80,24 @@ pub(crate) fn print(robot: &Robot, solver: &Solver, as_json: bool) -> anyhow::Re
     for (a, b) in pairs {
         println!("  {a} - {b}");
     }
+    let floored = solver.floored_self_pairs();
+    if !floored.is_empty() {
+        println!(
+            "overlapping at the start, may only not get closer ({}):",
+            floored.len()
+        );
+        for p in floored {
+            let overlap_mm = -p.distance_m * 1e3;
+            println!("  {} - {}  overlap {overlap_mm:.1} mm", p.link_a, p.link_b);
+        }
+    }
+    let held = model.held_joints();
+    if !held.is_empty() {
+        println!("joints off the chains, held (rad or m):");
+        for j in held {
+            println!("  {:<28} {:>10.4}", j.name, j.value);
+        }
+    }
     Ok(())
 }
 
@@ -183,5 +201,15 @@ fn to_json(robot: &Robot, solver: &Solver) -> Value {
         "joints": joints,
         "chains": chains,
         "self_collision_pairs": pairs,
+        "floored_self_pairs": solver
+            .floored_self_pairs()
+            .into_iter()
+            .map(|p| json!({ "a": p.link_a, "b": p.link_b, "distance_m": p.distance_m }))
+            .collect::<Vec<_>>(),
+        "held_joints": model
+            .held_joints()
+            .iter()
+            .map(|j| json!({ "name": j.name, "value": j.value }))
+            .collect::<Vec<_>>(),
     })
 }

@@ -246,20 +246,15 @@ fn main() -> anyhow::Result<()> {
     // The time cap leaves a fixed-rate cycle room to publish.
     settings.max_time_s = Some(period_s.map_or(0.002, |p| 0.8 * p));
     let solver = Solver::for_robot(&robot, settings).context("building the solver")?;
+    // Pairs that overlap at the start (coarse capsules, a folded arm): floored, not pushed.
     for pair in solver.floored_self_pairs() {
-        let (a, b, d_mm) = (&pair.link_a, &pair.link_b, pair.distance_m * 1e3);
-        if d_mm < 0.0 {
-            eprintln!(
-                "cik-service: links {a} and {b} overlap by {:.1} mm at the start configuration; \
-                 the pair may not get closer",
-                -d_mm
-            );
-        } else {
-            eprintln!(
-                "cik-service: links {a} and {b} are {d_mm:.1} mm apart at the start configuration, \
-                 inside the self-collision margin; the pair may not get closer"
-            );
-        }
+        eprintln!(
+            "cik-service: links {} and {} overlap by {:.1} mm at the start configuration; the \
+             pair may not get closer",
+            pair.link_a,
+            pair.link_b,
+            -pair.distance_m * 1e3
+        );
     }
     if args.describe {
         return describe::print(&robot, &solver, args.json);

@@ -160,14 +160,12 @@ fn an_overlapping_start_pair_is_kept_from_getting_closer() {
 }
 
 #[test]
-fn a_start_pair_inside_the_margin_does_not_push_the_arm_away() {
-    // iiwa7's own start puts links 5 and 7 within the 3 cm margin (they do not overlap).
+fn a_start_pair_inside_the_margin_is_an_ordinary_pair() {
+    // iiwa7's own start puts links 5 and 7 within the 3 cm margin, apart: no floor, so the
+    // term keeps its ordinary pull and the paper's figures for the robot stay as they were.
     let robot = common::robot("iiwa7");
-    let mut solver = Solver::for_robot(&robot, SolverSettings::default()).unwrap();
-    let floored = solver.floored_self_pairs();
-    assert!(
-        floored.iter().any(|p| (0.0..0.03).contains(&p.distance_m)),
-        "{floored:?}"
-    );
-    assert_holds_still(&mut solver);
+    let solver = Solver::for_robot(&robot, SolverSettings::default()).unwrap();
+    assert!(solver.floored_self_pairs().is_empty());
+    let floors = solver.objective().self_floors_m();
+    assert!(floors.iter().all(|f| f.is_infinite()), "{floors:?}");
 }

@@ -10,7 +10,7 @@ use super::context::{EvalContext, ObjectiveTerm, TermBuild};
 /// exact distance between the two capsules at each evaluation. Zero while every pair is
 /// farther than `margin_m`, 1 per pair at contact, rising further inside.
 ///
-/// A pair closer than the margin at the last rebase
+/// A pair that overlaps at the last rebase
 /// ([`crate::Objective::rebase_self_collision`], at the start configuration) has a floor:
 /// that distance, raised by each solve to the pair's distance at its output when farther
 /// ([`crate::Objective::raise_self_floors`]), until it leaves the margin. It scores `u = max(0, floor - dis) / max(floor, floor_band_m)`: nothing at

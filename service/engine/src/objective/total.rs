@@ -90,17 +90,20 @@ impl Objective {
         self.env_pairs = Vec::with_capacity(max_env_pairs);
     }
 
-    /// Takes each checked pair's distance at `q` as its floor: a pair closer than the
-    /// self-collision margin there (overlapping, or inside the margin) costs nothing at that
-    /// distance and only as it gets closer (see [`super::SelfCollision`]); the others are as
-    /// before. Allocation-free.
+    /// Takes each checked pair that overlaps at `q` (the start, or a measured configuration)
+    /// as floored at its distance there: it costs nothing at that distance and only as it gets
+    /// closer (see [`super::SelfCollision`]). The other pairs, those inside the margin
+    /// included, are ordinary: they are apart, so keeping them from closing in is the term's
+    /// plain job, and flooring them would change how every arm that starts near a margin
+    /// moves. Allocation-free.
     ///
     /// # Panics
     /// If `q` does not have one entry per dof.
     pub fn rebase_self_collision(&mut self, model: &RobotModel, q: &[f64]) {
         self.kin.update(model, q).expect("q has one value per dof");
         for (floor, &(i, j)) in self.self_floors_m.iter_mut().zip(&self.self_pairs) {
-            *floor = self.capsules[i].distance_to_m(&self.capsules[j], &self.kin);
+            let d = self.capsules[i].distance_to_m(&self.capsules[j], &self.kin);
+            *floor = if d < 0.0 { d } else { f64::INFINITY };
         }
     }
 

@@ -1,11 +1,12 @@
-//! Self-collision floors: the pairs closer than the margin at the configuration the solver
-//! started or was re-synced at may only not get closer; rebasing them and listing them.
+//! Self-collision floors: the pairs that overlap at the configuration the solver started or
+//! was re-synced at may only not get closer; rebasing them and listing them.
 
 use super::Solver;
 use crate::optimizer::BoxOptimizer;
 
-/// A checked self-collision pair that was closer than the self-collision margin at the last
-/// rebase: it never pushes the arm away, it only keeps it from getting closer.
+/// A checked self-collision pair that overlapped at the last rebase (and has not left the
+/// self-collision margin since): it never pushes the arm away, it only keeps it from getting
+/// closer.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FlooredSelfPair {
     /// One link of the pair.
@@ -19,9 +20,8 @@ pub struct FlooredSelfPair {
 
 impl<O: BoxOptimizer> Solver<O> {
     /// Takes the distances of the checked self-collision pairs at the current configuration
-    /// ([`Solver::current`]) as their floors: a pair closer than the self-collision margin
-    /// there (overlapping, or within the margin) costs nothing at that distance and rises
-    /// only if it gets closer. Each solve raises a floor to the pair's distance at its
+    /// ([`Solver::current`]) as their floors: a pair that overlaps there costs nothing at
+    /// that distance and rises only if it gets closer; the others are ordinary pairs. Each solve raises a floor to the pair's distance at its
     /// output if that is farther (a floored pair may come back to no closer than it has been;
     /// once out of the margin it is a pair like any other). Done at construction; call it
     /// after moving the solver to a measured configuration. Allocation-free.
@@ -29,8 +29,16 @@ impl<O: BoxOptimizer> Solver<O> {
         self.objective.rebase_self_collision(&self.model, &self.q);
     }
 
-    /// The pairs whose floor is below the self-collision margin (closer than the margin at the
-    /// last rebase, and not yet out of it since), closest first, with their floor.
+    /// How many pairs [`Solver::floored_self_pairs`] lists. Allocation-free.
+    #[must_use]
+    pub fn floored_self_pair_count(&self) -> usize {
+        let margin_m = self.objective.terms.self_collision.margin_m;
+        let floors = self.objective.self_floors_m();
+        floors.iter().filter(|d| **d < margin_m).count()
+    }
+
+    /// The floored pairs (overlapping at the last rebase, and not yet out of the margin
+    /// since), closest first, with their floor.
     /// Allocates: call it off the real-time path.
     #[must_use]
     pub fn floored_self_pairs(&self) -> Vec<FlooredSelfPair> {
