@@ -42,6 +42,8 @@ pub struct Solver<O = ProjectedLbfgs> {
     grad: Vec<f64>,
     /// Gradient of the pose terms alone, for the blocked test.
     grad_pose: Vec<f64>,
+    /// Gradient of the collision terms alone, for the blocked test.
+    grad_collision: Vec<f64>,
     /// Each chain's reach, for the out-of-reach test.
     reach: Vec<flags::ChainReach>,
     min_distance_m: f64,

@@ -142,6 +142,7 @@ impl<O: BoxOptimizer> Solver<O> {
             upper: vec![0.0; n],
             grad: vec![0.0; n],
             grad_pose: vec![0.0; n],
+            grad_collision: vec![0.0; n],
             reach,
             min_distance_m: f64::INFINITY,
             scene,

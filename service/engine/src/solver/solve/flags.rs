@@ -117,12 +117,14 @@ impl<O: BoxOptimizer> Solver<O> {
             &mut self.grad_pose,
             &[Term::EePosition, Term::EeOrientation],
         );
-        objective.evaluate_terms(model, out, &mut self.grad, &collision);
+        // Its own buffer: `grad` holds the whole objective's gradient at the output, which the
+        // next solve starts from.
+        objective.evaluate_terms(model, out, &mut self.grad_collision, &collision);
         let pull: f64 = self.grad_pose.iter().map(|g| g * g).sum();
         let against: f64 = -self
             .grad_pose
             .iter()
-            .zip(&self.grad)
+            .zip(&self.grad_collision)
             .map(|(p, c)| p * c)
             .sum::<f64>();
         pull > 0.0 && against >= 0.5 * pull
