@@ -60,18 +60,23 @@ impl PoseMsg {
         if self.position_m.iter().any(|v| v.abs() > MAX_COORDINATE_M) {
             return Err(PoseError::TooFar);
         }
-        let norm = self
+        // Scaled by the largest component first, so that a huge quaternion (components past
+        // 1e154, whose squares overflow) still normalises instead of dividing into zeros.
+        let largest = self
             .quaternion_xyzw
             .iter()
-            .map(|v| v * v)
-            .sum::<f64>()
-            .sqrt();
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        let scaled = self
+            .quaternion_xyzw
+            .map(|v| if largest > 0.0 { v / largest } else { 0.0 });
+        let scaled_norm = scaled.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let norm = largest * scaled_norm;
         if norm < MIN_QUATERNION_NORM {
             return Err(PoseError::ZeroQuaternion { norm });
         }
         Ok(Self {
             position_m: self.position_m,
-            quaternion_xyzw: self.quaternion_xyzw.map(|v| v / norm),
+            quaternion_xyzw: scaled.map(|v| v / scaled_norm),
         })
     }
 }
@@ -103,6 +108,15 @@ mod tests {
             .unwrap();
         assert_eq!(p.quaternion_xyzw, [0.0, 0.0, 0.0, 1.0]);
         assert_eq!(p.position_m, [1.0, 2.0, 3.0]);
+    }
+
+    #[test]
+    fn a_huge_quaternion_normalises_to_unit_length() {
+        for big in [1.340_780_792_994_259_7e154, 1e300, f64::MAX] {
+            let p = pose([0.0; 3], [big, 0.0, 0.0, big]).normalized().unwrap();
+            let norm = p.quaternion_xyzw.iter().map(|v| v * v).sum::<f64>().sqrt();
+            assert!((norm - 1.0).abs() < 1e-12, "{big}: {:?}", p.quaternion_xyzw);
+        }
     }
 
     #[test]
