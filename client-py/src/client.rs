@@ -205,6 +205,23 @@ impl Client {
             .map_err(py_err)
     }
 
+    /// Adds (or replaces) a cylinder along its local z axis, centred on `position`: half
+    /// height (half its length) and radius (m).
+    #[pyo3(signature = (id, half_height, radius, position, quaternion = vec![0.0, 0.0, 0.0, 1.0]))]
+    fn add_cylinder(
+        &mut self,
+        id: u32,
+        half_height: f64,
+        radius: f64,
+        position: Vec<f64>,
+        quaternion: Vec<f64>,
+    ) -> PyResult<u64> {
+        let p = obstacle_pose(&position, &quaternion)?;
+        self.get()?
+            .add_cylinder(id, half_height, radius, p)
+            .map_err(py_err)
+    }
+
     /// Adds (or replaces) a point-cloud obstacle from an (N, 3) float64 array (obstacle
     /// frame, m); the service turns it into a convex hull.
     #[pyo3(signature = (id, points, position = vec![0.0, 0.0, 0.0], quaternion = vec![0.0, 0.0, 0.0, 1.0]))]

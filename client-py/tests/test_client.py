@@ -49,22 +49,31 @@ def test_goal_is_reached_within_tolerance(service: ServiceProcess) -> None:
         assert sol.solve_time_s > 0
 
 
+FOREARM = np.array([0.35, -0.02, 0.48])  # near the UR5's forearm at the start
+
+
+def sweep_through_forearm(c: collisionik.Client, id: int) -> float:
+    """Moves obstacle ``id`` (added at FOREARM - 0.6 m in y) along +y at 0.5 m/s through the
+    forearm for 1.5 s, checking every solution; returns the closest approach."""
+    info = c.robot_info()
+    time.sleep(0.2)
+    closest = math.inf
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 1.5:
+        y = min(0.5 * (time.monotonic() - t0), 0.8)
+        c.move_obstacle(id, (FOREARM + [0.0, y - 0.6, 0.0]).tolist())
+        sol = c.wait_solution(timeout=1.0)
+        check(info, sol)
+        assert sol.min_distance_m >= 0.0, sol
+        closest = min(closest, sol.min_distance_m)
+    return closest
+
+
 def test_sphere_added_moved_removed_and_avoided(service_1khz: ServiceProcess) -> None:
     with collisionik.Client(service_1khz.instance) as c:
-        info = c.robot_info()
         c.set_goal([0.0, 0.0, 0.0], relative=True)
-        target = np.array([0.35, -0.02, 0.48])  # near the forearm at the start
-        c.add_sphere(5, 0.06, (target - [0.0, 0.6, 0.0]).tolist())
-        time.sleep(0.2)
-        closest = math.inf
-        t0 = time.monotonic()
-        while time.monotonic() - t0 < 1.5:
-            y = min(0.5 * (time.monotonic() - t0), 0.8)
-            c.move_obstacle(5, (target + [0.0, y - 0.6, 0.0]).tolist())
-            sol = c.wait_solution(timeout=1.0)
-            check(info, sol)
-            assert sol.min_distance_m >= 0.0, sol
-            closest = min(closest, sol.min_distance_m)
+        c.add_sphere(5, 0.06, (FOREARM - [0.0, 0.6, 0.0]).tolist())
+        closest = sweep_through_forearm(c, 5)
         assert closest < 0.15, f"the sphere never came close ({closest})"
         c.remove_obstacle(5)
         deadline = time.monotonic() + 3
@@ -73,6 +82,26 @@ def test_sphere_added_moved_removed_and_avoided(service_1khz: ServiceProcess) ->
             time.sleep(0.02)
         with pytest.raises(collisionik.ObstacleError):
             c.remove_obstacle(5)  # already gone
+
+
+def test_cylinder_added_avoided_and_bad_ones_refused(service_1khz: ServiceProcess) -> None:
+    with collisionik.Client(service_1khz.instance) as c:
+        c.set_goal([0.0, 0.0, 0.0], relative=True)
+        # Upright, 20 cm tall, 4 cm in radius.
+        c.add_cylinder(6, 0.1, 0.04, (FOREARM - [0.0, 0.6, 0.0]).tolist())
+        closest = sweep_through_forearm(c, 6)
+        assert closest < 0.15, f"the cylinder never came close ({closest})"
+        with pytest.raises(collisionik.ObstacleError):
+            c.add_cylinder(7, 0.1, 0.0, [1.0, 1.0, 1.0])  # zero radius: refused by the client
+        with pytest.raises(collisionik.ObstacleError):
+            c.add_cylinder(7, math.nan, 0.05, [1.0, 1.0, 1.0])
+        before = c.stats()["shapes_refused"]
+        c.add_cylinder(7, 1e9, 0.05, [1.0, 1.0, 1.0])  # beyond the size bound: the service's
+        deadline = time.monotonic() + 5
+        while c.stats()["shapes_refused"] != before + 1:
+            assert time.monotonic() < deadline, c.stats()
+            time.sleep(0.02)
+        assert c.stats()["obstacles"] == 1
 
 
 def test_point_cloud_from_numpy(service_1khz: ServiceProcess) -> None:

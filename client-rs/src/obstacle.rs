@@ -1,4 +1,4 @@
-//! Obstacles: adding spheres, boxes, capsules and point clouds, moving and removing them,
+//! Obstacles: adding spheres, boxes, capsules, cylinders and point clouds, moving and removing them,
 //! each value checked before it is sent; the cache keeps what a restarted service must get
 //! again.
 
@@ -121,6 +121,37 @@ impl Client {
             id,
             ShapeKind::Capsule,
             [half_length_m, radius_m, 0.0, 0.0],
+            pose,
+            &[],
+        )
+    }
+
+    /// Adds (or replaces) a cylinder along local z, centred on `pose`: its half height (half
+    /// its length along the axis) and radius (m), as `ShapeKind::Cylinder` carries them.
+    ///
+    /// # Errors
+    /// As [`Client::add_sphere`].
+    pub fn add_cylinder(
+        &mut self,
+        id: u32,
+        half_height_m: f64,
+        radius_m: f64,
+        pose: PoseMsg,
+    ) -> Result<u64, ObstacleError> {
+        if !(half_height_m.is_finite()
+            && half_height_m > 0.0
+            && radius_m.is_finite()
+            && radius_m > 0.0)
+        {
+            return Err(ObstacleError::Invalid {
+                id,
+                reason: "half height and radius must be positive numbers",
+            });
+        }
+        self.add_shape(
+            id,
+            ShapeKind::Cylinder,
+            [half_height_m, radius_m, 0.0, 0.0],
             pose,
             &[],
         )

@@ -93,6 +93,8 @@ pub enum ShapeKind {
     Capsule = 3,
     /// The points of the sample's slice (obstacle frame, m), turned into a convex hull.
     PointCloud = 4,
+    /// Along local z, centred on the origin: `size[0]` = half height, `size[1]` = radius (m).
+    Cylinder = 5,
 }
 
 impl ShapeKind {
@@ -104,6 +106,7 @@ impl ShapeKind {
             2 => Some(Self::Box),
             3 => Some(Self::Capsule),
             4 => Some(Self::PointCloud),
+            5 => Some(Self::Cylinder),
             _ => None,
         }
     }
@@ -112,7 +115,7 @@ impl ShapeKind {
 /// Header of a shape command; the payload slice holds the cloud's points as `[x, y, z]`
 /// (empty for primitives and removals).
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("cik.ShapeCommand.v1")]
+#[type_name("cik.ShapeCommand.v2")]
 #[repr(C)]
 pub struct ShapeCommand {
     /// Sequence number chosen by the client; echoed in the status's shape counters.

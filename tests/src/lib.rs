@@ -125,6 +125,40 @@ pub fn check_solution(
     }
 }
 
+/// Sweeps obstacle `id` (added by the caller at `from`) along +y in 800 steps of 1 mm, one
+/// per solution (so a stall of this host holds the obstacle instead of making it jump),
+/// checking every solution of a service at `rate_hz` and that none reports a penetration.
+/// Returns the smallest `min_distance_m` seen.
+///
+/// # Panics
+/// On a refused move, a missing solution, a violated invariant or a penetration.
+pub fn sweep_along_y(
+    client: &mut cik_client::Client,
+    id: u32,
+    from: [f64; 3],
+    rate_hz: f64,
+) -> f64 {
+    let robot = client.robot_info().clone();
+    let mut prev: Option<Solution> = None;
+    let mut closest = f64::INFINITY;
+    for k in 0..800 {
+        let y = from[1] + 0.001 * f64::from(k);
+        client.move_obstacle(id, at([from[0], y, from[2]])).unwrap();
+        let s = client.wait_solution(Duration::from_secs(1)).unwrap();
+        check_solution(&robot, prev.as_ref(), &s, 1.0 / rate_hz);
+        if s.min_distance_m.is_finite() {
+            closest = closest.min(s.min_distance_m);
+        }
+        assert!(
+            s.min_distance_m >= 0.0,
+            "penetration of {} m",
+            s.min_distance_m
+        );
+        prev = Some(s);
+    }
+    closest
+}
+
 /// Polls the service's status until `done` holds of its loop statistics (statuses come about
 /// once a second).
 ///

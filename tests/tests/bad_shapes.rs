@@ -1,6 +1,6 @@
 //! Bad obstacle shapes over the real shape topic, written with iceoryx2 directly (not through
 //! the validating client): clouds with too few, coplanar, coincident, NaN or far points,
-//! unknown kinds and ops, bad sizes, removals of unknown ids; and more obstacles than the
+//! unknown kinds and ops, bad sizes (spheres, cylinders), removals of unknown ids; and more obstacles than the
 //! scene holds. Each is refused and counted, the scene keeps its previous obstacles, and the
 //! loop runs on at its rate.
 
@@ -56,6 +56,7 @@ fn bad_shape_commands_are_refused_and_the_scene_kept() {
         let add = ShapeOp::Add as u32;
         let cloud = ShapeKind::PointCloud as u32;
         let sphere = ShapeKind::Sphere as u32;
+        let cylinder = ShapeKind::Cylinder as u32;
         let flat: Vec<[f64; 3]> = (0..20)
             .map(|i| [i as f64 * 0.01, (i % 5) as f64 * 0.01, 0.0])
             .collect();
@@ -81,6 +82,13 @@ fn bad_shape_commands_are_refused_and_the_scene_kept() {
             ), // infinite radius
             (cmd(109, add, 19, sphere, [1e9, 0.0, 0.0, 0.0]), vec![]),      // 1e9 m radius
             (cmd(110, ShapeOp::Remove as u32, 999, 0, [0.0; 4]), vec![]),   // unknown id
+            (cmd(111, add, 21, cylinder, [0.1, 0.0, 0.0, 0.0]), vec![]),    // zero radius
+            (
+                cmd(112, add, 22, cylinder, [f64::NAN, 0.05, 0.0, 0.0]),
+                vec![],
+            ), // NaN half height
+            (cmd(113, add, 23, cylinder, [1e9, 0.05, 0.0, 0.0]), vec![]),   // 1e9 m half height
+            (cmd(114, add, 24, cylinder, [0.0, 0.05, 0.0, 0.0]), vec![]),   // zero half height
         ];
         let refused = bad.len() as u64;
         let before = wait_stats(&mut c, Duration::from_secs(3), |_| true);

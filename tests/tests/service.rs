@@ -5,7 +5,9 @@ use std::collections::BTreeSet;
 use std::time::{Duration, Instant};
 
 use cik_client::{ChainTarget, Client, ConnectError, SolutionFlags};
-use cik_tests::{IDENTITY, at, check_solution, start_service, wait_stats, with_timeout};
+use cik_tests::{
+    IDENTITY, at, check_solution, start_service, sweep_along_y, wait_stats, with_timeout,
+};
 
 #[test]
 fn goals_are_answered_in_sequence_and_reached() {
@@ -77,7 +79,6 @@ fn a_sphere_moved_into_the_arm_is_avoided() {
     with_timeout(Duration::from_secs(60), || {
         let service = start_service("move", &["--robot", "ur5", "--rate-hz", "500"]);
         let mut c = Client::connect(service.instance()).expect("connect");
-        let robot = c.robot_info().clone();
         // The forearm of the UR5 at its start passes near (0.35, -0.02, 0.48).
         let target = [0.35, -0.02, 0.48];
         let from = [target[0], target[1] - 0.6, target[2]];
@@ -85,26 +86,9 @@ fn a_sphere_moved_into_the_arm_is_avoided() {
         c.set_goal(ChainTarget::relative([0.0; 3], IDENTITY))
             .unwrap();
         std::thread::sleep(Duration::from_millis(200));
-        let mut prev: Option<cik_client::Solution> = None;
-        let mut closest = f64::INFINITY;
         // 1 mm per solution into the arm and through where the forearm was: 0.5 m/s at the
-        // service's 500 Hz, and the sphere steps with the solutions it gets, so a stall of this
-        // host holds the sphere instead of making it jump.
-        for k in 0..800 {
-            let y = from[1] + 0.001 * f64::from(k);
-            c.move_obstacle(1, at([target[0], y, target[2]])).unwrap();
-            let s = c.wait_solution(Duration::from_secs(1)).unwrap();
-            check_solution(&robot, prev.as_ref(), &s, 1.0 / 500.0);
-            if s.min_distance_m.is_finite() {
-                closest = closest.min(s.min_distance_m);
-            }
-            assert!(
-                s.min_distance_m >= 0.0,
-                "penetration of {} m",
-                s.min_distance_m
-            );
-            prev = Some(s);
-        }
+        // service's 500 Hz.
+        let closest = sweep_along_y(&mut c, 1, from, 500.0);
         assert!(
             closest < 0.15,
             "the sphere never came near the arm ({closest} m): the test proves nothing"

@@ -273,6 +273,11 @@ class Client:
         self, id: int, half_length: float, radius: float, position: Sequence[float], quaternion: Sequence[float] = ...
     ) -> int:
         """Adds (or replaces) a capsule obstacle along its local z axis."""
+    def add_cylinder(
+        self, id: int, half_height: float, radius: float, position: Sequence[float], quaternion: Sequence[float] = ...
+    ) -> int:
+        """Adds (or replaces) a cylinder obstacle along its local z axis, centred on ``position``:
+        ``half_height`` is half its length (m), ``radius`` its radius (m)."""
     def add_point_cloud(
         self, id: int, points: npt.ArrayLike, position: Sequence[float] = ..., quaternion: Sequence[float] = ...
     ) -> int:

@@ -129,6 +129,10 @@ pub fn build_obstacle(
             half_length_m: s[0],
             radius_m: s[1],
         },
+        ShapeKind::Cylinder => ObstacleShape::Cylinder {
+            half_height_m: s[0],
+            radius_m: s[1],
+        },
         ShapeKind::PointCloud => {
             let pts: Vec<DVec3> = points.iter().map(|p| DVec3::from_array(*p)).collect();
             ObstacleShape::hull(

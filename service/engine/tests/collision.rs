@@ -53,6 +53,14 @@ fn mixed_obstacles(centre: DVec3, rng: &mut ChaCha8Rng) -> Vec<Obstacle> {
             shape: ObstacleShape::hull(hull),
             pose: Pose::new(DMat3::IDENTITY, centre + jitter()),
         },
+        Obstacle {
+            id: 4,
+            shape: ObstacleShape::Cylinder {
+                half_height_m: 0.08,
+                radius_m: 0.04,
+            },
+            pose: Pose::from_quat(DQuat::from_rotation_y(1.1), centre + jitter()),
+        },
     ]
 }
 
@@ -84,7 +92,7 @@ fn env_term_gradient_matches_differences_of_the_exact_distances() {
             max_active: 8,
             capacity: 16,
         };
-        for _ in 0..15 {
+        for _ in 0..25 {
             let q = random_q(model, &mut rng);
             let mut kin = Kinematics::new(model);
             kin.update(model, &q).unwrap();

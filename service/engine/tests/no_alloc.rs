@@ -114,6 +114,16 @@ fn a_thousand_solves_allocate_nothing_after_warm_up() {
                     pose: at(DVec3::new(-0.2, 0.0, 0.0)),
                 })
                 .unwrap();
+            scene
+                .add(Obstacle {
+                    id: 5,
+                    shape: ObstacleShape::Cylinder {
+                        half_height_m: 0.1,
+                        radius_m: 0.03,
+                    },
+                    pose: at(DVec3::new(0.15, 0.1, -0.1)),
+                })
+                .unwrap();
             // Warm-up.
             for _ in 0..10 {
                 solver.solve(&goals, &mut out).unwrap();

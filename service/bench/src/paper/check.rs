@@ -45,6 +45,17 @@ pub fn obstacle_shapes(shape: &ObstacleShape) -> Vec<SharedShape> {
             half_length_m,
             radius_m,
         } => vec![SharedShape::capsule_z(*half_length_m, *radius_m)],
+        // parry's cylinder lies along y: a quarter turn about x lays it along z.
+        ObstacleShape::Cylinder {
+            half_height_m,
+            radius_m,
+        } => vec![SharedShape::compound(vec![(
+            PPose::from_parts(
+                DVec3::ZERO,
+                DQuat::from_rotation_x(std::f64::consts::FRAC_PI_2),
+            ),
+            SharedShape::cylinder(*half_height_m, *radius_m),
+        )])],
         ObstacleShape::Convex(parts) => parts
             .iter()
             .filter_map(|h| SharedShape::convex_hull(h.vertices()))

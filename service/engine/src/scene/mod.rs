@@ -9,6 +9,7 @@ mod decomposition;
 mod hull;
 mod narrow;
 mod obstacle;
+mod proximity_capsule_cylinder;
 mod segment;
 
 pub use acm::self_collision_pairs;

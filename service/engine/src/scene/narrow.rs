@@ -8,6 +8,7 @@ use parry3d_f64::shape::{Cuboid, Segment, Shape};
 
 use super::hull::ConvexHull;
 use super::obstacle::ObstacleShape;
+use super::proximity_capsule_cylinder::capsule_cylinder;
 use super::segment::{closest_between_segments, closest_on_segment};
 use crate::robot::Pose;
 
@@ -32,7 +33,7 @@ pub struct Proximity {
 }
 
 /// A unit vector perpendicular to `axis` (any, if `axis` is zero).
-fn perpendicular(axis: DVec3) -> DVec3 {
+pub(super) fn perpendicular(axis: DVec3) -> DVec3 {
     let a = axis.normalize_or_zero();
     if a == DVec3::ZERO {
         return DVec3::Z;
@@ -40,7 +41,7 @@ fn perpendicular(axis: DVec3) -> DVec3 {
     a.any_orthonormal_vector()
 }
 
-fn from_points(
+pub(super) fn from_points(
     link_point: DVec3,
     obstacle_point: DVec3,
     fallback: DVec3,
@@ -86,6 +87,10 @@ pub fn capsule_obstacle(
             let prox = from_points(p, q, perpendicular((b - a).cross(c1 - c0)), radius_m + r);
             (prox.distance_m <= max_distance_m).then_some(prox)
         }
+        ObstacleShape::Cylinder {
+            half_height_m,
+            radius_m: r,
+        } => capsule_cylinder(a, b, radius_m, *half_height_m, *r, pose, max_distance_m),
         ObstacleShape::Box { half_extents_m: h } => {
             let planes = [
                 (DVec3::X, h.x),

@@ -34,6 +34,13 @@ pub enum ObstacleShape {
         /// Radius (m).
         radius_m: f64,
     },
+    /// Cylinder along local z, centred on the origin.
+    Cylinder {
+        /// Half height (m).
+        half_height_m: f64,
+        /// Radius (m).
+        radius_m: f64,
+    },
     /// One or more convex parts (a hull, or a convex decomposition).
     Convex(Arc<[ConvexHull]>),
 }
@@ -55,6 +62,10 @@ impl ObstacleShape {
                 half_length_m,
                 radius_m,
             } => half_length_m + radius_m,
+            Self::Cylinder {
+                half_height_m,
+                radius_m,
+            } => half_height_m.hypot(*radius_m),
             Self::Convex(parts) => parts
                 .iter()
                 .flat_map(|p| p.vertices().iter())
@@ -78,6 +89,10 @@ impl ObstacleShape {
                     && (0.0..=MAX_OBSTACLE_EXTENT_M).contains(half_length_m)
                     && ok(*radius_m)
             }
+            Self::Cylinder {
+                half_height_m,
+                radius_m,
+            } => ok(*half_height_m) && ok(*radius_m),
             Self::Convex(parts) => !parts.is_empty(),
         }
     }

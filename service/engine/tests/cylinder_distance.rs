@@ -1,0 +1,147 @@
+//! Capsule-cylinder proximity against parry's own exact queries on its `Capsule` and
+//! `Cylinder`: the distance when apart (`query::distance`), the signed depth when the shapes
+//! overlap (`query::contact`), and witnesses and normal that reproduce the distance.
+
+use std::f64::consts::FRAC_PI_2;
+
+use cik_engine::glam::{DQuat, DVec3};
+use cik_engine::{ObstacleShape, Pose, capsule_obstacle};
+use parry3d_f64::math::Pose as PPose;
+use parry3d_f64::query;
+use parry3d_f64::shape::{Capsule, Cylinder};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn unit_quat(rng: &mut ChaCha8Rng) -> DQuat {
+    loop {
+        let v = DVec3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        );
+        let w: f64 = rng.random_range(-1.0..1.0);
+        let q = DQuat::from_xyzw(v.x, v.y, v.z, w);
+        if q.length() > 0.1 {
+            return q.normalize();
+        }
+    }
+}
+
+fn point(rng: &mut ChaCha8Rng, half_m: f64) -> DVec3 {
+    DVec3::new(
+        rng.random_range(-half_m..half_m),
+        rng.random_range(-half_m..half_m),
+        rng.random_range(-half_m..half_m),
+    )
+}
+
+struct Case {
+    a: DVec3,
+    b: DVec3,
+    capsule_radius_m: f64,
+    half_height_m: f64,
+    radius_m: f64,
+    pose: Pose,
+    ppose: PPose,
+}
+
+impl Case {
+    fn random(rng: &mut ChaCha8Rng, spread_m: f64) -> Self {
+        let q = unit_quat(rng);
+        let centre = point(rng, 0.5);
+        let pose = Pose::from_quat(q, centre);
+        let a = centre + point(rng, spread_m);
+        // Some cores are points (a sphere), the rest up to 0.6 m long.
+        let b = if rng.random_bool(0.1) {
+            a
+        } else {
+            a + point(rng, 0.3)
+        };
+        Self {
+            a,
+            b,
+            capsule_radius_m: rng.random_range(0.01..0.08),
+            half_height_m: rng.random_range(0.02..0.3),
+            radius_m: rng.random_range(0.01..0.2),
+            pose,
+            ppose: PPose::from_parts(centre, q),
+        }
+    }
+
+    /// parry's signed distance: `distance` apart, minus the `contact` depth when overlapping.
+    fn reference(&self) -> f64 {
+        let capsule = Capsule::new(self.a, self.b, self.capsule_radius_m);
+        let cylinder = Cylinder::new(self.half_height_m, self.radius_m);
+        // parry's cylinder lies along y; ours along z.
+        let along_z = PPose::from_parts(
+            self.ppose.translation,
+            self.ppose.rotation * DQuat::from_rotation_x(FRAC_PI_2),
+        );
+        let d = query::distance(&PPose::IDENTITY, &capsule, &along_z, &cylinder)
+            .unwrap()
+            .distance;
+        if d > 0.0 {
+            return d;
+        }
+        query::contact(&PPose::IDENTITY, &capsule, &along_z, &cylinder, 0.0)
+            .unwrap()
+            .expect("overlapping shapes are in contact")
+            .dist
+    }
+
+    fn ours(&self) -> cik_engine::Proximity {
+        let shape = ObstacleShape::Cylinder {
+            half_height_m: self.half_height_m,
+            radius_m: self.radius_m,
+        };
+        capsule_obstacle(
+            self.a,
+            self.b,
+            self.capsule_radius_m,
+            &shape,
+            &self.pose,
+            &self.ppose,
+            10.0,
+        )
+        .expect("within the margin")
+    }
+}
+
+#[test]
+fn distance_and_depth_match_parry_over_random_poses() {
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    let (mut apart, mut shell, mut core) = (0, 0, 0);
+    for i in 0..4000 {
+        // Wide spreads give distant pairs, narrow ones overlapping cores.
+        let spread = if i % 2 == 0 { 0.8 } else { 0.15 };
+        let case = Case::random(&mut rng, spread);
+        let reference = case.reference();
+        let p = case.ours();
+        // The witnesses and normal give back the distance (what the gradient builds on).
+        let from_witness = p.normal.dot(p.link_point - p.obstacle_point) - p.radius_sum_m;
+        assert!(
+            (from_witness - p.distance_m).abs() < 1e-9,
+            "case {i}: witnesses give {from_witness}, distance {}",
+            p.distance_m
+        );
+        assert!((p.normal.length() - 1.0).abs() < 1e-9);
+        let core_depth = p.distance_m + case.capsule_radius_m;
+        let tolerance = if reference > 0.0 { 1e-5 } else { 2e-5 };
+        assert!(
+            (p.distance_m - reference).abs() < tolerance,
+            "case {i}: ours {} parry {reference} (core {core_depth})",
+            p.distance_m
+        );
+        if reference > 0.0 {
+            apart += 1;
+        } else if core_depth > 0.0 {
+            shell += 1;
+        } else {
+            core += 1;
+        }
+    }
+    assert!(
+        apart > 500 && shell > 200 && core > 200,
+        "apart {apart}, capsule overlaps {shell}, core overlaps {core}: too few of a kind"
+    );
+}
