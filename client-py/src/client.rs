@@ -222,6 +222,13 @@ impl Client {
             .map_err(py_err)
     }
 
+    /// Sets the clearance (m, >= 0) kept from obstacle `id` beyond its surface, for its
+    /// current shape (sent again) and every later add of `id`; returns the number of the
+    /// command sent again, or None if `id` was not added yet.
+    fn set_padding(&mut self, id: u32, padding: f64) -> PyResult<Option<u64>> {
+        self.get()?.set_padding(id, padding).map_err(py_err)
+    }
+
     /// Adds (or replaces) a point-cloud obstacle from an (N, 3) float64 array (obstacle
     /// frame, m); the service turns it into a convex hull.
     #[pyo3(signature = (id, points, position = vec![0.0, 0.0, 0.0], quaternion = vec![0.0, 0.0, 0.0, 1.0]))]

@@ -104,6 +104,19 @@ def test_cylinder_added_avoided_and_bad_ones_refused(service_1khz: ServiceProces
         assert c.stats()["obstacles"] == 1
 
 
+def test_padded_sphere_is_kept_outside_its_padding(service_1khz: ServiceProcess) -> None:
+    with collisionik.Client(service_1khz.instance) as c:
+        with pytest.raises(collisionik.ObstacleError):
+            c.set_padding(8, -0.01)
+        assert c.set_padding(8, 0.05) is None  # not added yet: the add carries it
+        c.set_goal([0.0, 0.0, 0.0], relative=True)
+        c.add_sphere(8, 0.06, (FOREARM - [0.0, 0.6, 0.0]).tolist())
+        closest = sweep_through_forearm(c, 8)  # asserts min_distance_m >= 0 throughout
+        assert closest < 0.1, f"the padded sphere never came close ({closest})"
+        assert isinstance(c.set_padding(8, 0.0), int)  # sent again
+        assert c.stats()["shapes_refused"] == 0
+
+
 def test_point_cloud_from_numpy(service_1khz: ServiceProcess) -> None:
     rng = np.random.default_rng(3)
     cloud = rng.normal(size=(5000, 3)) * 0.05

@@ -50,6 +50,7 @@ impl Client {
             kind: kind as u32,
             reserved: 0,
             size,
+            padding_m: self.shapes.padding_m(id),
             pose,
         };
         let seq = self.send_command(cmd, points)?;
@@ -181,6 +182,31 @@ impl Client {
             });
         }
         self.add_shape(id, ShapeKind::PointCloud, [0.0; 4], pose, points)
+    }
+
+    /// Sets the clearance (m, finite, `>= 0`) kept from obstacle `id` beyond its surface, as
+    /// MoveIt's padding does: the service treats the obstacle as grown by it, and reports
+    /// distances to that grown surface (`Solution::min_distance_m`, near collision). It holds
+    /// for the obstacle's current shape (sent again, with the padding, if it was added) and
+    /// for every later add of `id`, until it is removed. Set it before adding an obstacle to
+    /// have it padded from its first cycle. Returns the number of the command sent again, if
+    /// any.
+    ///
+    /// # Errors
+    /// [`ObstacleError::Invalid`] for a bad padding; as [`Client::add_sphere`] otherwise.
+    pub fn set_padding(&mut self, id: u32, padding_m: f64) -> Result<Option<u64>, ObstacleError> {
+        if !(padding_m.is_finite() && padding_m >= 0.0) {
+            return Err(ObstacleError::Invalid {
+                id,
+                reason: "padding must be a number >= 0",
+            });
+        }
+        let Some((cmd, points)) = self.shapes.set_padding(id, padding_m) else {
+            return Ok(None);
+        };
+        let seq = self.send_command(cmd, &points)?;
+        self.shapes.added(ShapeCommand { seq, ..cmd }, &points);
+        Ok(Some(seq))
     }
 
     /// Removes an obstacle this client added.

@@ -12,6 +12,7 @@ use crate::connection::Connection;
 #[derive(Debug, Default)]
 pub(crate) struct ShapeCache {
     shapes: BTreeMap<u32, (ShapeCommand, Vec<[f64; 3]>)>,
+    paddings: BTreeMap<u32, f64>,
 }
 
 impl ShapeCache {
@@ -25,9 +26,28 @@ impl ShapeCache {
         self.shapes.insert(cmd.id, (cmd, points.to_vec()));
     }
 
-    /// Forgets a removed obstacle.
+    /// Forgets a removed obstacle, and its padding.
     pub(crate) fn removed(&mut self, id: u32) {
         self.shapes.remove(&id);
+        self.paddings.remove(&id);
+    }
+
+    /// The padding set for obstacle `id` (m), 0 if none.
+    pub(crate) fn padding_m(&self, id: u32) -> f64 {
+        self.paddings.get(&id).copied().unwrap_or(0.0)
+    }
+
+    /// Sets the padding of obstacle `id`; returns its last command, with that padding, and
+    /// points, if it was added.
+    pub(crate) fn set_padding(
+        &mut self,
+        id: u32,
+        padding_m: f64,
+    ) -> Option<(ShapeCommand, Vec<[f64; 3]>)> {
+        self.paddings.insert(id, padding_m);
+        self.shapes
+            .get(&id)
+            .map(|(cmd, points)| (ShapeCommand { padding_m, ..*cmd }, points.clone()))
     }
 
     /// Records the poses of a transforms sample the service took.

@@ -130,6 +130,9 @@ pub struct ShapeCommand {
     pub reserved: u32,
     /// Sizes, see [`ShapeKind`] (m).
     pub size: [f64; 4],
+    /// Clearance kept from the obstacle beyond its surface (m, `>= 0`): the robot treats it
+    /// as grown by this much, as MoveIt's padding does.
+    pub padding_m: f64,
     /// Pose in the robot's base frame.
     pub pose: PoseMsg,
 }
@@ -139,5 +142,5 @@ pub type PointMsg = [f64; 3];
 
 const _: () = assert!(size_of::<ObstaclePose>() == 64);
 const _: () = assert!(size_of::<ObstacleTransforms>() == 24 + 64 * MAX_OBSTACLE_POSES);
-const _: () = assert!(size_of::<ShapeCommand>() == 24 + 32 + 56);
+const _: () = assert!(size_of::<ShapeCommand>() == 24 + 32 + 8 + 56);
 const _: () = assert!(align_of::<ShapeCommand>() == 8);

@@ -1,6 +1,6 @@
 //! Bad obstacle shapes over the real shape topic, written with iceoryx2 directly (not through
 //! the validating client): clouds with too few, coplanar, coincident, NaN or far points,
-//! unknown kinds and ops, bad sizes (spheres, cylinders), removals of unknown ids; and more obstacles than the
+//! unknown kinds and ops, bad sizes (spheres, cylinders) and paddings, removals of unknown ids; and more obstacles than the
 //! scene holds. Each is refused and counted, the scene keeps its previous obstacles, and the
 //! loop runs on at its rate.
 
@@ -51,6 +51,7 @@ fn bad_shape_commands_are_refused_and_the_scene_kept() {
             kind,
             reserved: 0,
             size,
+            padding_m: 0.0,
             pose: at([-0.5, -0.5, 0.4]),
         };
         let add = ShapeOp::Add as u32;
@@ -89,16 +90,38 @@ fn bad_shape_commands_are_refused_and_the_scene_kept() {
             ), // NaN half height
             (cmd(113, add, 23, cylinder, [1e9, 0.05, 0.0, 0.0]), vec![]),   // 1e9 m half height
             (cmd(114, add, 24, cylinder, [0.0, 0.05, 0.0, 0.0]), vec![]),   // zero half height
+            (
+                ShapeCommand {
+                    padding_m: -0.01,
+                    ..cmd(115, add, 25, sphere, [0.1, 0.0, 0.0, 0.0])
+                },
+                vec![],
+            ), // negative padding
+            (
+                ShapeCommand {
+                    padding_m: f64::NAN,
+                    ..cmd(116, add, 26, sphere, [0.1, 0.0, 0.0, 0.0])
+                },
+                vec![],
+            ), // NaN padding
         ];
         let refused = bad.len() as u64;
         let before = wait_stats(&mut c, Duration::from_secs(3), |_| true);
-        for (header, points) in &bad {
-            let sample = shapes.loan_slice_uninit(points.len()).unwrap();
-            let mut sample = sample.write_from_slice(points);
-            *sample.user_header_mut() = *header;
-            sample.send().unwrap();
+        // In batches within the topic's buffer of 16 samples.
+        let mut sent = 0;
+        for batch in bad.chunks(8) {
+            for (header, points) in batch {
+                let sample = shapes.loan_slice_uninit(points.len()).unwrap();
+                let mut sample = sample.write_from_slice(points);
+                *sample.user_header_mut() = *header;
+                sample.send().unwrap();
+            }
+            shapes_ready.notify().unwrap();
+            sent += batch.len() as u64;
+            wait_stats(&mut c, Duration::from_secs(5), |s| {
+                s.shapes_refused >= before.shapes_refused + sent
+            });
         }
-        shapes_ready.notify().unwrap();
         let after = wait_stats(&mut c, Duration::from_secs(5), |s| {
             s.shapes_refused >= before.shapes_refused + refused
         });

@@ -282,6 +282,13 @@ class Client:
         self, id: int, points: npt.ArrayLike, position: Sequence[float] = ..., quaternion: Sequence[float] = ...
     ) -> int:
         """Adds (or replaces) a point-cloud obstacle from an (N, 3) array."""
+    def set_padding(self, id: int, padding: float) -> Optional[int]:
+        """Sets the clearance (m, >= 0) kept from obstacle ``id`` beyond its surface, as
+        MoveIt's padding does: the service treats it as grown by ``padding`` and reports
+        ``min_distance_m`` to that grown surface. Holds for its current shape (sent again) and
+        every later add of ``id`` until it is removed; set it before adding to pad from the
+        first cycle. Returns the number of the command sent again, or None if ``id`` was not
+        added yet. Raises ObstacleError for a negative or non-finite padding."""
     def move_obstacle(self, id: int, position: Sequence[float], quaternion: Sequence[float] = ...) -> None:
         """Moves one obstacle."""
     def move_obstacles(self, moves: Sequence[tuple[int, Sequence[float], Sequence[float]]]) -> None:

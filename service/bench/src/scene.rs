@@ -63,6 +63,7 @@ pub fn run(args: &SceneArgs) -> anyhow::Result<()> {
             homes.push(home);
             let pose = Pose::new(DMat3::IDENTITY, home);
             solver.scene_mut().add(Obstacle {
+                padding_m: 0.0,
                 id: i as u32,
                 shape: ObstacleShape::Sphere { radius_m: 0.05 },
                 pose,

@@ -196,6 +196,7 @@ fn drive<O: BoxOptimizer>(
         for (i, sphere) in scene.sphere.iter().enumerate() {
             let pose = Pose::new(DMat3::IDENTITY, DVec3::from_array(sphere.center_m));
             let obstacle = Obstacle {
+                padding_m: 0.0,
                 id: i as u32,
                 shape: ObstacleShape::Sphere {
                     radius_m: sphere.radius_m,
@@ -219,6 +220,7 @@ fn drive<O: BoxOptimizer>(
             let hull = ConvexHull::build(&cloud, &HullSettings::default())?;
             hull_build_ms.push(hull.build_time_s * 1e3);
             solver.scene_mut().add(Obstacle {
+                padding_m: 0.0,
                 id: i as u32,
                 shape: ObstacleShape::hull(hull),
                 pose,

@@ -107,6 +107,8 @@ pub enum ShapeReject {
     Size,
     /// The pose is not finite.
     Pose,
+    /// The padding is not finite, negative or beyond the size bound.
+    Padding,
     /// The cloud has no hull.
     Cloud(cik_engine::HullBuildError),
 }
@@ -143,11 +145,16 @@ pub fn build_obstacle(
     if !shape.is_valid() {
         return Err(ShapeReject::Size);
     }
-    Ok(Obstacle {
+    let obstacle = Obstacle {
         id: cmd.id,
         shape,
         pose,
-    })
+        padding_m: cmd.padding_m,
+    };
+    if !obstacle.is_valid() {
+        return Err(ShapeReject::Padding);
+    }
+    Ok(obstacle)
 }
 
 /// The robot description for the status message.

@@ -109,13 +109,15 @@ proptest! {
     fn accepted_shapes_are_valid(
         (op, id, kind) in (int(), any::<u32>(), int()),
         size in prop::array::uniform4(float()),
+        padding_m in float(),
         pose in pose(),
         points in prop::collection::vec(prop::array::uniform3(float()), 0..40),
     ) {
-        let cmd = ShapeCommand { seq: 1, op, id, kind, reserved: 0, size, pose };
+        let cmd = ShapeCommand { seq: 1, op, id, kind, reserved: 0, size, padding_m, pose };
         if let Ok(o) = build_obstacle(&cmd, &points, &HullSettings::default()) {
             prop_assert_eq!(o.id, id);
-            prop_assert!(o.shape.is_valid());
+            prop_assert!(o.is_valid());
+            prop_assert!(o.padding_m >= 0.0);
             prop_assert!(o.pose.translation.is_finite());
             prop_assert!(o.shape.bounding_radius_m().is_finite());
             if let ObstacleShape::Convex(parts) = &o.shape {

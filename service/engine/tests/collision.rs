@@ -8,12 +8,13 @@ use cik_engine::{
     CollisionScene, ConvexHull, EeGoal, HullSettings, Kinematics, Objective, Obstacle,
     ObstacleShape, Pose, SceneSettings, Solver, SolverSettings, Term, Weights, fit_link_capsules,
 };
-use common::{ROBOTS, error_and_scale, fourth_order_gradient, random_q, robot};
+use common::{ROBOTS, error_and_scale, fourth_order_gradient, random_q, robot, solver_10ms};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 fn sphere(id: u32, centre: DVec3, radius_m: f64) -> Obstacle {
     Obstacle {
+        padding_m: 0.0,
         id,
         shape: ObstacleShape::Sphere { radius_m },
         pose: Pose::new(DMat3::IDENTITY, centre),
@@ -34,6 +35,7 @@ fn mixed_obstacles(centre: DVec3, rng: &mut ChaCha8Rng) -> Vec<Obstacle> {
     vec![
         sphere(0, centre + jitter(), 0.05),
         Obstacle {
+            padding_m: 0.0,
             id: 1,
             shape: ObstacleShape::Box {
                 half_extents_m: DVec3::new(0.05, 0.08, 0.04),
@@ -41,6 +43,7 @@ fn mixed_obstacles(centre: DVec3, rng: &mut ChaCha8Rng) -> Vec<Obstacle> {
             pose: Pose::from_quat(DQuat::from_rotation_z(0.4), centre + jitter()),
         },
         Obstacle {
+            padding_m: 0.0,
             id: 2,
             shape: ObstacleShape::Capsule {
                 half_length_m: 0.1,
@@ -49,11 +52,13 @@ fn mixed_obstacles(centre: DVec3, rng: &mut ChaCha8Rng) -> Vec<Obstacle> {
             pose: Pose::from_quat(DQuat::from_rotation_x(0.7), centre + jitter()),
         },
         Obstacle {
+            padding_m: 0.0,
             id: 3,
             shape: ObstacleShape::hull(hull),
             pose: Pose::new(DMat3::IDENTITY, centre + jitter()),
         },
         Obstacle {
+            padding_m: 0.0,
             id: 4,
             shape: ObstacleShape::Cylinder {
                 half_height_m: 0.08,
@@ -188,15 +193,7 @@ fn self_collision_gradient_matches_central_differences() {
 
 fn ur5_solver() -> (Solver, Vec<f64>) {
     let r = robot("ur5");
-    let solver = Solver::for_robot(
-        &r,
-        SolverSettings {
-            dt_s: 0.01,
-            ..SolverSettings::default()
-        },
-    )
-    .unwrap();
-    (solver, r.config.start.clone())
+    (solver_10ms(&r), r.config.start.clone())
 }
 
 /// Midpoint of the forearm capsule at the starting configuration.
@@ -223,6 +220,7 @@ fn a_link_started_inside_an_obstacle_gets_out() {
         let obstacle = match shape {
             "sphere" => sphere(7, centre + DVec3::new(0.0, 0.0, 0.03), 0.06),
             "box" => Obstacle {
+                padding_m: 0.0,
                 id: 7,
                 shape: ObstacleShape::Box {
                     half_extents_m: DVec3::splat(0.05),
@@ -238,6 +236,7 @@ fn a_link_started_inside_an_obstacle_gets_out() {
                     })
                     .collect();
                 Obstacle {
+                    padding_m: 0.0,
                     id: 7,
                     shape: ObstacleShape::hull(
                         ConvexHull::build(&cube, &HullSettings::default()).unwrap(),

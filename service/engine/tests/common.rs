@@ -1,7 +1,7 @@
 //! Fixtures shared by the engine's integration tests: the robots of robots/ and random draws.
 #![allow(dead_code)]
 
-use cik_engine::{Robot, RobotModel};
+use cik_engine::{Robot, RobotModel, Solver, SolverSettings};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
@@ -14,6 +14,18 @@ pub fn robot(name: &str) -> Robot {
         .join("../../robots")
         .join(name);
     Robot::from_dir(&dir).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// The default solver of `robot` at a 10 ms step.
+pub fn solver_10ms(robot: &Robot) -> Solver {
+    Solver::for_robot(
+        robot,
+        SolverSettings {
+            dt_s: 0.01,
+            ..SolverSettings::default()
+        },
+    )
+    .unwrap()
 }
 
 /// A configuration drawn uniformly inside the limits (unbounded joints in [-pi, pi]).

@@ -4,7 +4,7 @@ mod common;
 
 use cik_engine::glam::{DQuat, DVec3};
 use cik_engine::{EeGoal, Mode, SolveError, Solver, SolverSettings};
-use common::{ROBOTS, robot};
+use common::{ROBOTS, robot, solver_10ms};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -126,14 +126,7 @@ fn malformed_goals_are_errors_and_leave_the_state_untouched() {
 fn reaches_a_reachable_goal_and_reports_small_errors() {
     for name in ROBOTS {
         let r = robot(name);
-        let mut solver = Solver::for_robot(
-            &r,
-            SolverSettings {
-                dt_s: 0.01,
-                ..SolverSettings::default()
-            },
-        )
-        .unwrap();
+        let mut solver = solver_10ms(&r);
         let mut q = vec![0.0; solver.model().dof()];
         let goal = EeGoal::relative(DVec3::new(0.05, -0.04, 0.03), DQuat::from_rotation_z(0.2));
         let mut status = None;

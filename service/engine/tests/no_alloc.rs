@@ -83,6 +83,7 @@ fn a_thousand_solves_allocate_nothing_after_warm_up() {
             let scene = solver.scene_mut();
             scene
                 .add(Obstacle {
+                    padding_m: 0.0,
                     id: 1,
                     shape: ObstacleShape::Sphere { radius_m: 0.05 },
                     pose: at(DVec3::new(0.0, 0.2, 0.0)),
@@ -90,6 +91,7 @@ fn a_thousand_solves_allocate_nothing_after_warm_up() {
                 .unwrap();
             scene
                 .add(Obstacle {
+                    padding_m: 0.0,
                     id: 2,
                     shape: ObstacleShape::Box {
                         half_extents_m: DVec3::splat(0.04),
@@ -99,6 +101,7 @@ fn a_thousand_solves_allocate_nothing_after_warm_up() {
                 .unwrap();
             scene
                 .add(Obstacle {
+                    padding_m: 0.0,
                     id: 3,
                     shape: ObstacleShape::hull(hull),
                     pose: at(DVec3::new(0.15, 0.0, 0.15)),
@@ -106,6 +109,7 @@ fn a_thousand_solves_allocate_nothing_after_warm_up() {
                 .unwrap();
             scene
                 .add(Obstacle {
+                    padding_m: 0.0,
                     id: 4,
                     shape: ObstacleShape::Capsule {
                         half_length_m: 0.1,
@@ -116,6 +120,7 @@ fn a_thousand_solves_allocate_nothing_after_warm_up() {
                 .unwrap();
             scene
                 .add(Obstacle {
+                    padding_m: 0.0,
                     id: 5,
                     shape: ObstacleShape::Cylinder {
                         half_height_m: 0.1,

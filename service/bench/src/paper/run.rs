@@ -140,6 +140,7 @@ pub fn run(
     let mut solver = Solver::for_robot(robot, settings).context("solver")?;
     for o in &task.obstacles {
         solver.scene_mut().add(Obstacle {
+            padding_m: 0.0,
             id: o.id,
             shape: o.shape.clone(),
             pose: o.pose_at(0),

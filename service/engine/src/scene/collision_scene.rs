@@ -209,7 +209,7 @@ impl CollisionScene {
         if self.ids.len() >= self.settings.capacity {
             return Err(ObstacleAddError::Capacity(self.settings.capacity));
         }
-        if !obstacle.shape.is_valid() || !pose_is_finite(&obstacle.pose) {
+        if !obstacle.is_valid() || !pose_is_finite(&obstacle.pose) {
             return Err(ObstacleAddError::Invalid(id));
         }
         let slot = self
@@ -223,7 +223,7 @@ impl CollisionScene {
             });
         let entry = Entry {
             ppose: to_parry(&obstacle.pose),
-            bound_m: obstacle.shape.bounding_radius_m(),
+            bound_m: obstacle.shape.bounding_radius_m() + obstacle.padding_m,
             obstacle,
         };
         self.bvh.insert(Self::aabb(&entry), slot as u32);
@@ -241,7 +241,7 @@ impl CollisionScene {
     /// As [`CollisionScene::add`].
     pub fn replace(&mut self, obstacle: Obstacle) -> Result<(), ObstacleAddError> {
         if self.ids.contains_key(&obstacle.id) {
-            if !obstacle.shape.is_valid() || !pose_is_finite(&obstacle.pose) {
+            if !obstacle.is_valid() || !pose_is_finite(&obstacle.pose) {
                 return Err(ObstacleAddError::Invalid(obstacle.id));
             }
             let _ = self.remove(obstacle.id);
@@ -291,8 +291,9 @@ impl CollisionScene {
         Ok(())
     }
 
-    /// Smallest obstacle distance (m) found by the last [`CollisionScene::update`]; `+inf`
-    /// when no obstacle is within the margin.
+    /// Smallest obstacle distance (m) found by the last [`CollisionScene::update`], to each
+    /// obstacle's padded surface (its distance minus its padding); `+inf` when no obstacle
+    /// is within the margin.
     #[must_use]
     pub fn min_distance_m(&self) -> f64 {
         self.min_distance_m
@@ -340,6 +341,8 @@ impl CollisionScene {
             let mut cost = 0.0;
             let mut near = false;
             for (k, ((a, b), c)) in self.world.iter().zip(&self.capsules).enumerate() {
+                // The padding grows the obstacle: it joins the radii the distance subtracts.
+                let padding = entry.obstacle.padding_m;
                 let prox = capsule_obstacle(
                     *a,
                     *b,
@@ -347,8 +350,13 @@ impl CollisionScene {
                     &entry.obstacle.shape,
                     &entry.obstacle.pose,
                     &entry.ppose,
-                    margin,
-                );
+                    margin + padding,
+                )
+                .map(|p| Proximity {
+                    distance_m: p.distance_m - padding,
+                    radius_sum_m: p.radius_sum_m + padding,
+                    ..p
+                });
                 if let Some(p) = prox {
                     cost += pair_cost(p.distance_m).0;
                     self.min_distance_m = self.min_distance_m.min(p.distance_m);

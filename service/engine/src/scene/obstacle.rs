@@ -107,4 +107,18 @@ pub struct Obstacle {
     pub shape: ObstacleShape,
     /// Its pose in the robot's base frame.
     pub pose: Pose,
+    /// Clearance kept beyond its surface (m): distances to it are measured to its surface
+    /// grown by this much, by the environment term and in the scene's minimum distance.
+    pub padding_m: f64,
+}
+
+impl Obstacle {
+    /// Whether the shape is valid and the padding finite, `>= 0` and at most
+    /// [`MAX_OBSTACLE_EXTENT_M`].
+    #[must_use]
+    pub fn is_valid(&self) -> bool {
+        self.shape.is_valid()
+            && self.padding_m.is_finite()
+            && (0.0..=MAX_OBSTACLE_EXTENT_M).contains(&self.padding_m)
+    }
 }
