@@ -16,20 +16,22 @@ fn the_solver_loop_allocates_nothing_over_10_s_at_1_khz() {
         c.add_sphere(1, 0.05, at([0.6, 0.4, 0.3])).unwrap();
         c.add_box(2, [0.05, 0.05, 0.05], at([-0.5, 0.4, 0.3]))
             .unwrap();
+        c.set_padding(3, 0.02).unwrap();
+        c.add_cylinder(3, 0.1, 0.04, at([0.5, -0.4, 0.3])).unwrap();
         let stream = |c: &mut Client, t_s: f64| {
             let x = 0.05 * (t_s * 2.0).sin();
             c.set_goal(ChainTarget::relative([x, 0.0, 0.02], IDENTITY))
                 .unwrap();
             c.move_obstacle(1, at([0.6, 0.4 + x, 0.3])).unwrap();
         };
-        // Warm-up: connections made, both obstacles in the scene, the allocator's cache filled.
+        // Warm-up: connections made, the obstacles in the scene, the allocator's cache filled.
         let started = Instant::now();
         while started.elapsed() < Duration::from_millis(1500) {
             stream(&mut c, started.elapsed().as_secs_f64());
             std::thread::sleep(Duration::from_millis(1));
         }
         let before = wait_stats(&mut c, Duration::from_secs(3), |s| {
-            s.shapes_applied >= 2 && s.goals_answered > 500
+            s.shapes_applied >= 3 && s.goals_answered > 500
         });
         // The counter is live: iceoryx2's first sample loan and the connections reached the
         // heap before the cache was warm.
