@@ -111,7 +111,7 @@ impl Case {
 fn distance_and_depth_match_parry_over_random_poses() {
     let mut rng = ChaCha8Rng::seed_from_u64(17);
     let (mut apart, mut shell, mut core) = (0, 0, 0);
-    for i in 0..4000 {
+    for i in 0..40000 {
         // Wide spreads give distant pairs, narrow ones overlapping cores.
         let spread = if i % 2 == 0 { 0.8 } else { 0.15 };
         let case = Case::random(&mut rng, spread);
@@ -126,12 +126,34 @@ fn distance_and_depth_match_parry_over_random_poses() {
         );
         assert!((p.normal.length() - 1.0).abs() < 1e-9);
         let core_depth = p.distance_m + case.capsule_radius_m;
-        let tolerance = if reference > 0.0 { 1e-5 } else { 2e-5 };
-        assert!(
-            (p.distance_m - reference).abs() < tolerance,
-            "case {i}: ours {} parry {reference} (core {core_depth})",
-            p.distance_m
-        );
+        if reference > 0.0 {
+            // Apart, the witnesses are real points of the core and of the cylinder's
+            // surface, so ours is never below the true distance; it is never above parry's
+            // either, whose GJK stops within its tolerance on the curved side.
+            let local = case.pose.inverse().transform_point(p.obstacle_point);
+            let (z, rho) = (local.z.abs(), local.truncate().length());
+            let (h, r) = (case.half_height_m, case.radius_m);
+            assert!(
+                z <= h + 1e-9 && rho <= r + 1e-9 && (z >= h - 1e-9 || rho >= r - 1e-9),
+                "case {i}: obstacle witness {local} is not on the surface"
+            );
+            let (_, on_core) = cik_engine::closest_on_segment(case.a, case.b, p.link_point);
+            assert!(
+                on_core.distance(p.link_point) < 1e-9,
+                "case {i}: link witness off the core"
+            );
+            assert!(
+                p.distance_m <= reference + 1e-9 && p.distance_m >= reference - 5e-5,
+                "case {i}: ours {} parry {reference}",
+                p.distance_m
+            );
+        } else {
+            assert!(
+                (p.distance_m - reference).abs() < 2e-5,
+                "case {i}: ours {} parry {reference} (core {core_depth})",
+                p.distance_m
+            );
+        }
         if reference > 0.0 {
             apart += 1;
         } else if core_depth > 0.0 {

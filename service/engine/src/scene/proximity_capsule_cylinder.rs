@@ -12,13 +12,14 @@ use crate::robot::Pose;
 
 /// Samples of the great circle of directions perpendicular to the core segment, before the
 /// golden-section refinement of each sampled local minimum.
-const CIRCLE_SAMPLES: usize = 48;
-/// Golden-section steps: the bracket shrinks by 0.618 per step, to about 1e-10 rad.
-const REFINE_STEPS: usize = 44;
+const CIRCLE_SAMPLES: usize = 24;
+/// Golden-section steps: the bracket (two samples wide) shrinks by 0.618 per step, to about
+/// 3e-7 rad, where the depth is flat to well under a micrometre.
+const REFINE_STEPS: usize = 30;
 
 /// Golden-section steps over the core's parameter: the bracket shrinks by 0.618 per step, to
-/// about 1e-13 of the core's length.
-const SEGMENT_STEPS: usize = 64;
+/// about 4e-9 of the core's length.
+const SEGMENT_STEPS: usize = 40;
 
 /// Proximity of the capsule `[a, b]` (base frame) of radius `radius_m` to a cylinder along the
 /// local z axis of `pose`, or `None` beyond `max_distance_m`.
