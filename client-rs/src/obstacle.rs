@@ -1,4 +1,4 @@
-//! Obstacles: adding spheres, boxes, capsules and point clouds, moving and removing them,
+//! Obstacles: adding spheres, boxes, capsules, cylinders and point clouds, moving and removing them,
 //! each value checked before it is sent; the cache keeps what a restarted service must get
 //! again.
 
@@ -50,6 +50,7 @@ impl Client {
             kind: kind as u32,
             reserved: 0,
             size,
+            padding_m: self.shapes.padding_m(id),
             pose,
         };
         let seq = self.send_command(cmd, points)?;
@@ -126,6 +127,37 @@ impl Client {
         )
     }
 
+    /// Adds (or replaces) a cylinder along local z, centred on `pose`: its half height (half
+    /// its length along the axis) and radius (m), as `ShapeKind::Cylinder` carries them.
+    ///
+    /// # Errors
+    /// As [`Client::add_sphere`].
+    pub fn add_cylinder(
+        &mut self,
+        id: u32,
+        half_height_m: f64,
+        radius_m: f64,
+        pose: PoseMsg,
+    ) -> Result<u64, ObstacleError> {
+        if !(half_height_m.is_finite()
+            && half_height_m > 0.0
+            && radius_m.is_finite()
+            && radius_m > 0.0)
+        {
+            return Err(ObstacleError::Invalid {
+                id,
+                reason: "half height and radius must be positive numbers",
+            });
+        }
+        self.add_shape(
+            id,
+            ShapeKind::Cylinder,
+            [half_height_m, radius_m, 0.0, 0.0],
+            pose,
+            &[],
+        )
+    }
+
     /// Adds (or replaces) a point cloud (obstacle frame, m), which the service turns into a
     /// convex hull. Degenerate clouds are refused by the service (see `LoopStats`).
     ///
@@ -150,6 +182,31 @@ impl Client {
             });
         }
         self.add_shape(id, ShapeKind::PointCloud, [0.0; 4], pose, points)
+    }
+
+    /// Sets the clearance (m, finite, `>= 0`) kept from obstacle `id` beyond its surface, as
+    /// MoveIt's padding does: the service treats the obstacle as grown by it, and reports
+    /// distances to that grown surface (`Solution::min_distance_m`, near collision). It holds
+    /// for the obstacle's current shape (sent again, with the padding, if it was added) and
+    /// for every later add of `id`, until it is removed. Set it before adding an obstacle to
+    /// have it padded from its first cycle. Returns the number of the command sent again, if
+    /// any.
+    ///
+    /// # Errors
+    /// [`ObstacleError::Invalid`] for a bad padding; as [`Client::add_sphere`] otherwise.
+    pub fn set_padding(&mut self, id: u32, padding_m: f64) -> Result<Option<u64>, ObstacleError> {
+        if !(padding_m.is_finite() && padding_m >= 0.0) {
+            return Err(ObstacleError::Invalid {
+                id,
+                reason: "padding must be a number >= 0",
+            });
+        }
+        let Some((cmd, points)) = self.shapes.set_padding(id, padding_m) else {
+            return Ok(None);
+        };
+        let seq = self.send_command(cmd, &points)?;
+        self.shapes.added(ShapeCommand { seq, ..cmd }, &points);
+        Ok(Some(seq))
     }
 
     /// Removes an obstacle this client added.

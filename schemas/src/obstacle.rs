@@ -93,6 +93,8 @@ pub enum ShapeKind {
     Capsule = 3,
     /// The points of the sample's slice (obstacle frame, m), turned into a convex hull.
     PointCloud = 4,
+    /// Along local z, centred on the origin: `size[0]` = half height, `size[1]` = radius (m).
+    Cylinder = 5,
 }
 
 impl ShapeKind {
@@ -104,6 +106,7 @@ impl ShapeKind {
             2 => Some(Self::Box),
             3 => Some(Self::Capsule),
             4 => Some(Self::PointCloud),
+            5 => Some(Self::Cylinder),
             _ => None,
         }
     }
@@ -112,7 +115,7 @@ impl ShapeKind {
 /// Header of a shape command; the payload slice holds the cloud's points as `[x, y, z]`
 /// (empty for primitives and removals).
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("cik.ShapeCommand.v1")]
+#[type_name("cik.ShapeCommand.v2")]
 #[repr(C)]
 pub struct ShapeCommand {
     /// Sequence number chosen by the client; echoed in the status's shape counters.
@@ -127,6 +130,9 @@ pub struct ShapeCommand {
     pub reserved: u32,
     /// Sizes, see [`ShapeKind`] (m).
     pub size: [f64; 4],
+    /// Clearance kept from the obstacle beyond its surface (m, `>= 0`): the robot treats it
+    /// as grown by this much, as MoveIt's padding does.
+    pub padding_m: f64,
     /// Pose in the robot's base frame.
     pub pose: PoseMsg,
 }
@@ -136,5 +142,5 @@ pub type PointMsg = [f64; 3];
 
 const _: () = assert!(size_of::<ObstaclePose>() == 64);
 const _: () = assert!(size_of::<ObstacleTransforms>() == 24 + 64 * MAX_OBSTACLE_POSES);
-const _: () = assert!(size_of::<ShapeCommand>() == 24 + 32 + 56);
+const _: () = assert!(size_of::<ShapeCommand>() == 24 + 32 + 8 + 56);
 const _: () = assert!(align_of::<ShapeCommand>() == 8);
