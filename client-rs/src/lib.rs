@@ -42,5 +42,5 @@ pub use error::{
 pub use goal::{ChainTarget, GoalBuildError, GoalBuilder, GoalOptions};
 pub use robot::RobotDescription;
 pub use service_process::{
-    DEFAULT_START_TIMEOUT, SERVICE_BIN_ENV, ServiceProcess, ServiceProcessBuilder,
+    DEFAULT_START_TIMEOUT, SERVICE_BIN_ENV, ServiceProcess, ServiceProcessBuilder, service_binary,
 };

@@ -299,6 +299,16 @@ impl ServiceProcessBuilder {
     }
 }
 
+/// The `cik-service` binary a [`ServiceProcess`] without an explicit one would run:
+/// `$CIK_SERVICE_BIN`, else beside the current executable or in its parent folder, else on
+/// `PATH`. For callers that run the binary themselves (e.g. `--describe`).
+///
+/// # Errors
+/// [`ServiceStartError::NotFound`] listing where it looked.
+pub fn service_binary() -> Result<PathBuf, ServiceStartError> {
+    locate(None)
+}
+
 /// The binary: `explicit`, else `$CIK_SERVICE_BIN`, else beside the current executable or in
 /// its parent folder, else on `PATH`.
 fn locate(explicit: Option<PathBuf>) -> Result<PathBuf, ServiceStartError> {

@@ -52,6 +52,16 @@ pub fn start_service(tag: &str, args: &[&str]) -> ServiceProcess {
     start_service_as(&unique_instance(tag), args)
 }
 
+/// The `cik-service` binary, found as [`ServiceProcess`] finds it, for tests that run it
+/// themselves (`--describe`, reading its log).
+///
+/// # Panics
+/// If there is none; the message says where it looked.
+#[must_use]
+pub fn service_bin() -> PathBuf {
+    cik_client::service_binary().unwrap_or_else(|e| panic!("{e}"))
+}
+
 /// [`start_service`] under a given instance name.
 ///
 /// # Panics

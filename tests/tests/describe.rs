@@ -1,23 +1,12 @@
 //! `cik-service --describe [--json]` on each of our robots: every link's collision model and
 //! the self-collision pairs are the ones the solver builds for that robot.
 
-use std::path::PathBuf;
 use std::process::Command;
 
 use cik_engine::{Robot, Solver, SolverSettings};
 
-/// The service binary: `$CIK_SERVICE_BIN`, else the one cargo built beside this test.
-fn service_bin() -> PathBuf {
-    if let Some(bin) = std::env::var_os("CIK_SERVICE_BIN").filter(|v| !v.is_empty()) {
-        return bin.into();
-    }
-    let exe = std::env::current_exe().expect("current exe");
-    let dir = exe.parent().and_then(|d| d.parent()).expect("target dir");
-    dir.join("cik-service")
-}
-
 fn describe(robot: &str, json: bool) -> String {
-    let mut cmd = Command::new(service_bin());
+    let mut cmd = Command::new(cik_tests::service_bin());
     cmd.args(["--robot", robot, "--describe"]);
     if json {
         cmd.arg("--json");

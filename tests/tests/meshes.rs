@@ -89,10 +89,9 @@ fn assert_inside(robot: &str, link: &str, vertices: &[DVec3], capsules: &[Capsul
     );
 }
 
-/// The capsules of each link from `cik-service --describe --json`, when the binary is given.
-fn described_capsules(urdf: &Path, tip: &str) -> Option<Vec<DescribedLink>> {
-    let bin = std::env::var_os("CIK_SERVICE_BIN")?;
-    let out = Command::new(bin)
+/// The capsules of each link from the real `cik-service --describe --json`.
+fn described_capsules(urdf: &Path, tip: &str) -> Vec<DescribedLink> {
+    let out = Command::new(cik_tests::service_bin())
         .args([
             "--robot",
             urdf.to_str().expect("utf-8"),
@@ -125,29 +124,27 @@ fn described_capsules(urdf: &Path, tip: &str) -> Option<Vec<DescribedLink>> {
             .expect("pairs")
             .is_empty()
     );
-    Some(
-        links
-            .iter()
-            .map(|l| {
-                let caps = l["capsules"].as_array().expect("capsules");
-                (
-                    l["name"].as_str().expect("name").to_string(),
-                    caps.iter()
-                        .map(|c| {
-                            (
-                                v3(&c["a_m"]),
-                                v3(&c["b_m"]),
-                                c["radius_m"].as_f64().expect("r"),
-                            )
-                        })
-                        .collect(),
-                    caps.iter()
-                        .map(|c| c["source"].as_str().expect("source").to_string())
-                        .collect(),
-                )
-            })
-            .collect(),
-    )
+    links
+        .iter()
+        .map(|l| {
+            let caps = l["capsules"].as_array().expect("capsules");
+            (
+                l["name"].as_str().expect("name").to_string(),
+                caps.iter()
+                    .map(|c| {
+                        (
+                            v3(&c["a_m"]),
+                            v3(&c["b_m"]),
+                            c["radius_m"].as_f64().expect("r"),
+                        )
+                    })
+                    .collect(),
+                caps.iter()
+                    .map(|c| c["source"].as_str().expect("source").to_string())
+                    .collect(),
+            )
+        })
+        .collect()
 }
 
 fn check_robot(rel: &str, tip: &str) -> Option<Vec<(String, Capsule)>> {
@@ -168,14 +165,12 @@ fn check_robot(rel: &str, tip: &str) -> Option<Vec<(String, Capsule)>> {
             .map(|c| (c.a, c.b, c.radius_m))
             .collect();
         assert_inside(rel, &link, &vertices, &mine);
-        if let Some(described) = &described {
-            let (_, caps, sources) = described.iter().find(|(n, ..)| *n == link).expect("link");
-            assert_inside(rel, &link, &vertices, caps);
-            assert!(
-                sources.iter().all(|s| s == "mesh-fit"),
-                "{link}: {sources:?}"
-            );
-        }
+        let (_, caps, sources) = described.iter().find(|(n, ..)| *n == link).expect("link");
+        assert_inside(rel, &link, &vertices, caps);
+        assert!(
+            sources.iter().all(|s| s == "mesh-fit"),
+            "{link}: {sources:?}"
+        );
         seen.push((link, mine[0]));
     }
     assert!(

@@ -272,18 +272,6 @@ fn held_joints_in_cik_toml_are_checked_against_the_model() {
 
 /// The `cik-service` binary as the launcher finds it: `$CIK_SERVICE_BIN`, else beside the
 /// test binary or one folder up.
-fn service_bin() -> PathBuf {
-    if let Some(p) = std::env::var_os("CIK_SERVICE_BIN").filter(|v| !v.is_empty()) {
-        return p.into();
-    }
-    let exe = std::env::current_exe().unwrap();
-    let dir = exe.parent().unwrap();
-    [dir.join("cik-service"), dir.join("../cik-service")]
-        .into_iter()
-        .find(|p| p.is_file())
-        .expect("cik-service built (or $CIK_SERVICE_BIN)")
-}
-
 /// A ur5 configuration (inside its limits) at which exactly one checked self-collision pair
 /// overlaps, by 5 to 20 mm, found by a deterministic search; the pair's link names and the
 /// overlap (m).
@@ -334,7 +322,7 @@ fn the_service_logs_the_start_pairs_that_may_only_not_get_closer() {
     let (start, a, b, overlap_m) = ur5_overlapping_start();
     let start: Vec<String> = start.iter().map(|v| format!("{v}")).collect();
     let instance = cik_tests::unique_instance("floor-log");
-    let mut child = std::process::Command::new(service_bin())
+    let mut child = std::process::Command::new(cik_tests::service_bin())
         .args(["--robot", "ur5", "--instance", &instance, "--start"])
         .arg(start.join(","))
         .stdout(std::process::Stdio::null())
