@@ -52,6 +52,8 @@ pub use scene::{
     capsule_volume_m3, closest_between_segments, closest_on_segment, decompose_mesh, fit_capsule,
     fit_link_capsules, pair_cost, self_collision_pairs,
 };
+#[allow(deprecated)]
+pub use solver::ResetError;
 pub use solver::{
     EeGoal, FlooredSelfPair, GoalFrame, Mode, SetConfigurationError, SettingsError, SolveError,
     SolveStatus, Solver, SolverCreateError, SolverSettings,

@@ -45,6 +45,10 @@ pub enum SetConfigurationError {
     },
 }
 
+/// The former name of [`SetConfigurationError`].
+#[deprecated(note = "renamed `SetConfigurationError`")]
+pub type ResetError = SetConfigurationError;
+
 /// Why a solve produced no output; the previous solution stays in force.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum SolveError {

@@ -6,6 +6,8 @@ mod settings;
 mod solve;
 mod status;
 
+#[allow(deprecated)]
+pub use error::ResetError;
 pub use error::{SetConfigurationError, SolveError, SolverCreateError};
 pub use goal::{EeGoal, GoalFrame};
 pub use settings::{Mode, SettingsError, SolverSettings};

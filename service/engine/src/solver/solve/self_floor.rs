@@ -32,9 +32,18 @@ impl<O: BoxOptimizer> Solver<O> {
     /// How many pairs [`Solver::floored_self_pairs`] lists. Allocation-free.
     #[must_use]
     pub fn floored_self_pair_count(&self) -> usize {
+        self.floored_pairs().count()
+    }
+
+    /// The checked pairs (capsule indices) whose floor is below the self-collision margin,
+    /// with that floor.
+    fn floored_pairs(&self) -> impl Iterator<Item = (&(usize, usize), &f64)> {
         let margin_m = self.objective.terms.self_collision.margin_m;
-        let floors = self.objective.self_floors_m();
-        floors.iter().filter(|d| **d < margin_m).count()
+        let pairs = self.objective.self_pairs();
+        pairs
+            .iter()
+            .zip(self.objective.self_floors_m())
+            .filter(move |(_, d)| **d < margin_m)
     }
 
     /// The floored pairs (overlapping at the last rebase, and not yet out of the margin
@@ -42,15 +51,10 @@ impl<O: BoxOptimizer> Solver<O> {
     /// Allocates: call it off the real-time path.
     #[must_use]
     pub fn floored_self_pairs(&self) -> Vec<FlooredSelfPair> {
-        let margin_m = self.objective.terms.self_collision.margin_m;
         let capsules = self.objective.capsules();
         let links = self.model.links();
         let mut out: Vec<FlooredSelfPair> = self
-            .objective
-            .self_pairs()
-            .iter()
-            .zip(self.objective.self_floors_m())
-            .filter(|(_, d)| **d < margin_m)
+            .floored_pairs()
             .map(|(&(i, j), &distance_m)| FlooredSelfPair {
                 link_a: links[capsules[i].link].name.clone(),
                 link_b: links[capsules[j].link].name.clone(),

@@ -35,6 +35,15 @@ impl<O: BoxOptimizer> Solver<O> {
         self.rebase_self_collision();
         Ok(())
     }
+
+    /// The former name of [`Solver::set_configuration`].
+    ///
+    /// # Errors
+    /// As [`Solver::set_configuration`].
+    #[deprecated(note = "renamed `set_configuration`")]
+    pub fn reset(&mut self, q: &[f64]) -> Result<(), SetConfigurationError> {
+        self.set_configuration(q)
+    }
 }
 
 /// Checks a configuration against `model`: one finite value per joint, inside its limits.
