@@ -15,7 +15,16 @@ if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
 "$venv/bin/python" -m pip install --quiet --upgrade pip
-"$venv/bin/python" -m pip install --quiet -r tests/python/requirements.txt maturin mypy
+"$venv/bin/python" -m pip install --quiet -r tests/python/requirements.txt maturin mypy playwright
+
+# The live view's browser test drives Debian's Chromium (never a downloaded browser).
+if [ ! -x "${CIK_CHROMIUM:-/usr/bin/chromium}" ]; then
+    if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
+        apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium fonts-dejavu-core
+    else
+        echo "Chromium is missing: apt install chromium (the live view's browser test needs it)"; exit 1
+    fi
+fi
 
 # Vendor robot descriptions with collision meshes and SRDFs (example-robot-data, from PyPI):
 # the Rust tests that load them find them here and fail, not skip, when they are missing.
@@ -87,11 +96,11 @@ sys.exit(1 if bad else 0)
 PY
 
 step "python package (maturin, pip install ./client-py)"
-"$venv/bin/python" -m pip install --quiet ./client-py
+"$venv/bin/python" -m pip install --quiet './client-py[view]'
 "$venv/bin/python" -m mypy.stubtest collisionik
 
 step "pytest: forward kinematics against pinocchio"
 "$venv/bin/python" -m pytest -q tests/python
 
-step "pytest: the Python client against the real service"
+step "pytest: the Python client and the live view (headless Chromium) against the real service"
 "$venv/bin/python" -m pytest -q client-py/tests

@@ -1,7 +1,7 @@
 //! Python bindings of the CollisionIK client: converts types and errors, nothing else.
 //!
 //! Exports, all in one place (the module function below; see `_native.pyi`): `Client`,
-//! `Solution`, `RobotInfo`, `Pacer`, `Tick`, `ServiceProcess`, `SCHEMA_VERSION`, `MAX_CHAINS`,
+//! `Solution`, `RobotInfo`, `Pacer`, `Tick`, `ServiceProcess`, `ViewStream`, `SCHEMA_VERSION`, `MAX_CHAINS`,
 //! `MAX_TERMS`, `topic`, and the exceptions declared in `error.rs` (`CikError`,
 //! `ConnectError`, `ServiceAbsentError`, `SchemaMismatchError`, `GoalError`, `ObstacleError`,
 //! `WaitTimeoutError`, `DisconnectedError`, `ServiceStartError`).
@@ -14,6 +14,7 @@ mod robot;
 mod service_process;
 mod solution;
 mod topic;
+mod view;
 
 use pyo3::prelude::*;
 
@@ -30,5 +31,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<pacer::Pacer>()?;
     m.add_class::<pacer::Tick>()?;
     m.add_class::<service_process::ServiceProcess>()?;
+    m.add_class::<view::ViewStream>()?;
     error::add_exceptions(m)
 }

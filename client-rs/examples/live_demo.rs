@@ -132,6 +132,10 @@ fn drive(
         robot.dof(),
         args.rate_hz
     );
+    println!(
+        "Watch it in a browser: `pip install ./client-py[view]` once, then `cik-view --instance {}` and open http://127.0.0.1:8080/ (the README's \"Live view\").",
+        service.instance()
+    );
     // The sphere crosses the path in the base frame, near the start pose of the tip.
     let tip0 = robot.start_tip_poses[0].position_m;
     let seq = client.set_goal(ChainTarget::relative([0.0; 3], [0.0, 0.0, 0.0, 1.0]))?;

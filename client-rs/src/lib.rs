@@ -27,11 +27,13 @@ mod robot;
 mod round_trip;
 mod service_process;
 mod shape_cache;
+mod view;
 
 pub use cik_rt::{Pacer, PacerError, Tick, monotonic_ns};
 pub use cik_schemas::{
-    GoalFrame, GoalKind, MAX_CHAINS, MAX_OBSTACLE_POSES, MAX_TERMS, ModeMsg, PoseMsg,
-    SCHEMA_VERSION, ServiceKind, ServiceName, ServiceNameError, Solution, SolutionFlags, Status,
+    CapsuleView, GoalFrame, GoalKind, MAX_CHAINS, MAX_OBSTACLE_POSES, MAX_TERMS, MAX_VIEWERS,
+    ModeMsg, PartView, PoseMsg, RobotModelView, SCHEMA_VERSION, SceneView, ServiceKind,
+    ServiceName, ServiceNameError, ShapeKind, Solution, SolutionFlags, Status, ViewFrame,
 };
 pub use client::Client;
 pub use connection::SHAPE_SEND_TIMEOUT;
@@ -44,3 +46,4 @@ pub use robot::RobotDescription;
 pub use service_process::{
     DEFAULT_START_TIMEOUT, SERVICE_BIN_ENV, ServiceProcess, ServiceProcessBuilder, service_binary,
 };
+pub use view::{SceneSnapshot, ViewSubscriber};

@@ -139,7 +139,7 @@ pub(crate) struct Opener<'a> {
 
 impl Opener<'_> {
     /// The builder of the service of `kind`.
-    fn builder(
+    pub(crate) fn builder(
         &self,
         kind: ServiceKind,
     ) -> Result<iceoryx2::service::builder::Builder<S>, ConnectError> {
@@ -147,7 +147,7 @@ impl Opener<'_> {
     }
 
     /// The outcome of opening the publish-subscribe service of `kind`.
-    fn opened<F>(
+    pub(crate) fn opened<F>(
         &self,
         kind: ServiceKind,
         opened: Result<F, PublishSubscribeOpenError>,
@@ -221,7 +221,7 @@ pub(crate) fn service_name(
 }
 
 /// Maps iceoryx2's refusal of a port of `kind` to [`ConnectError::Port`].
-fn port_err<E: Debug>(kind: ServiceKind) -> impl FnOnce(E) -> ConnectError {
+pub(crate) fn port_err<E: Debug>(kind: ServiceKind) -> impl FnOnce(E) -> ConnectError {
     move |e| ConnectError::Port {
         service: kind.suffix().to_string(),
         reason: format!("{e:?}"),

@@ -3,7 +3,7 @@
 /// Version of this set of message layouts and services. Bumped on any change of a message's
 /// layout or meaning or of the services of an instance; a client refuses a service whose
 /// version differs, naming both.
-pub const SCHEMA_VERSION: u32 = 6;
+pub const SCHEMA_VERSION: u32 = 7;
 
 /// Most degrees of freedom a robot may have.
 pub const MAX_DOF: usize = 16;
@@ -32,3 +32,24 @@ pub const MAX_CLOUD_POINTS: usize = 1 << 21;
 
 /// Buckets of the solve-time histogram in the status message.
 pub const HISTOGRAM_BUCKETS: usize = 128;
+
+/// Most links that carry capsules in a [`RobotModelView`](crate::RobotModelView) and a
+/// [`ViewFrame`](crate::ViewFrame).
+pub const MAX_VIEW_LINKS: usize = 64;
+
+/// Most capsules in a [`RobotModelView`](crate::RobotModelView).
+pub const MAX_VIEW_CAPSULES: usize = 128;
+
+/// Most obstacle parts in a [`SceneView`](crate::SceneView).
+pub const MAX_VIEW_PARTS: usize = 256;
+
+/// Most hull vertices in the slice of a [`SceneView`](crate::SceneView).
+pub const MAX_VIEW_VERTICES: usize = 1 << 14;
+
+/// Highest rate of [`ViewFrame`](crate::ViewFrame)s and [`SceneView`](crate::SceneView)s of a
+/// moving scene (Hz): what a viewer draws, a fraction of the solver's rate.
+pub const VIEW_FRAME_RATE_HZ: u32 = 30;
+
+/// Most viewers reading an instance's view topics at once (each view sample is kept once per
+/// reader, and a scene view may hold [`MAX_VIEW_VERTICES`] vertices).
+pub const MAX_VIEWERS: usize = 8;

@@ -17,10 +17,12 @@ mod pose;
 mod service;
 mod solution;
 mod status;
+mod view;
 
 pub use capacity::{
     HISTOGRAM_BUCKETS, MAX_CHAINS, MAX_CLOUD_POINTS, MAX_COORDINATE_M, MAX_DOF, MAX_OBSTACLE_POSES,
-    MAX_TERMS, NAME_LEN, SCHEMA_VERSION,
+    MAX_TERMS, MAX_VIEW_CAPSULES, MAX_VIEW_LINKS, MAX_VIEW_PARTS, MAX_VIEW_VERTICES, MAX_VIEWERS,
+    NAME_LEN, SCHEMA_VERSION, VIEW_FRAME_RATE_HZ,
 };
 pub use goal::{ChainGoal, Goal, GoalFrame, GoalKind, ModeMsg, ModeNameError};
 pub use name::NameMsg;
@@ -29,3 +31,4 @@ pub use pose::{PoseError, PoseMsg};
 pub use service::{ServiceKind, ServiceName, ServiceNameError, wake};
 pub use solution::{Solution, SolutionFlags};
 pub use status::{ChainInfo, LoopStats, RobotInfo, SchemaVersionMsg, Status};
+pub use view::{CapsuleView, PartView, RobotModelView, SceneView, ViewFrame};

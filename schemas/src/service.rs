@@ -48,6 +48,12 @@ service_kinds! {
     SolutionReady => "solution-ready",
     /// Event: a client published a shape command (wakes the service's shape worker).
     ShapesReady => "shapes-ready",
+    /// The robot's collision model for viewers, service -> clients.
+    RobotModel => "robot-model",
+    /// The capsule links' poses and clearances for viewers, service -> clients.
+    ViewFrame => "view-frame",
+    /// The obstacles as modelled, for viewers, service -> clients.
+    SceneView => "scene-view",
 }
 
 /// Event ids on the [`ServiceKind::Wake`] service.

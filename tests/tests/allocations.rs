@@ -1,6 +1,6 @@
 //! The real service's solver loop never calls the system allocator after start-up: its own
 //! counter, published in the status, stays constant over 10,000 solving cycles at 1 kHz with
-//! goals and obstacle poses streaming in.
+//! goals and obstacle poses streaming in, and a viewer reading the view topics.
 
 use std::time::{Duration, Instant};
 
@@ -18,6 +18,16 @@ fn the_solver_loop_allocates_nothing_over_10_s_at_1_khz() {
             .unwrap();
         c.set_padding(3, 0.02).unwrap();
         c.add_cylinder(3, 0.1, 0.04, at([0.5, -0.4, 0.3])).unwrap();
+        // A hull too, so the scene views the loop publishes carry vertices; and a viewer
+        // reading them, so the frames and scene views go out to a subscriber.
+        let cloud: Vec<[f64; 3]> = (0..64)
+            .map(|i| {
+                let t = f64::from(i) * 0.9;
+                [0.04 * t.sin(), 0.04 * t.cos(), 0.03 * (0.5 * t).sin()]
+            })
+            .collect();
+        c.add_point_cloud(4, &cloud, at([-0.5, -0.4, 0.4])).unwrap();
+        let mut viewer = cik_client::ViewSubscriber::connect(service.instance()).unwrap();
         let stream = |c: &mut Client, t_s: f64| {
             let x = 0.05 * (t_s * 2.0).sin();
             c.set_goal(ChainTarget::relative([x, 0.0, 0.02], IDENTITY))
@@ -31,7 +41,7 @@ fn the_solver_loop_allocates_nothing_over_10_s_at_1_khz() {
             std::thread::sleep(Duration::from_millis(1));
         }
         let before = wait_stats(&mut c, Duration::from_secs(3), |s| {
-            s.shapes_applied >= 3 && s.goals_answered > 500
+            s.shapes_applied >= 4 && s.goals_answered > 500
         });
         // The counter is live: iceoryx2's first sample loan and the connections reached the
         // heap before the cache was warm.
@@ -44,6 +54,7 @@ fn the_solver_loop_allocates_nothing_over_10_s_at_1_khz() {
         let mut prev = None;
         let mut n = 0u64;
         let mut cycles = before.cycles;
+        let mut scenes = 0u32;
         let deadline = Instant::now() + Duration::from_secs(60);
         while cycles < before.cycles + 10_000 {
             assert!(
@@ -60,8 +71,15 @@ fn the_solver_loop_allocates_nothing_over_10_s_at_1_khz() {
             if let Some(status) = c.stats() {
                 cycles = status.stats.cycles;
             }
+            let _ = viewer.latest_frame();
+            if let Some(scene) = viewer.latest_scene() {
+                scenes += 1;
+                assert_eq!(scene.header.obstacle_count, 4);
+            }
             std::thread::sleep(Duration::from_millis(1));
         }
+        // The obstacle moves every cycle, so the scene view went out at its frame rate.
+        assert!(scenes > 10, "only {scenes} scene views in 10,000 cycles");
         let after = wait_stats(&mut c, Duration::from_secs(3), |s| {
             s.goals_received >= before.goals_received + n
         });

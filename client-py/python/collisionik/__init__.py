@@ -38,6 +38,7 @@ from collisionik._native import (
     ServiceStartError,
     Solution,
     Tick,
+    ViewStream,
     WaitTimeoutError,
     topic,
 )
@@ -61,6 +62,7 @@ __all__ = [
     "ServiceStartError",
     "Solution",
     "Tick",
+    "ViewStream",
     "WaitTimeoutError",
     "topic",
 ]

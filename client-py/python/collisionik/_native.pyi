@@ -18,6 +18,7 @@ __all__ = [
     "Pacer",
     "Tick",
     "ServiceProcess",
+    "ViewStream",
     "CikError",
     "ConnectError",
     "ServiceAbsentError",
@@ -339,3 +340,15 @@ class ServiceProcess:
     @property
     def ready_line(self) -> Optional[str]:
         """The service's ``cik-service: ready ...`` line, or None."""
+
+@final
+class ViewStream:
+    """Subscriptions to a service instance's view topics (what the service models), read-only."""
+
+    def __new__(cls, instance: str) -> "ViewStream": ...
+    def robot_model(self, timeout: float = 1.0) -> dict[str, Any]:
+        """The robot's collision capsules in their link frames."""
+    def frame(self) -> Optional[dict[str, Any]]:
+        """The newest link poses, clearances, tip and goal poses, or None."""
+    def scene(self) -> Optional[dict[str, Any]]:
+        """The newest obstacles as modelled, or None."""

@@ -68,9 +68,45 @@ pub struct IpcArgs {
     /// PATH).
     #[arg(long)]
     service: Option<std::path::PathBuf>,
+    /// A command to run beside the measurement once the service is up, e.g. a viewer
+    /// (`{instance}` is replaced by the service's instance): started through `sh -c` in a
+    /// process group of its own, given `--attach-wait-s` to settle, stopped at the end.
+    #[arg(long)]
+    attach: Option<String>,
+    /// Seconds between starting `--attach` and the measurement.
+    #[arg(long, default_value_t = 10.0)]
+    attach_wait_s: f64,
     /// Print JSON (the only format).
     #[arg(long)]
     json: bool,
+}
+
+/// A command run beside the measurement, stopped (its whole process group) when dropped.
+struct Attached(std::process::Child);
+
+impl Attached {
+    fn start(command: &str, instance: &str) -> anyhow::Result<Self> {
+        use std::os::unix::process::CommandExt;
+        let child = std::process::Command::new("sh")
+            .arg("-c")
+            .arg(command.replace("{instance}", instance))
+            .process_group(0)
+            .spawn()
+            .with_context(|| format!("starting `{command}`"))?;
+        Ok(Self(child))
+    }
+}
+
+impl Drop for Attached {
+    fn drop(&mut self) {
+        if let Ok(pid) = i32::try_from(self.0.id()) {
+            // The group this command leads; one already gone is fine.
+            let _ = std::process::Command::new("kill")
+                .args(["-TERM", "--", &format!("-{pid}")])
+                .status();
+        }
+        let _ = self.0.wait();
+    }
 }
 
 pub fn run(args: &IpcArgs) -> anyhow::Result<()> {
@@ -124,7 +160,19 @@ pub fn run(args: &IpcArgs) -> anyhow::Result<()> {
         service = service.exe(exe);
     }
     let service = service.start()?;
+    let attached = match &args.attach {
+        Some(command) => {
+            let a = Attached::start(command, service.instance())?;
+            std::thread::sleep(Duration::from_secs_f64(
+                args.attach_wait_s.clamp(0.0, 600.0),
+            ));
+            Some(a)
+        }
+        None => None,
+    };
     let mut out = measure(args, &service, busy, period_ns, offset_ns)?;
+    drop(attached);
+    out["attached"] = json!(args.attach);
     out["machine_jitter"] = jitter;
     out["service_ready_line"] = json!(service.ready_line());
     if args.phase == Phase::Fixed {

@@ -16,8 +16,9 @@ use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 
 use crate::convert::{read_goal, read_pose, robot_info};
-use crate::ports::{MAX_CLIENTS, SolverPorts};
+use crate::ports::{MAX_CLIENTS, SolverPorts, ViewPorts};
 use crate::stats::Stats;
+use crate::view::{Shown, ViewPublisher};
 use crate::worker::{SceneChange, ShapeResult};
 
 /// A link within this distance of an obstacle sets the near-collision flag (m).
@@ -32,6 +33,7 @@ const SETTLED_SPEED: f64 = 1e-3;
 pub struct Daemon {
     pub solver: Solver,
     ports: SolverPorts,
+    view: ViewPublisher,
     results: Receiver<ShapeResult>,
     garbage: SyncSender<Obstacle>,
     pub(crate) goals: Vec<EeGoal>,
@@ -84,6 +86,7 @@ impl Daemon {
         robot: &Robot,
         solver: Solver,
         ports: SolverPorts,
+        view: ViewPorts,
         results: Receiver<ShapeResult>,
         garbage: SyncSender<Obstacle>,
         period: Option<Duration>,
@@ -106,7 +109,9 @@ impl Daemon {
         let mut stats = Stats::default();
         stats.wire.realtime = u32::from(realtime);
         stats.wire.period_ns = period.map_or(0, |p| p.as_nanos() as u64);
+        let view = ViewPublisher::new(view, &solver);
         let mut daemon = Self {
+            view,
             holding: true,
             q: solver.current().to_vec(),
             q_prev: solver.current().to_vec(),
@@ -454,6 +459,17 @@ impl Daemon {
         let _ = self.ports.version.update_connections();
         let _ = self.ports.status.update_connections();
         let _ = self.ports.solution.update_connections();
+        self.view.refresh_connections();
+    }
+
+    /// Publishes what the service models for viewers, when due (see `view.rs`).
+    pub fn maybe_publish_view(&mut self) {
+        let shown = Shown {
+            q: &self.q,
+            goals: &self.goals,
+            cycle: self.cycle,
+        };
+        self.view.maybe_publish(&self.solver, shown, monotonic_ns());
     }
 
     /// Drains the wake listener without blocking.

@@ -11,6 +11,7 @@ mod histogram;
 mod hold;
 mod ports;
 mod stats;
+mod view;
 mod worker;
 
 use std::sync::Arc;
@@ -269,6 +270,8 @@ fn main() -> anyhow::Result<()> {
         format!("creating the services of instance `{instance}` (is another cik-service running with it?)")
     })?;
 
+    let view_ports =
+        ports::ViewPorts::create(&node, &name).context("creating the view services")?;
     let (results_tx, results_rx) = std::sync::mpsc::sync_channel(256);
     let (garbage_tx, garbage_rx) = std::sync::mpsc::sync_channel(256);
     let stop = Arc::new(AtomicBool::new(false));
@@ -298,6 +301,7 @@ fn main() -> anyhow::Result<()> {
         &robot,
         solver,
         ports,
+        view_ports,
         results_rx,
         garbage_tx,
         period,
@@ -365,6 +369,7 @@ fn main() -> anyhow::Result<()> {
                 daemon.refresh_connections();
                 daemon.cycle(true);
                 daemon.maybe_publish_status(false);
+                daemon.maybe_publish_view();
             }
         }
         (None, WaitKind::Event) => loop {
@@ -385,6 +390,7 @@ fn main() -> anyhow::Result<()> {
             // goals keep coming.
             while daemon.cycle(false) {}
             daemon.maybe_publish_status(false);
+            daemon.maybe_publish_view();
         },
         (None, WaitKind::BusyPoll) => {
             // `node.wait` sleeps (even for zero time), which gives the core away whenever
@@ -403,6 +409,7 @@ fn main() -> anyhow::Result<()> {
                     daemon.drain_wake();
                     daemon.refresh_connections();
                     daemon.maybe_publish_status(false);
+                    daemon.maybe_publish_view();
                 }
                 std::hint::spin_loop();
             }

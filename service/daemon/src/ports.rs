@@ -3,8 +3,8 @@
 
 use anyhow::Context;
 use cik_schemas::{
-    Goal, ObstacleTransforms, SchemaVersionMsg, ServiceKind, ServiceName, ShapeCommand, Solution,
-    Status,
+    Goal, MAX_VIEW_VERTICES, MAX_VIEWERS, ObstacleTransforms, RobotModelView, SceneView,
+    SchemaVersionMsg, ServiceKind, ServiceName, ShapeCommand, Solution, Status, ViewFrame,
 };
 use iceoryx2::prelude::*;
 
@@ -15,6 +15,44 @@ pub const GOAL_BUFFER: usize = 64;
 
 type Pub<T> = iceoryx2::port::publisher::Publisher<ipc::Service, T, ()>;
 type Sub<T> = iceoryx2::port::subscriber::Subscriber<ipc::Service, T, ()>;
+
+/// The solver thread's publishers for viewers (see `view.rs`).
+pub struct ViewPorts {
+    pub model: Pub<RobotModelView>,
+    pub frame: Pub<ViewFrame>,
+    pub scene: iceoryx2::port::publisher::Publisher<ipc::Service, [[f64; 3]], SceneView>,
+}
+
+impl ViewPorts {
+    /// The solver thread's view publishers in the instance's services.
+    pub fn create(node: &Node<ipc::Service>, name: &ServiceName) -> anyhow::Result<Self> {
+        let services = Services::open(node, name)?;
+        Ok(Self {
+            model: services
+                .model
+                .publisher_builder()
+                .create()
+                .context("robot-model publisher")?,
+            frame: services
+                .frame
+                .publisher_builder()
+                .create()
+                .context("view-frame publisher")?,
+            scene: services
+                .scene
+                .publisher_builder()
+                .initial_max_slice_len(MAX_VIEW_VERTICES)
+                .create()
+                .context("scene-view publisher")?,
+        })
+    }
+}
+
+impl std::fmt::Debug for ViewPorts {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("ViewPorts")
+    }
+}
 
 /// Ports of the solver thread.
 pub struct SolverPorts {
@@ -103,6 +141,9 @@ struct Services {
     shapes: PubSubFactory<[[f64; 3]], ShapeCommand>,
     solution: PubSubFactory<Solution>,
     status: PubSubFactory<Status>,
+    model: PubSubFactory<RobotModelView>,
+    frame: PubSubFactory<ViewFrame>,
+    scene: PubSubFactory<[[f64; 3]], SceneView>,
     wake: EventFactory,
     solution_ready: EventFactory,
     shapes_ready: EventFactory,
@@ -141,6 +182,23 @@ impl Services {
             .max_nodes(many)
             .open_or_create()
             .context("obstacle-shapes service")?;
+        let scene = node
+            .service_builder(&service_name(name, ServiceKind::SceneView)?)
+            .publish_subscribe::<[[f64; 3]]>()
+            .user_header::<SceneView>()
+            .history_size(1)
+            .subscriber_max_buffer_size(1)
+            .max_publishers(1)
+            .max_subscribers(MAX_VIEWERS)
+            .max_nodes(many)
+            .open_or_create()
+            .context("scene-view service")?;
+        let viewers = Qos {
+            history: 1,
+            buffer: 1,
+            publishers: 1,
+            subscribers: MAX_VIEWERS,
+        };
         Ok(Self {
             version: pubsub(node, name, ServiceKind::Version, outgoing(1, 1))?,
             goal: pubsub(node, name, ServiceKind::Goal, INCOMING)?,
@@ -148,6 +206,9 @@ impl Services {
             shapes,
             solution: pubsub(node, name, ServiceKind::Solution, outgoing(1, 16))?,
             status: pubsub(node, name, ServiceKind::Status, outgoing(1, 2))?,
+            model: pubsub(node, name, ServiceKind::RobotModel, viewers)?,
+            frame: pubsub(node, name, ServiceKind::ViewFrame, viewers)?,
+            scene,
             wake: event(node, name, ServiceKind::Wake, many, 2)?,
             solution_ready: event(node, name, ServiceKind::SolutionReady, 2, many)?,
             shapes_ready: event(node, name, ServiceKind::ShapesReady, many, 2)?,
@@ -185,6 +246,9 @@ impl Services {
         pubsub_owners(&self.shapes, &mut owner);
         pubsub_owners(&self.solution, &mut owner);
         pubsub_owners(&self.status, &mut owner);
+        pubsub_owners(&self.model, &mut owner);
+        pubsub_owners(&self.frame, &mut owner);
+        pubsub_owners(&self.scene, &mut owner);
         for factory in [&self.wake, &self.solution_ready, &self.shapes_ready] {
             let config = factory.dynamic_config();
             config.list_notifiers(|n| {

@@ -197,14 +197,7 @@ impl<O: BoxOptimizer> Solver<O> {
             }
         }
         for (c, g) in goals.iter().enumerate() {
-            let r = DMat3::from_quat(g.rotation.normalize());
-            let (p, r) = match g.frame {
-                GoalFrame::Base => (g.position_m, r),
-                GoalFrame::RelativeToStart => {
-                    let s = &self.start_poses[c];
-                    (s.translation + g.position_m, r * s.rotation)
-                }
-            };
+            let (p, r) = self.resolve_goal(c, g);
             self.goals[c] = (p, r);
             let (p, r) = self.smoothed_goal(c, p, r);
             self.objective.set_goal(c, p, r);
@@ -312,6 +305,21 @@ impl<O: BoxOptimizer> Solver<O> {
             min_distance_m,
             self_distance_m,
         })
+    }
+
+    /// The pose in the base frame that `goal` asks of chain `chain`'s tip: position (m) and
+    /// rotation (`goal.rotation` normalised; a goal relative to the start is composed with the
+    /// chain's starting tip pose). `chain` must be below the chain count.
+    #[must_use]
+    pub fn resolve_goal(&self, chain: usize, goal: &EeGoal) -> (DVec3, DMat3) {
+        let r = DMat3::from_quat(goal.rotation.normalize());
+        match goal.frame {
+            GoalFrame::Base => (goal.position_m, r),
+            GoalFrame::RelativeToStart => {
+                let s = &self.start_poses[chain];
+                (s.translation + goal.position_m, r * s.rotation)
+            }
+        }
     }
 
     fn evaluate_at(&mut self, q: &[f64]) -> f64 {
