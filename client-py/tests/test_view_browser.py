@@ -149,6 +149,11 @@ def test_the_view_draws_the_robot_follows_a_dragged_goal_and_shows_new_obstacles
     before_box = amber()
     client.add_box(7, [0.08, 0.08, 0.08], [0.1, -0.45, 0.3])
     wait_until("the added box", lambda: amber() > before_box + 1000)
+    # The panel's button adds a sphere in front of the tip, through the service.
+    with_box = amber()
+    page.get_by_role("button", name="Add sphere").click()
+    wait_until("the viewer's sphere in the service", lambda: client.stats()["obstacles"] == 2)
+    wait_until("the viewer's sphere drawn", lambda: amber() > with_box + 300)
     if SCREENSHOT:
         # The browser's "software WebGL" notice is about this VM, not the view.
         try:
