@@ -36,6 +36,40 @@ impl Client {
     }
 }
 
+/// The rows of an (N, 3) array as numpy `dtype` (`T`'s), cast by numpy if it is another;
+/// ObstacleError naming `what` otherwise.
+fn rows3<T: numpy::Element + Copy>(
+    array: &Bound<'_, PyAny>,
+    what: &str,
+    dtype: &str,
+) -> PyResult<Vec<[T; 3]>> {
+    let bad = || {
+        ObstacleError::new_err(format!(
+            "{what} must be an array of shape (N, 3) that numpy casts to {dtype}"
+        ))
+    };
+    let arr: PyReadonlyArray2<'_, T> = match array.extract() {
+        Ok(a) => a,
+        Err(_) => numpy_module(array.py())?
+            .call_method1("asarray", (array, dtype))
+            .and_then(|a| a.extract())
+            .map_err(|_| bad())?,
+    };
+    let view = arr.as_array();
+    if view.shape()[1] != 3 {
+        return Err(bad());
+    }
+    Ok(view
+        .rows()
+        .into_iter()
+        .map(|r| [r[0], r[1], r[2]])
+        .collect())
+}
+
+fn numpy_module(py: Python<'_>) -> PyResult<Bound<'_, PyModule>> {
+    PyModule::import(py, "numpy")
+}
+
 /// An obstacle's pose from Python's arguments; ObstacleError if malformed.
 fn obstacle_pose(position: &[f64], quaternion: &[f64]) -> PyResult<PoseMsg> {
     pose(position, quaternion).map_err(ObstacleError::new_err)
@@ -261,6 +295,48 @@ impl Client {
         py.detach(|| c.add_point_cloud(id, &pts, p)).map_err(py_err)
     }
 
+    /// Adds (or replaces) a triangle mesh: vertices an (N, 3) float64 array (obstacle frame,
+    /// m), triangles an (M, 3) integer array of vertex indices. One conservative convex hull,
+    /// or convex parts by decomposition when `decompose` is true.
+    #[pyo3(signature = (id, vertices, triangles, position = vec![0.0, 0.0, 0.0], quaternion = vec![0.0, 0.0, 0.0, 1.0], decompose = false))]
+    #[allow(clippy::too_many_arguments)]
+    fn add_mesh(
+        &mut self,
+        py: Python<'_>,
+        id: u32,
+        vertices: &Bound<'_, PyAny>,
+        triangles: &Bound<'_, PyAny>,
+        position: Vec<f64>,
+        quaternion: Vec<f64>,
+        decompose: bool,
+    ) -> PyResult<u64> {
+        let p = obstacle_pose(&position, &quaternion)?;
+        let v = rows3::<f64>(vertices, "vertices", "float64")?;
+        let t: Vec<[u32; 3]> = rows3::<i64>(triangles, "triangles", "int64")?
+            .into_iter()
+            .map(|t| {
+                let index = |i: i64| u32::try_from(i).ok();
+                match t.map(index) {
+                    [Some(a), Some(b), Some(c)] => Ok([a, b, c]),
+                    _ => Err(ObstacleError::new_err(format!(
+                        "obstacle {id}: a triangle index is out of range"
+                    ))),
+                }
+            })
+            .collect::<PyResult<_>>()?;
+        let c = self.get()?;
+        py.detach(|| c.add_mesh(id, &v, &t, p, decompose))
+            .map_err(py_err)
+    }
+
+    /// Allows these links (names as in ``robot_info().link_names``) to touch obstacle `id`:
+    /// no clearance for them, full clearance for the others; returns the number of the
+    /// command sent again, or None if `id` was not added yet.
+    fn allow_touch(&mut self, id: u32, links: Vec<String>) -> PyResult<Option<u64>> {
+        let names: Vec<&str> = links.iter().map(String::as_str).collect();
+        self.get()?.allow_touch(id, &names).map_err(py_err)
+    }
+
     /// Moves one obstacle.
     #[pyo3(signature = (id, position, quaternion = vec![0.0, 0.0, 0.0, 1.0]))]
     fn move_obstacle(&mut self, id: u32, position: Vec<f64>, quaternion: Vec<f64>) -> PyResult<()> {
@@ -302,6 +378,9 @@ impl Client {
         d.set_item("poses_refused", s.poses_refused)?;
         d.set_item("shapes_applied", s.shapes_applied)?;
         d.set_item("shapes_refused", s.shapes_refused)?;
+        d.set_item("last_refused_shape_seq", s.last_refused_shape_seq)?;
+        d.set_item("last_refused_shape_reason", s.last_refused_shape_reason)?;
+        d.set_item("last_hull_excess_m", s.last_hull_excess_m)?;
         d.set_item("last_shape_build_ns", s.last_shape_build_ns)?;
         d.set_item("solutions_published", s.solutions_published)?;
         d.set_item("rate_hz", s.rate_hz)?;

@@ -40,6 +40,9 @@ pub(crate) struct RobotInfo {
     /// The weights the service started with, in the order of ``term_names``.
     #[pyo3(get)]
     default_weights: F64Array,
+    /// The robot's links (its first 64), the names ``Client.allow_touch`` takes.
+    #[pyo3(get)]
+    link_names: Vec<String>,
 }
 
 impl From<RobotDescription> for RobotInfo {
@@ -59,6 +62,7 @@ impl From<RobotDescription> for RobotInfo {
             start: F64Array(r.start),
             term_names: r.term_names,
             default_weights: F64Array(r.default_weights),
+            link_names: r.link_names,
         }
     }
 }

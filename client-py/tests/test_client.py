@@ -104,6 +104,89 @@ def test_cylinder_added_avoided_and_bad_ones_refused(service_1khz: ServiceProces
         assert c.stats()["obstacles"] == 1
 
 
+def box_mesh(h: tuple[float, float, float]) -> tuple[np.ndarray, np.ndarray]:
+    """A box mesh with these half extents: 8 vertices, 12 outward triangles."""
+    v = np.array([[(1 if i >> b & 1 else -1) * h[b] for b in range(3)] for i in range(8)])
+    faces = [[0, 2, 6, 4], [1, 5, 7, 3], [0, 4, 5, 1], [2, 3, 7, 6], [0, 1, 3, 2], [4, 6, 7, 5]]
+    t = np.array([tri for a, b, c, d in faces for tri in ([a, b, c], [a, c, d])], dtype=np.int64)
+    return v.astype(np.float64), t
+
+
+def wait_stats(c: collisionik.Client, done: object) -> dict[str, object]:
+    """The first statistics for which ``done`` holds (within 10 s)."""
+    deadline = time.monotonic() + 10
+    while True:
+        s = c.stats()
+        if done(s):  # type: ignore[operator]
+            return s
+        assert time.monotonic() < deadline, s
+        time.sleep(0.02)
+
+
+def test_mesh_added_avoided_and_bad_ones_refused_by_type(service_1khz: ServiceProcess) -> None:
+    with collisionik.Client(service_1khz.instance) as c:
+        c.set_goal([0.0, 0.0, 0.0], relative=True)
+        v, t = box_mesh((0.04, 0.04, 0.1))
+        c.add_mesh(9, v, t, (FOREARM - [0.0, 0.6, 0.0]).tolist())
+        closest = sweep_through_forearm(c, 9)
+        assert closest < 0.15, f"the mesh never came close ({closest})"
+        # Refused by the client: empty, an index out of range, a NaN vertex, zero area.
+        for vertices, triangles in [
+            (np.zeros((0, 3)), t),
+            (v, np.array([[0, 1, 8]])),
+            (np.where(np.arange(24).reshape(8, 3) == 5, np.nan, v), t),
+            (v, np.array([[0, 0, 1]])),
+            (v, np.array([[0, -1, 2]])),
+        ]:
+            with pytest.raises(collisionik.ObstacleError):
+                c.add_mesh(10, vertices, triangles, [1.0, 1.0, 1.0])
+        # A flat mesh passes the client's checks; the service refuses it, typed and counted.
+        before = c.stats()["shapes_refused"]
+        flat = np.array([[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.1, 0.0]])
+        seq = c.add_mesh(10, flat, np.array([[0, 1, 2]]), [1.0, 1.0, 1.0])
+        s = wait_stats(c, lambda s: s["shapes_refused"] == before + 1)
+        assert s["last_refused_shape_seq"] == seq
+        assert s["last_refused_shape_reason"] == 10  # ShapeRefusal::MeshHull
+        assert s["obstacles"] == 1
+
+
+def rotate(q: list[float], v: list[float]) -> np.ndarray:
+    """``v`` rotated by the unit quaternion ``q`` (x, y, z, w)."""
+    u, w = np.array(q[:3]), q[3]
+    t = 2.0 * np.cross(u, v)
+    return np.array(v) + w * t + np.cross(u, t)
+
+
+def test_touch_allowed_gripper_reaches_the_objects_surface(service_1khz: ServiceProcess) -> None:
+    with collisionik.Client(service_1khz.instance) as c:
+        info = c.robot_info()
+        assert "wrist_3_link" in info.link_names
+        p0, q0 = info.start_tip_poses[0]
+        ahead = rotate(list(q0), [1.0, 0.0, 0.0])  # the UR5 ee_link's tool axis
+        # A box whose near face is 5 cm ahead of the tip, aligned with the tool: the goal.
+        v, t = box_mesh((0.05, 0.04, 0.04))
+        c.add_mesh(11, v, t, (np.array(p0) + 0.10 * ahead).tolist(), list(q0))
+        with pytest.raises(collisionik.ObstacleError):
+            c.allow_touch(11, ["no_such_link"])
+
+        def settle() -> collisionik.Solution:
+            c.set_goal((0.05 * ahead).tolist(), relative=True)
+            for _ in range(1500):  # 1.5 s at 1 kHz
+                sol = c.wait_solution(timeout=1.0)
+                check(info, sol)
+                assert sol.min_distance_m >= 0.0, sol
+            return sol
+
+        held = settle()
+        assert held.position_error_m > 0.01, "reached with every link's clearance: proves nothing"
+        applied = c.stats()["shapes_applied"]
+        assert isinstance(c.allow_touch(11, ["wrist_3_link", "ee_link"]), int)
+        wait_stats(c, lambda s: s["shapes_applied"] > applied)
+        touching = settle()
+        assert touching.position_error_m < 0.003, touching
+        assert touching.min_distance_m > 0.0  # the other links keep clear
+
+
 def test_padded_sphere_is_kept_outside_its_padding(service_1khz: ServiceProcess) -> None:
     with collisionik.Client(service_1khz.instance) as c:
         with pytest.raises(collisionik.ObstacleError):

@@ -126,6 +126,14 @@ pub enum ObstacleError {
     /// The service went away; the client reconnects on the next call.
     #[error("the service is gone")]
     Disconnected,
+    /// A link allowed to touch is not one of the robot's.
+    #[error("obstacle {id}: {error}")]
+    UnknownLink {
+        /// The obstacle.
+        id: u32,
+        /// The name and the robot's links.
+        error: LinkNameError,
+    },
 }
 
 /// Why waiting for a solution failed.
@@ -147,6 +155,17 @@ pub struct TermNameError {
     pub name: String,
     /// The robot's terms, in weight order.
     pub terms: Vec<String>,
+}
+
+/// A link was named that the robot does not have (or that lies beyond the 64 the status
+/// names).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown link `{name}`: the robot's links are {}", .links.join(", "))]
+pub struct LinkNameError {
+    /// The name given.
+    pub name: String,
+    /// The robot's links, in mask order.
+    pub links: Vec<String>,
 }
 
 /// Why [`ServiceProcess`](crate::ServiceProcess) could not start a service.

@@ -30,13 +30,14 @@ mod shape_cache;
 
 pub use cik_rt::{Pacer, PacerError, Tick, monotonic_ns};
 pub use cik_schemas::{
-    GoalFrame, GoalKind, MAX_CHAINS, MAX_OBSTACLE_POSES, MAX_TERMS, ModeMsg, PoseMsg,
-    SCHEMA_VERSION, ServiceKind, ServiceName, ServiceNameError, Solution, SolutionFlags, Status,
+    GoalFrame, GoalKind, MAX_CHAINS, MAX_LINKS, MAX_OBSTACLE_POSES, MAX_TERMS, ModeMsg, PoseMsg,
+    SCHEMA_VERSION, ServiceKind, ServiceName, ServiceNameError, ShapeRefusal, Solution,
+    SolutionFlags, Status,
 };
 pub use client::Client;
 pub use connection::SHAPE_SEND_TIMEOUT;
 pub use error::{
-    ConfigurationError, ConnectError, GoalError, ObstacleError, ServiceStartError,
+    ConfigurationError, ConnectError, GoalError, LinkNameError, ObstacleError, ServiceStartError,
     ServiceStopError, TermNameError, WaitError,
 };
 pub use goal::{ChainTarget, GoalBuildError, GoalBuilder, GoalOptions};

@@ -1,10 +1,10 @@
-//! Obstacles: adding spheres, boxes, capsules, cylinders and point clouds, moving and removing them,
-//! each value checked before it is sent; the cache keeps what a restarted service must get
-//! again.
+//! Obstacles: adding spheres, boxes, capsules, cylinders, point clouds and triangle meshes,
+//! their padding and the links allowed to touch them, moving and removing them, each value
+//! checked before it is sent; the cache keeps what a restarted service must get again.
 
 use cik_schemas::{
     MAX_CLOUD_POINTS, MAX_OBSTACLE_POSES, ObstaclePose, ObstacleTransforms, PoseMsg, ShapeCommand,
-    ShapeKind, ShapeOp, wake,
+    ShapeFlags, ShapeKind, ShapeOp, wake,
 };
 
 use crate::client::Client;
@@ -36,6 +36,19 @@ impl Client {
         pose: PoseMsg,
         points: &[[f64; 3]],
     ) -> Result<u64, ObstacleError> {
+        self.add_shape_with(id, kind, size, pose, points, (0, 0))
+    }
+
+    /// As `add_shape`, with the command's flags and vertex count.
+    fn add_shape_with(
+        &mut self,
+        id: u32,
+        kind: ShapeKind,
+        size: [f64; 4],
+        pose: PoseMsg,
+        points: &[[f64; 3]],
+        (flags, vertex_count): (u32, u32),
+    ) -> Result<u64, ObstacleError> {
         let pose = checked_pose(id, &pose)?;
         if points.len() > MAX_CLOUD_POINTS {
             return Err(ObstacleError::Capacity {
@@ -43,14 +56,18 @@ impl Client {
                 capacity: MAX_CLOUD_POINTS,
             });
         }
+        let clearance = self.shapes.clearance(id);
         let cmd = ShapeCommand {
             seq: 0,
             op: ShapeOp::Replace as u32,
             id,
             kind: kind as u32,
+            flags,
+            vertex_count,
             reserved: 0,
             size,
-            padding_m: self.shapes.padding_m(id),
+            padding_m: clearance.padding_m,
+            touch_links: clearance.touch_links,
             pose,
         };
         let seq = self.send_command(cmd, points)?;
@@ -184,6 +201,70 @@ impl Client {
         self.add_shape(id, ShapeKind::PointCloud, [0.0; 4], pose, points)
     }
 
+    /// Adds (or replaces) a triangle mesh (obstacle frame, m; triangles as indices into
+    /// `vertices`). The service builds one conservative convex hull of it, or, with
+    /// `decompose`, convex parts by decomposition (for a non-convex object the arm must reach
+    /// into; far slower to build, on the service's shape worker). Malformed meshes are
+    /// refused here; the service checks them again and counts what it refuses.
+    ///
+    /// # Errors
+    /// [`ObstacleError::Invalid`] for an empty mesh, a vertex that is not finite, an index out
+    /// of range or a triangle of zero area; [`ObstacleError::Capacity`] beyond
+    /// `MAX_CLOUD_POINTS` vertices plus triangles; as [`Client::add_sphere`] otherwise.
+    pub fn add_mesh(
+        &mut self,
+        id: u32,
+        vertices: &[[f64; 3]],
+        triangles: &[[u32; 3]],
+        pose: PoseMsg,
+        decompose: bool,
+    ) -> Result<u64, ObstacleError> {
+        let invalid = |reason| ObstacleError::Invalid { id, reason };
+        if vertices.is_empty() || triangles.is_empty() {
+            return Err(invalid("a mesh needs at least one vertex and one triangle"));
+        }
+        if vertices.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(invalid("a vertex is not finite"));
+        }
+        let n = vertices.len();
+        if triangles.iter().flatten().any(|&i| i as usize >= n) {
+            return Err(invalid("a triangle index is out of range"));
+        }
+        let total = n + triangles.len();
+        if total > MAX_CLOUD_POINTS {
+            return Err(ObstacleError::Capacity {
+                found: total,
+                capacity: MAX_CLOUD_POINTS,
+            });
+        }
+        let area_zero = |t: &[u32; 3]| {
+            let [a, b, c] = t.map(|i| vertices[i as usize]);
+            let e = |p: [f64; 3], q: [f64; 3]| [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+            let (u, v) = (e(a, b), e(a, c));
+            let cross = [
+                u[1] * v[2] - u[2] * v[1],
+                u[2] * v[0] - u[0] * v[2],
+                u[0] * v[1] - u[1] * v[0],
+            ];
+            cross.iter().all(|x| *x == 0.0)
+        };
+        if triangles.iter().any(area_zero) {
+            return Err(invalid("a triangle has zero area"));
+        }
+        let mut points = Vec::with_capacity(total);
+        points.extend_from_slice(vertices);
+        points.extend(triangles.iter().map(|t| t.map(f64::from)));
+        let flags = if decompose { ShapeFlags::DECOMPOSE } else { 0 };
+        self.add_shape_with(
+            id,
+            ShapeKind::Mesh,
+            [0.0; 4],
+            pose,
+            &points,
+            (flags, n as u32),
+        )
+    }
+
     /// Sets the clearance (m, finite, `>= 0`) kept from obstacle `id` beyond its surface, as
     /// MoveIt's padding does: the service treats the obstacle as grown by it, and reports
     /// distances to that grown surface (`Solution::min_distance_m`, near collision). It holds
@@ -201,7 +282,38 @@ impl Client {
                 reason: "padding must be a number >= 0",
             });
         }
-        let Some((cmd, points)) = self.shapes.set_padding(id, padding_m) else {
+        let resend = self.shapes.set_clearance(id, |c| c.padding_m = padding_m);
+        self.resend(resend)
+    }
+
+    /// Allows these links of the robot (names as in [`RobotDescription::link_names`](crate::RobotDescription::link_names),
+    /// e.g. the gripper's) to touch obstacle `id`, the object to grasp: they keep no
+    /// clearance from it at all (the service leaves their pairs out of the environment term,
+    /// the minimum distance and the near-collision flag), while every other link keeps the
+    /// full clearance. Replaces the set given before; an empty list allows no link. Held like
+    /// the padding: for the obstacle's current shape (sent again) and every later add of
+    /// `id`, until it is removed. Returns the number of the command sent again, if any.
+    ///
+    /// # Errors
+    /// [`ObstacleError::UnknownLink`] for a name the robot does not have; as
+    /// [`Client::add_sphere`] otherwise.
+    pub fn allow_touch(&mut self, id: u32, links: &[&str]) -> Result<Option<u64>, ObstacleError> {
+        let touch_links = self
+            .robot_info()
+            .link_mask(links.iter().copied())
+            .map_err(|error| ObstacleError::UnknownLink { id, error })?;
+        let resend = self
+            .shapes
+            .set_clearance(id, |c| c.touch_links = touch_links);
+        self.resend(resend)
+    }
+
+    /// Sends an obstacle's last command again (with a changed clearance), if it was added.
+    fn resend(
+        &mut self,
+        last: Option<(ShapeCommand, Vec<[f64; 3]>)>,
+    ) -> Result<Option<u64>, ObstacleError> {
+        let Some((cmd, points)) = last else {
             return Ok(None);
         };
         let seq = self.send_command(cmd, &points)?;

@@ -3,7 +3,7 @@
 
 use cik_schemas::{MAX_CHAINS, MAX_TERMS, NameMsg, PoseMsg, RobotInfo};
 
-use crate::error::TermNameError;
+use crate::error::{LinkNameError, TermNameError};
 
 /// The robot a service solves for.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,6 +30,9 @@ pub struct RobotDescription {
     pub term_names: Vec<String>,
     /// The weights the service started with, one per entry of `term_names`.
     pub default_weights: Vec<f64>,
+    /// The robot's links (its first 64), in the order of a touch mask's bits
+    /// ([`Client::allow_touch`](crate::Client::allow_touch)).
+    pub link_names: Vec<String>,
 }
 
 fn text(n: &NameMsg) -> String {
@@ -55,7 +58,29 @@ impl RobotDescription {
             start_tip_poses: r.chains[..c].iter().map(|ch| ch.start_tip_pose).collect(),
             term_names: r.term_names().iter().map(text).collect(),
             default_weights: r.default_weights().to_vec(),
+            link_names: r.link_names().iter().map(text).collect(),
         }
+    }
+
+    /// The touch mask of these links (bit `i` for `link_names[i]`).
+    ///
+    /// # Errors
+    /// [`LinkNameError`] for a name that is not one of [`RobotDescription::link_names`].
+    pub fn link_mask<'a>(
+        &self,
+        names: impl IntoIterator<Item = &'a str>,
+    ) -> Result<u64, LinkNameError> {
+        names.into_iter().try_fold(0u64, |mask, name| {
+            let index = self
+                .link_names
+                .iter()
+                .position(|l| l == name)
+                .ok_or_else(|| LinkNameError {
+                    name: name.to_string(),
+                    links: self.link_names.clone(),
+                })?;
+            Ok(mask | (1 << index))
+        })
     }
 
     /// Degrees of freedom.

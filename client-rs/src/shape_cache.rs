@@ -12,7 +12,16 @@ use crate::connection::Connection;
 #[derive(Debug, Default)]
 pub(crate) struct ShapeCache {
     shapes: BTreeMap<u32, (ShapeCommand, Vec<[f64; 3]>)>,
-    paddings: BTreeMap<u32, f64>,
+    clearances: BTreeMap<u32, Clearance>,
+}
+
+/// What a client set for an obstacle id beyond its shape, held across adds until removed.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub(crate) struct Clearance {
+    /// Padding (m).
+    pub padding_m: f64,
+    /// Links allowed to touch (mask over the status's link names).
+    pub touch_links: u64,
 }
 
 impl ShapeCache {
@@ -26,28 +35,35 @@ impl ShapeCache {
         self.shapes.insert(cmd.id, (cmd, points.to_vec()));
     }
 
-    /// Forgets a removed obstacle, and its padding.
+    /// Forgets a removed obstacle, its padding and touch links.
     pub(crate) fn removed(&mut self, id: u32) {
         self.shapes.remove(&id);
-        self.paddings.remove(&id);
+        self.clearances.remove(&id);
     }
 
-    /// The padding set for obstacle `id` (m), 0 if none.
-    pub(crate) fn padding_m(&self, id: u32) -> f64 {
-        self.paddings.get(&id).copied().unwrap_or(0.0)
+    /// The padding and touch links set for obstacle `id` (none: 0 and no link).
+    pub(crate) fn clearance(&self, id: u32) -> Clearance {
+        self.clearances.get(&id).copied().unwrap_or_default()
     }
 
-    /// Sets the padding of obstacle `id`; returns its last command, with that padding, and
-    /// points, if it was added.
-    pub(crate) fn set_padding(
+    /// Changes the clearance of obstacle `id`; returns its last command, with the new
+    /// clearance, and points, if it was added.
+    pub(crate) fn set_clearance(
         &mut self,
         id: u32,
-        padding_m: f64,
+        change: impl FnOnce(&mut Clearance),
     ) -> Option<(ShapeCommand, Vec<[f64; 3]>)> {
-        self.paddings.insert(id, padding_m);
-        self.shapes
-            .get(&id)
-            .map(|(cmd, points)| (ShapeCommand { padding_m, ..*cmd }, points.clone()))
+        let c = self.clearances.entry(id).or_default();
+        change(c);
+        let c = *c;
+        self.shapes.get(&id).map(|(cmd, points)| {
+            let cmd = ShapeCommand {
+                padding_m: c.padding_m,
+                touch_links: c.touch_links,
+                ..*cmd
+            };
+            (cmd, points.clone())
+        })
     }
 
     /// Records the poses of a transforms sample the service took.

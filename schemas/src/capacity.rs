@@ -3,10 +3,15 @@
 /// Version of this set of message layouts and services. Bumped on any change of a message's
 /// layout or meaning or of the services of an instance; a client refuses a service whose
 /// version differs, naming both.
-pub const SCHEMA_VERSION: u32 = 6;
+pub const SCHEMA_VERSION: u32 = 7;
 
 /// Most degrees of freedom a robot may have.
 pub const MAX_DOF: usize = 16;
+
+/// Most robot links the status names ([`RobotInfo::link_names`](crate::RobotInfo::link_names)),
+/// and the width of a shape command's touch mask ([`ShapeCommand::touch_links`](crate::ShapeCommand::touch_links)):
+/// bit `i` is the `i`-th name.
+pub const MAX_LINKS: usize = 64;
 
 /// Most end-effector chains a robot may have.
 pub const MAX_CHAINS: usize = 4;

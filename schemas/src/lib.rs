@@ -19,12 +19,15 @@ mod solution;
 mod status;
 
 pub use capacity::{
-    HISTOGRAM_BUCKETS, MAX_CHAINS, MAX_CLOUD_POINTS, MAX_COORDINATE_M, MAX_DOF, MAX_OBSTACLE_POSES,
-    MAX_TERMS, NAME_LEN, SCHEMA_VERSION,
+    HISTOGRAM_BUCKETS, MAX_CHAINS, MAX_CLOUD_POINTS, MAX_COORDINATE_M, MAX_DOF, MAX_LINKS,
+    MAX_OBSTACLE_POSES, MAX_TERMS, NAME_LEN, SCHEMA_VERSION,
 };
 pub use goal::{ChainGoal, Goal, GoalFrame, GoalKind, ModeMsg, ModeNameError};
 pub use name::NameMsg;
-pub use obstacle::{ObstaclePose, ObstacleTransforms, PointMsg, ShapeCommand, ShapeKind, ShapeOp};
+pub use obstacle::{
+    ObstaclePose, ObstacleTransforms, PointMsg, ShapeCommand, ShapeFlags, ShapeKind, ShapeOp,
+    ShapeRefusal,
+};
 pub use pose::{PoseError, PoseMsg};
 pub use service::{ServiceKind, ServiceName, ServiceNameError, wake};
 pub use solution::{Solution, SolutionFlags};

@@ -95,6 +95,11 @@ pub enum ShapeKind {
     PointCloud = 4,
     /// Along local z, centred on the origin: `size[0]` = half height, `size[1]` = radius (m).
     Cylinder = 5,
+    /// A triangle mesh in the slice: its first `vertex_count` points are the vertices
+    /// (obstacle frame, m), each later point one triangle's three vertex indices (whole
+    /// numbers, exact in `f64`). One conservative hull, or convex parts with
+    /// [`ShapeFlags::DECOMPOSE`].
+    Mesh = 6,
 }
 
 impl ShapeKind {
@@ -107,15 +112,82 @@ impl ShapeKind {
             3 => Some(Self::Capsule),
             4 => Some(Self::PointCloud),
             5 => Some(Self::Cylinder),
+            6 => Some(Self::Mesh),
             _ => None,
         }
     }
 }
 
-/// Header of a shape command; the payload slice holds the cloud's points as `[x, y, z]`
-/// (empty for primitives and removals).
+/// Bits of [`ShapeCommand::flags`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ShapeFlags;
+
+impl ShapeFlags {
+    /// A mesh becomes convex parts by decomposition instead of one hull.
+    pub const DECOMPOSE: u32 = 1;
+    /// Every bit with a meaning; a command with another bit set is refused.
+    pub const ALL: u32 = Self::DECOMPOSE;
+}
+
+/// Why the service refused a shape command (`LoopStats::last_refused_shape_reason`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u32)]
+pub enum ShapeRefusal {
+    /// Nothing refused yet.
+    None = 0,
+    /// Unknown op, kind or flag.
+    Kind = 1,
+    /// A size is not finite, not positive or too large.
+    Size = 2,
+    /// The pose is not finite, beyond 1e6 m, or its quaternion is zero.
+    Pose = 3,
+    /// The padding is not finite, negative or too large.
+    Padding = 4,
+    /// A point cloud without a hull (too few points, NaN, coincident, collinear, coplanar).
+    Cloud = 5,
+    /// A mesh without a vertex or a triangle, or `vertex_count` beyond the slice.
+    MeshEmpty = 6,
+    /// A triangle index out of range or not a whole number.
+    MeshIndex = 7,
+    /// A triangle of zero area.
+    MeshDegenerate = 8,
+    /// A mesh vertex that is not finite or beyond 1e6 m.
+    MeshVertex = 9,
+    /// The mesh has no hull or no convex parts (e.g. it is flat).
+    MeshHull = 10,
+    /// The touch mask names a link the robot does not have.
+    TouchLinks = 11,
+    /// The scene refused it: duplicate id (add), unknown id (remove), or full.
+    Scene = 12,
+}
+
+impl ShapeRefusal {
+    /// Reads the wire value.
+    #[must_use]
+    pub const fn from_wire(v: u32) -> Option<Self> {
+        Some(match v {
+            0 => Self::None,
+            1 => Self::Kind,
+            2 => Self::Size,
+            3 => Self::Pose,
+            4 => Self::Padding,
+            5 => Self::Cloud,
+            6 => Self::MeshEmpty,
+            7 => Self::MeshIndex,
+            8 => Self::MeshDegenerate,
+            9 => Self::MeshVertex,
+            10 => Self::MeshHull,
+            11 => Self::TouchLinks,
+            12 => Self::Scene,
+            _ => return None,
+        })
+    }
+}
+
+/// Header of a shape command; the payload slice holds a cloud's points, or a mesh's vertices
+/// then its triangles, as `[x, y, z]` (empty for primitives and removals).
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("cik.ShapeCommand.v2")]
+#[type_name("cik.ShapeCommand.v3")]
 #[repr(C)]
 pub struct ShapeCommand {
     /// Sequence number chosen by the client; echoed in the status's shape counters.
@@ -126,6 +198,10 @@ pub struct ShapeCommand {
     pub id: u32,
     /// A [`ShapeKind`] as `u32` (ignored for removals).
     pub kind: u32,
+    /// [`ShapeFlags`] bits.
+    pub flags: u32,
+    /// Mesh: how many of the slice's first points are vertices (the rest are triangles).
+    pub vertex_count: u32,
     /// Padding, always zero.
     pub reserved: u32,
     /// Sizes, see [`ShapeKind`] (m).
@@ -133,6 +209,10 @@ pub struct ShapeCommand {
     /// Clearance kept from the obstacle beyond its surface (m, `>= 0`): the robot treats it
     /// as grown by this much, as MoveIt's padding does.
     pub padding_m: f64,
+    /// Links allowed to touch the obstacle (the object to grasp): bit `i` for the `i`-th of
+    /// the status's `robot.link_names`. They keep no clearance from it; the others keep the
+    /// full clearance.
+    pub touch_links: u64,
     /// Pose in the robot's base frame.
     pub pose: PoseMsg,
 }
@@ -142,5 +222,5 @@ pub type PointMsg = [f64; 3];
 
 const _: () = assert!(size_of::<ObstaclePose>() == 64);
 const _: () = assert!(size_of::<ObstacleTransforms>() == 24 + 64 * MAX_OBSTACLE_POSES);
-const _: () = assert!(size_of::<ShapeCommand>() == 24 + 32 + 8 + 56);
+const _: () = assert!(size_of::<ShapeCommand>() == 32 + 32 + 8 + 8 + 56);
 const _: () = assert!(align_of::<ShapeCommand>() == 8);

@@ -3,7 +3,7 @@
 
 use iceoryx2::prelude::*;
 
-use crate::capacity::{HISTOGRAM_BUCKETS, MAX_CHAINS, MAX_DOF, MAX_TERMS};
+use crate::capacity::{HISTOGRAM_BUCKETS, MAX_CHAINS, MAX_DOF, MAX_LINKS, MAX_TERMS};
 use crate::name::NameMsg;
 use crate::pose::PoseMsg;
 
@@ -23,7 +23,7 @@ pub struct ChainInfo {
 
 /// The robot the service solves for.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
-#[type_name("cik.RobotInfo.v3")]
+#[type_name("cik.RobotInfo.v4")]
 #[repr(C)]
 pub struct RobotInfo {
     /// Robot name.
@@ -35,8 +35,8 @@ pub struct RobotInfo {
     /// Objective terms of the service (valid entries of `term_names`, `default_weights` and
     /// of every goal's `weights`).
     pub term_count: u32,
-    /// Padding, always zero.
-    pub reserved: u32,
+    /// Links named in `link_names` (the robot's first [`MAX_LINKS`]).
+    pub link_count: u32,
     /// Joint names in configuration order.
     pub joint_names: [NameMsg; MAX_DOF],
     /// Lower position limits (rad or m; `-inf` for continuous joints).
@@ -55,6 +55,9 @@ pub struct RobotInfo {
     /// The weights the service starts with (its robot's defaults), in the same order: a
     /// client that changes one weight sends these with that one changed.
     pub default_weights: [f64; MAX_TERMS],
+    /// The robot's links, in the model's order: bit `i` of a shape command's `touch_links`
+    /// is `link_names[i]`.
+    pub link_names: [NameMsg; MAX_LINKS],
 }
 
 impl RobotInfo {
@@ -69,6 +72,12 @@ impl RobotInfo {
     pub fn default_weights(&self) -> &[f64] {
         &self.default_weights[..(self.term_count as usize).min(MAX_TERMS)]
     }
+
+    /// The robot's link names; a `link_count` beyond capacity is clamped.
+    #[must_use]
+    pub fn link_names(&self) -> &[NameMsg] {
+        &self.link_names[..(self.link_count as usize).min(MAX_LINKS)]
+    }
 }
 
 impl Default for RobotInfo {
@@ -78,7 +87,7 @@ impl Default for RobotInfo {
             dof: 0,
             chain_count: 0,
             term_count: 0,
-            reserved: 0,
+            link_count: 0,
             joint_names: [NameMsg::default(); MAX_DOF],
             lower: [0.0; MAX_DOF],
             upper: [0.0; MAX_DOF],
@@ -87,13 +96,14 @@ impl Default for RobotInfo {
             chains: [ChainInfo::default(); MAX_CHAINS],
             term_names: [NameMsg::default(); MAX_TERMS],
             default_weights: [0.0; MAX_TERMS],
+            link_names: [NameMsg::default(); MAX_LINKS],
         }
     }
 }
 
 /// Loop statistics since the service started.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
-#[type_name("cik.LoopStats.v3")]
+#[type_name("cik.LoopStats.v4")]
 #[repr(C)]
 pub struct LoopStats {
     /// Cycles that solved (a wake-up with nothing to solve is none).
@@ -153,6 +163,15 @@ pub struct LoopStats {
     pub obstacles: u32,
     /// 1 when the solver thread runs SCHED_FIFO, 0 otherwise.
     pub realtime: u32,
+    /// Why the last refused shape command was refused: a
+    /// [`ShapeRefusal`](crate::ShapeRefusal) as `u32` (0 if none was).
+    pub last_refused_shape_reason: u32,
+    /// Padding, always zero.
+    pub reserved: u32,
+    /// How far the last built shape's hull (its largest, over convex parts) reaches beyond
+    /// the exact hull of its points or mesh (m): the simplification's achieved error; 0 for
+    /// primitives and exact hulls.
+    pub last_hull_excess_m: f64,
 }
 
 impl Default for LoopStats {
@@ -182,13 +201,16 @@ impl Default for LoopStats {
             floored_self_pairs: 0,
             obstacles: 0,
             realtime: 0,
+            last_refused_shape_reason: 0,
+            reserved: 0,
+            last_hull_excess_m: 0.0,
         }
     }
 }
 
 /// Robot description plus loop statistics.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("cik.Status.v3")]
+#[type_name("cik.Status.v4")]
 #[repr(C)]
 pub struct Status {
     /// [`SCHEMA_VERSION`](crate::SCHEMA_VERSION) of the service.

@@ -49,9 +49,12 @@ fn bad_shape_commands_are_refused_and_the_scene_kept() {
             op,
             id,
             kind,
+            flags: 0,
+            vertex_count: 0,
             reserved: 0,
             size,
             padding_m: 0.0,
+            touch_links: 0,
             pose: at([-0.5, -0.5, 0.4]),
         };
         let add = ShapeOp::Add as u32;

@@ -202,6 +202,9 @@ class RobotInfo:
     def default_weights(self) -> npt.NDArray[np.float64]:
         """The weights the service started with, in the order of ``term_names``."""
     @property
+    def link_names(self) -> list[str]:
+        """The robot's links (its first 64), the names ``Client.allow_touch`` takes."""
+    @property
     def lower(self) -> npt.NDArray[np.float64]:
         """Lower joint limits (rad or m)."""
     @property
@@ -282,6 +285,26 @@ class Client:
         self, id: int, points: npt.ArrayLike, position: Sequence[float] = ..., quaternion: Sequence[float] = ...
     ) -> int:
         """Adds (or replaces) a point-cloud obstacle from an (N, 3) array."""
+    def add_mesh(
+        self,
+        id: int,
+        vertices: npt.ArrayLike,
+        triangles: npt.ArrayLike,
+        position: Sequence[float] = ...,
+        quaternion: Sequence[float] = ...,
+        decompose: bool = ...,
+    ) -> int:
+        """Adds (or replaces) a triangle mesh: ``vertices`` an (N, 3) float64 array (obstacle
+        frame, m), ``triangles`` an (M, 3) integer array of vertex indices. The service builds
+        one conservative convex hull, or convex parts by decomposition with ``decompose``.
+        Raises ObstacleError for an empty mesh, a vertex that is not finite, an index out of
+        range or a triangle of zero area."""
+    def allow_touch(self, id: int, links: Sequence[str]) -> Optional[int]:
+        """Allows these links (``robot_info().link_names``), e.g. the gripper's, to touch
+        obstacle ``id`` (the object to grasp): they keep no clearance from it, every other
+        link keeps the full clearance. Held like the padding; returns the number of the
+        command sent again, or None if ``id`` was not added yet. Raises ObstacleError for an
+        unknown link."""
     def set_padding(self, id: int, padding: float) -> Optional[int]:
         """Sets the clearance (m, >= 0) kept from obstacle ``id`` beyond its surface, as
         MoveIt's padding does: the service treats it as grown by ``padding`` and reports

@@ -64,6 +64,7 @@ pub fn run(args: &SceneArgs) -> anyhow::Result<()> {
             let pose = Pose::new(DMat3::IDENTITY, home);
             solver.scene_mut().add(Obstacle {
                 padding_m: 0.0,
+                touch_links: cik_engine::TouchLinks::NONE,
                 id: i as u32,
                 shape: ObstacleShape::Sphere { radius_m: 0.05 },
                 pose,

@@ -197,6 +197,7 @@ fn drive<O: BoxOptimizer>(
             let pose = Pose::new(DMat3::IDENTITY, DVec3::from_array(sphere.center_m));
             let obstacle = Obstacle {
                 padding_m: 0.0,
+                touch_links: cik_engine::TouchLinks::NONE,
                 id: i as u32,
                 shape: ObstacleShape::Sphere {
                     radius_m: sphere.radius_m,
@@ -221,6 +222,7 @@ fn drive<O: BoxOptimizer>(
             hull_build_ms.push(hull.build_time_s * 1e3);
             solver.scene_mut().add(Obstacle {
                 padding_m: 0.0,
+                touch_links: cik_engine::TouchLinks::NONE,
                 id: i as u32,
                 shape: ObstacleShape::hull(hull),
                 pose,

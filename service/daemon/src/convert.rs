@@ -3,16 +3,20 @@
 
 use cik_engine::glam::{DQuat, DVec3};
 use cik_engine::{
-    EeGoal, GoalFrame, Kinematics, Mode, Obstacle, ObstacleShape, Pose, Robot, Term, Weights,
+    DecomposeSettings, EeGoal, GoalFrame, Kinematics, MeshBuildError, Mode, Obstacle,
+    ObstacleShape, Pose, Robot, Term, TouchLinks, TriangleMesh, Weights,
 };
 use cik_schemas::{
     ChainInfo, Goal, GoalFrame as WireFrame, GoalKind, MAX_CHAINS, MAX_COORDINATE_M, MAX_DOF,
-    MAX_TERMS, ModeMsg, NameMsg, PoseMsg, RobotInfo, ShapeCommand, ShapeKind,
+    MAX_LINKS, MAX_TERMS, ModeMsg, NameMsg, PoseMsg, RobotInfo, ShapeCommand, ShapeFlags,
+    ShapeKind, ShapeRefusal,
 };
 
 // The wire has room for a weight per engine term, and bounds positions as the engine does.
 const _: () = assert!(Term::COUNT <= MAX_TERMS);
 const _: () = assert!(MAX_COORDINATE_M == cik_engine::MAX_COORDINATE_M);
+// A wire touch mask's bit `i` is the engine's link id `i`, for every link the status names.
+const _: () = assert!(MAX_LINKS == TouchLinks::CAPACITY);
 
 /// Why a goal sample was rejected.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -111,18 +115,79 @@ pub enum ShapeReject {
     Padding,
     /// The cloud has no hull.
     Cloud(cik_engine::HullBuildError),
+    /// The mesh is malformed or has no hull.
+    Mesh(MeshBuildError),
+    /// The touch mask names a link the robot does not have.
+    TouchLinks,
 }
 
-/// Builds the obstacle of an add/replace command (hulls for clouds). Allocates and may take
-/// milliseconds: the worker thread calls it, never the solver thread.
+impl ShapeReject {
+    /// The reason as the status reports it.
+    #[must_use]
+    pub fn wire(&self) -> ShapeRefusal {
+        match self {
+            Self::Kind => ShapeRefusal::Kind,
+            Self::Size => ShapeRefusal::Size,
+            Self::Pose => ShapeRefusal::Pose,
+            Self::Padding => ShapeRefusal::Padding,
+            Self::Cloud(_) => ShapeRefusal::Cloud,
+            Self::Mesh(e) => match e {
+                MeshBuildError::Empty => ShapeRefusal::MeshEmpty,
+                MeshBuildError::IndexOutOfRange { .. } => ShapeRefusal::MeshIndex,
+                MeshBuildError::DegenerateTriangle { .. } => ShapeRefusal::MeshDegenerate,
+                MeshBuildError::NotFinite { .. } | MeshBuildError::OutOfRange { .. } => {
+                    ShapeRefusal::MeshVertex
+                }
+                MeshBuildError::Hull(_) | MeshBuildError::NoParts => ShapeRefusal::MeshHull,
+            },
+            Self::TouchLinks => ShapeRefusal::TouchLinks,
+        }
+    }
+}
+
+/// The mesh of a [`ShapeKind::Mesh`] command: the slice's first `vertex_count` points are
+/// the vertices, each later one a triangle's indices (whole numbers below the vertex count).
+fn read_mesh(vertex_count: u32, points: &[[f64; 3]]) -> Result<TriangleMesh, MeshBuildError> {
+    let n = vertex_count as usize;
+    if n == 0 || n >= points.len() {
+        return Err(MeshBuildError::Empty);
+    }
+    let vertices = points[..n].iter().map(|p| DVec3::from_array(*p)).collect();
+    let index = |v: f64| {
+        (v.fract() == 0.0 && (0.0..f64::from(vertex_count)).contains(&v)).then_some(v as u32)
+    };
+    let triangles = points[n..]
+        .iter()
+        .enumerate()
+        .map(|(triangle, t)| match t.map(index) {
+            [Some(a), Some(b), Some(c)] => Ok([a, b, c]),
+            _ => Err(MeshBuildError::IndexOutOfRange { triangle }),
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    TriangleMesh::new(vertices, triangles)
+}
+
+/// Builds the obstacle of an add/replace command (hulls for clouds and meshes, convex parts
+/// for decomposed meshes) for a robot of `link_count` links. Allocates and may take
+/// milliseconds (a decomposition, far more): the worker thread calls it, never the solver
+/// thread.
 pub fn build_obstacle(
     cmd: &ShapeCommand,
     points: &[[f64; 3]],
     hull: &cik_engine::HullSettings,
+    link_count: usize,
 ) -> Result<Obstacle, ShapeReject> {
     let pose = read_pose(&cmd.pose).ok_or(ShapeReject::Pose)?;
     let s = cmd.size;
-    let shape = match ShapeKind::from_wire(cmd.kind).ok_or(ShapeReject::Kind)? {
+    let kind = ShapeKind::from_wire(cmd.kind).ok_or(ShapeReject::Kind)?;
+    let decompose = cmd.flags & ShapeFlags::DECOMPOSE != 0;
+    if cmd.flags & !ShapeFlags::ALL != 0 || (decompose && kind != ShapeKind::Mesh) {
+        return Err(ShapeReject::Kind);
+    }
+    if link_count < MAX_LINKS && cmd.touch_links >> link_count != 0 {
+        return Err(ShapeReject::TouchLinks);
+    }
+    let shape = match kind {
         ShapeKind::Sphere => ObstacleShape::Sphere { radius_m: s[0] },
         ShapeKind::Box => ObstacleShape::Box {
             half_extents_m: DVec3::new(s[0], s[1], s[2]),
@@ -141,6 +206,19 @@ pub fn build_obstacle(
                 cik_engine::ConvexHull::build(&pts, hull).map_err(ShapeReject::Cloud)?,
             )
         }
+        ShapeKind::Mesh => {
+            let mesh = read_mesh(cmd.vertex_count, points).map_err(ShapeReject::Mesh)?;
+            if decompose {
+                let settings = DecomposeSettings {
+                    hull: *hull,
+                    ..DecomposeSettings::default()
+                };
+                let parts = mesh.convex_parts(&settings).map_err(ShapeReject::Mesh)?;
+                ObstacleShape::Convex(parts.into())
+            } else {
+                ObstacleShape::hull(mesh.hull(hull).map_err(ShapeReject::Mesh)?)
+            }
+        }
     };
     if !shape.is_valid() {
         return Err(ShapeReject::Size);
@@ -150,6 +228,7 @@ pub fn build_obstacle(
         shape,
         pose,
         padding_m: cmd.padding_m,
+        touch_links: TouchLinks(cmd.touch_links),
     };
     if !obstacle.is_valid() {
         return Err(ShapeReject::Padding);
@@ -166,8 +245,12 @@ pub fn robot_info(robot: &Robot) -> RobotInfo {
         dof: model.dof().min(MAX_DOF) as u32,
         chain_count: model.chains().len().min(MAX_CHAINS) as u32,
         term_count: Term::COUNT as u32,
+        link_count: model.links().len().min(MAX_LINKS) as u32,
         ..RobotInfo::default()
     };
+    for (slot, link) in info.link_names.iter_mut().zip(model.links()) {
+        *slot = NameMsg::new(&link.name);
+    }
     for (i, j) in model.joints().iter().take(MAX_DOF).enumerate() {
         info.joint_names[i] = NameMsg::new(&j.name);
         info.lower[i] = j.lower;

@@ -9,7 +9,8 @@ use std::time::Duration;
 use cik_engine::{EeGoal, Obstacle, Robot, Solver, Termination};
 use cik_rt::monotonic_ns;
 use cik_schemas::{
-    Goal, GoalKind, MAX_DOF, SCHEMA_VERSION, SchemaVersionMsg, Solution, SolutionFlags, Status,
+    Goal, GoalKind, MAX_DOF, SCHEMA_VERSION, SchemaVersionMsg, ShapeRefusal, Solution,
+    SolutionFlags, Status,
 };
 use iceoryx2::identifiers::UniquePublisherId;
 use iceoryx2::port::update_connections::UpdateConnections;
@@ -145,7 +146,9 @@ impl Daemon {
             crate::alloc_count::set_counting(false);
             let w = &mut self.stats.wire;
             w.last_shape_build_ns = result.build_ns;
+            w.last_hull_excess_m = result.excess_m;
             let scene = self.solver.scene_mut();
+            let mut reason = ShapeRefusal::Scene;
             let ok = match result.change {
                 Ok(SceneChange::Add(o)) => scene.add(o).is_ok(),
                 Ok(SceneChange::Replace(o)) => {
@@ -161,7 +164,10 @@ impl Daemon {
                     }
                     Err(_) => false,
                 },
-                Err(_) => false,
+                Err(e) => {
+                    reason = e.wire();
+                    false
+                }
             };
             crate::alloc_count::set_counting(true);
             if ok {
@@ -169,6 +175,7 @@ impl Daemon {
             } else {
                 w.shapes_refused += 1;
                 w.last_refused_shape_seq = result.seq;
+                w.last_refused_shape_reason = reason as u32;
             }
         }
     }

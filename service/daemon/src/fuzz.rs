@@ -110,11 +110,16 @@ proptest! {
         (op, id, kind) in (int(), any::<u32>(), int()),
         size in prop::array::uniform4(float()),
         padding_m in float(),
+        (vertex_count, touch_links) in (0..40u32, any::<u64>()),
         pose in pose(),
         points in prop::collection::vec(prop::array::uniform3(float()), 0..40),
     ) {
-        let cmd = ShapeCommand { seq: 1, op, id, kind, reserved: 0, size, padding_m, pose };
-        if let Ok(o) = build_obstacle(&cmd, &points, &HullSettings::default()) {
+        let cmd = ShapeCommand {
+            seq: 1, op, id, kind, flags: 0, vertex_count, reserved: 0, size, padding_m,
+            touch_links, pose,
+        };
+        if let Ok(o) = build_obstacle(&cmd, &points, &HullSettings::default(), 10) {
+            prop_assert!(o.touch_links.0 >> 10 == 0);
             prop_assert_eq!(o.id, id);
             prop_assert!(o.is_valid());
             prop_assert!(o.padding_m >= 0.0);
@@ -139,6 +144,6 @@ proptest! {
             pts.extend_from_slice(&points);
         }
         let cmd = ShapeCommand { seq: 1, op: 1, id: 7, kind: 4, ..ShapeCommand::default() };
-        let _ = build_obstacle(&cmd, &pts, &HullSettings::default());
+        let _ = build_obstacle(&cmd, &pts, &HullSettings::default(), 10);
     }
 }

@@ -274,9 +274,10 @@ fn main() -> anyhow::Result<()> {
     let stop = Arc::new(AtomicBool::new(false));
     let worker = {
         let (name, stop, cpu) = (name.clone(), stop.clone(), args.cpu);
+        let link_count = robot.model.links().len();
         std::thread::Builder::new()
             .name("cik-shapes".into())
-            .spawn(move || worker::run(name, results_tx, garbage_rx, stop, cpu))?
+            .spawn(move || worker::run(name, results_tx, garbage_rx, stop, cpu, link_count))?
     };
 
     // The solver thread (this one) as asked, running on without what the OS refuses.

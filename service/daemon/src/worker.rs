@@ -54,6 +54,8 @@ pub struct ShapeResult {
     pub change: Result<SceneChange, ShapeReject>,
     /// Time spent building (ns).
     pub build_ns: u64,
+    /// The built hull's excess over the exact hull (m, largest over parts; 0 if none).
+    pub excess_m: f64,
 }
 
 /// Runs the worker until `stop` is set or the solver side hangs up. `garbage` receives
@@ -65,6 +67,7 @@ pub fn run(
     garbage: Receiver<Obstacle>,
     stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
     solver_cpu: Option<usize>,
+    link_count: usize,
 ) -> anyhow::Result<()> {
     if let Some(cpu) = solver_cpu
         && let Err(e) = cik_rt::avoid_cpu(cpu)
@@ -110,20 +113,24 @@ pub fn run(
             let change = match ShapeOp::from_wire(cmd.op) {
                 Some(ShapeOp::Remove) => Ok(SceneChange::Remove(cmd.id)),
                 Some(ShapeOp::Add) => {
-                    build_obstacle(&cmd, sample.payload(), &hull).map(SceneChange::Add)
+                    build_obstacle(&cmd, sample.payload(), &hull, link_count).map(SceneChange::Add)
                 }
-                Some(ShapeOp::Replace) => {
-                    build_obstacle(&cmd, sample.payload(), &hull).map(SceneChange::Replace)
-                }
+                Some(ShapeOp::Replace) => build_obstacle(&cmd, sample.payload(), &hull, link_count)
+                    .map(SceneChange::Replace),
                 None => Err(ShapeReject::Kind),
             };
             drop(sample);
+            let excess_m = match &change {
+                Ok(SceneChange::Add(o) | SceneChange::Replace(o)) => o.shape.hull_excess_m(),
+                _ => 0.0,
+            };
             let build_ns = u64::try_from(started.elapsed().as_nanos()).unwrap_or(u64::MAX);
             if results
                 .send(ShapeResult {
                     seq: cmd.seq,
                     change,
                     build_ns,
+                    excess_m,
                 })
                 .is_err()
             {

@@ -47,10 +47,10 @@ pub use robot::{
 pub use scene::{
     Ball, CapsuleSource, CollisionScene, ConvexHull, DecomposeError, DecomposeSettings, EnvPair,
     FittedCapsule, HullBuildError, HullSettings, LinkCapsule, MAX_COORDINATE_M,
-    MAX_OBSTACLE_EXTENT_M, Obstacle, ObstacleAddError, ObstacleId, ObstacleShape,
-    ObstacleUpdateError, Proximity, SPLIT_VOLUME_RATIO, SceneSettings, capsule_obstacle,
-    capsule_volume_m3, closest_between_segments, closest_on_segment, decompose_mesh, fit_capsule,
-    fit_link_capsules, pair_cost, self_collision_pairs,
+    MAX_OBSTACLE_EXTENT_M, MeshBuildError, Obstacle, ObstacleAddError, ObstacleId, ObstacleShape,
+    ObstacleUpdateError, Proximity, SPLIT_VOLUME_RATIO, SceneSettings, TouchLinks, TriangleMesh,
+    capsule_obstacle, capsule_volume_m3, closest_between_segments, closest_on_segment,
+    decompose_mesh, fit_capsule, fit_link_capsules, pair_cost, self_collision_pairs,
 };
 #[allow(deprecated)]
 pub use solver::ResetError;

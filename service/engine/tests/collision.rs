@@ -15,6 +15,7 @@ use rand_chacha::ChaCha8Rng;
 fn sphere(id: u32, centre: DVec3, radius_m: f64) -> Obstacle {
     Obstacle {
         padding_m: 0.0,
+        touch_links: cik_engine::TouchLinks::NONE,
         id,
         shape: ObstacleShape::Sphere { radius_m },
         pose: Pose::new(DMat3::IDENTITY, centre),
@@ -33,9 +34,17 @@ fn mixed_obstacles(centre: DVec3, rng: &mut ChaCha8Rng) -> Vec<Obstacle> {
     let cloud: Vec<DVec3> = (0..400).map(|_| jitter() * 0.3).collect();
     let hull = ConvexHull::build(&cloud, &HullSettings::default()).unwrap();
     vec![
+        Obstacle {
+            padding_m: 0.0,
+            touch_links: cik_engine::TouchLinks::NONE,
+            id: 5,
+            shape: ObstacleShape::Convex(channel_parts().to_vec().into()),
+            pose: Pose::from_quat(DQuat::from_rotation_y(0.3), centre + jitter()),
+        },
         sphere(0, centre + jitter(), 0.05),
         Obstacle {
             padding_m: 0.0,
+            touch_links: cik_engine::TouchLinks::NONE,
             id: 1,
             shape: ObstacleShape::Box {
                 half_extents_m: DVec3::new(0.05, 0.08, 0.04),
@@ -44,6 +53,7 @@ fn mixed_obstacles(centre: DVec3, rng: &mut ChaCha8Rng) -> Vec<Obstacle> {
         },
         Obstacle {
             padding_m: 0.0,
+            touch_links: cik_engine::TouchLinks::NONE,
             id: 2,
             shape: ObstacleShape::Capsule {
                 half_length_m: 0.1,
@@ -53,12 +63,14 @@ fn mixed_obstacles(centre: DVec3, rng: &mut ChaCha8Rng) -> Vec<Obstacle> {
         },
         Obstacle {
             padding_m: 0.0,
+            touch_links: cik_engine::TouchLinks::NONE,
             id: 3,
             shape: ObstacleShape::hull(hull),
             pose: Pose::new(DMat3::IDENTITY, centre + jitter()),
         },
         Obstacle {
             padding_m: 0.0,
+            touch_links: cik_engine::TouchLinks::NONE,
             id: 4,
             shape: ObstacleShape::Cylinder {
                 half_height_m: 0.08,
@@ -67,6 +79,18 @@ fn mixed_obstacles(centre: DVec3, rng: &mut ChaCha8Rng) -> Vec<Obstacle> {
             pose: Pose::from_quat(DQuat::from_rotation_y(1.1), centre + jitter()),
         },
     ]
+}
+
+/// The convex parts of a U-shaped channel mesh (decomposed once: it takes a while).
+fn channel_parts() -> &'static [ConvexHull] {
+    static PARTS: std::sync::OnceLock<Vec<ConvexHull>> = std::sync::OnceLock::new();
+    PARTS.get_or_init(|| {
+        let (v, t) = common::channel_mesh();
+        cik_engine::TriangleMesh::new(v, t)
+            .unwrap()
+            .convex_parts(&cik_engine::DecomposeSettings::default())
+            .unwrap()
+    })
 }
 
 /// `groove(chi)` from exact distances at `q`: the paper's term evaluated without the witness model.
@@ -221,6 +245,7 @@ fn a_link_started_inside_an_obstacle_gets_out() {
             "sphere" => sphere(7, centre + DVec3::new(0.0, 0.0, 0.03), 0.06),
             "box" => Obstacle {
                 padding_m: 0.0,
+                touch_links: cik_engine::TouchLinks::NONE,
                 id: 7,
                 shape: ObstacleShape::Box {
                     half_extents_m: DVec3::splat(0.05),
@@ -237,6 +262,7 @@ fn a_link_started_inside_an_obstacle_gets_out() {
                     .collect();
                 Obstacle {
                     padding_m: 0.0,
+                    touch_links: cik_engine::TouchLinks::NONE,
                     id: 7,
                     shape: ObstacleShape::hull(
                         ConvexHull::build(&cube, &HullSettings::default()).unwrap(),

@@ -1,6 +1,7 @@
 //! Fixtures shared by the engine's integration tests: the robots of robots/ and random draws.
 #![allow(dead_code)]
 
+use cik_engine::glam::DVec3;
 use cik_engine::{Robot, RobotModel, Solver, SolverSettings};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -61,4 +62,40 @@ pub fn error_and_scale(analytic: &[f64], reference: &[f64]) -> (f64, f64) {
         .sqrt();
     let scale = reference.iter().map(|v| v * v).sum::<f64>().sqrt();
     (diff, scale)
+}
+
+/// A closed U-shaped channel, open along +z (20 cm wide, 16 cm tall, 8 cm deep, walls
+/// 3 cm): non-convex, its notch outside the mesh and inside its hull.
+pub fn channel_mesh() -> (Vec<DVec3>, Vec<[u32; 3]>) {
+    let profile = [
+        (-0.1, -0.08),
+        (0.1, -0.08),
+        (0.1, 0.08),
+        (0.07, 0.08),
+        (0.07, -0.05),
+        (-0.07, -0.05),
+        (-0.07, 0.08),
+        (-0.1, 0.08),
+    ];
+    let n = profile.len() as u32;
+    let v = [-0.04, 0.04]
+        .iter()
+        .flat_map(|y| profile.iter().map(move |(x, z)| DVec3::new(*x, *y, *z)))
+        .collect();
+    let mut t: Vec<[u32; 3]> = (0..n)
+        .flat_map(|i| {
+            let j = (i + 1) % n;
+            [[i, j, n + j], [i, n + j, n + i]]
+        })
+        .collect();
+    // The caps as convex pieces of the profile: the floor and the two walls.
+    for [a, b, c, d] in [[0, 1, 4, 5], [1, 2, 3, 4], [5, 6, 7, 0]] {
+        t.extend([
+            [a, c, b],
+            [a, d, c],
+            [n + a, n + b, n + c],
+            [n + a, n + c, n + d],
+        ]);
+    }
+    (v, t)
 }

@@ -91,6 +91,7 @@ fn blocked_is_set_when_an_obstacle_holds_the_tip_back_and_not_without_it() {
             s.scene_mut()
                 .add(Obstacle {
                     padding_m: 0.0,
+                    touch_links: cik_engine::TouchLinks::NONE,
                     id: 1,
                     shape: ObstacleShape::Sphere { radius_m: 0.06 },
                     pose: Pose::new(DMat3::IDENTITY, tip.translation + offset),

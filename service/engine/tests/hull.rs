@@ -3,6 +3,8 @@
 
 use cik_engine::glam::DVec3;
 use cik_engine::{ConvexHull, HullBuildError, HullSettings};
+use parry3d_f64::query::PointQuery;
+use parry3d_f64::shape::ConvexPolyhedron;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -37,13 +39,27 @@ fn simplified_hulls_contain_every_input_point() {
             &points,
             &HullSettings {
                 max_vertices: budget,
+                ..HullSettings::default()
             },
         )
         .unwrap();
+        // Error-bounded: within the bound of parry's exact hull (an independent reference),
+        // and the reported excess never below what that reference measures.
+        let exact = ConvexPolyhedron::from_convex_hull(&points).unwrap();
+        let excess = hull
+            .vertices()
+            .iter()
+            .map(|v| exact.distance_to_local_point(*v, true))
+            .fold(0.0, f64::max);
         assert!(
-            hull.vertices().len() <= budget,
-            "trial {trial}: {} vertices > {budget}",
-            hull.vertices().len()
+            excess <= hull.tolerance_m + 1e-9,
+            "trial {trial}: {excess} m beyond the exact hull, bound {}",
+            hull.tolerance_m
+        );
+        assert!(
+            excess <= hull.excess_m + 1e-9,
+            "trial {trial}: reported {} m, below the measured {excess} m",
+            hull.excess_m
         );
         for (i, p) in points.iter().enumerate() {
             let d = hull.distance_to_point(*p);
@@ -101,7 +117,10 @@ fn degenerate_clouds_are_typed_errors() {
     assert_eq!(
         ConvexHull::build(
             &[DVec3::ZERO, DVec3::X, DVec3::Y, DVec3::Z],
-            &HullSettings { max_vertices: 4 }
+            &HullSettings {
+                max_vertices: 4,
+                ..HullSettings::default()
+            }
         )
         .unwrap_err(),
         HullBuildError::Settings
@@ -175,4 +194,51 @@ fn a_non_convex_mesh_decomposes_into_several_parts_that_cover_it() {
             .unwrap_err(),
         cik_engine::DecomposeError::BadMesh
     );
+}
+
+/// A can of radius 30 mm and height 120 mm, sampled densely on its surface: its simplified
+/// hull stays within 2 mm or 5 % of its smallest width (3 mm) of the exact hull.
+#[test]
+fn a_dense_can_is_simplified_within_the_error_bound() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let (r, h) = (0.03, 0.06);
+    let points: Vec<DVec3> = (0..20_000)
+        .map(|_| {
+            let a = rng.random_range(0.0..std::f64::consts::TAU);
+            let (z, rho) = if rng.random_bool(0.7) {
+                (rng.random_range(-h..h), r)
+            } else {
+                (
+                    if rng.random_bool(0.5) { h } else { -h },
+                    r * rng.random::<f64>().sqrt(),
+                )
+            };
+            DVec3::new(rho * a.cos(), rho * a.sin(), z)
+        })
+        .collect();
+    let hull = ConvexHull::build(&points, &HullSettings::default()).unwrap();
+    assert!(!hull.is_exact);
+    assert!(
+        (hull.size_m - 2.0 * r).abs() < 0.003,
+        "size {}",
+        hull.size_m
+    );
+    assert!(
+        (hull.tolerance_m - 0.003).abs() < 2e-4,
+        "bound {}",
+        hull.tolerance_m
+    );
+    let exact = ConvexPolyhedron::from_convex_hull(&points).unwrap();
+    let excess = hull
+        .vertices()
+        .iter()
+        .map(|v| exact.distance_to_local_point(*v, true))
+        .fold(0.0, f64::max);
+    assert!(
+        excess <= hull.tolerance_m + 1e-9,
+        "{excess} m beyond the can's hull"
+    );
+    for p in &points {
+        assert!(hull.distance_to_point(*p) <= 1e-9);
+    }
 }

@@ -79,11 +79,14 @@ fn a_thousand_solves_allocate_nothing_after_warm_up() {
                 })
                 .collect();
             let hull = ConvexHull::build(&cloud, &HullSettings::default()).unwrap();
+            // Two convex parts, as a decomposed mesh has.
+            let parts = vec![hull.clone(), hull.clone()];
             let at = |d: DVec3| Pose::new(DMat3::IDENTITY, tip + d);
             let scene = solver.scene_mut();
             scene
                 .add(Obstacle {
                     padding_m: 0.0,
+                    touch_links: cik_engine::TouchLinks::NONE,
                     id: 1,
                     shape: ObstacleShape::Sphere { radius_m: 0.05 },
                     pose: at(DVec3::new(0.0, 0.2, 0.0)),
@@ -92,6 +95,7 @@ fn a_thousand_solves_allocate_nothing_after_warm_up() {
             scene
                 .add(Obstacle {
                     padding_m: 0.0,
+                    touch_links: cik_engine::TouchLinks::NONE,
                     id: 2,
                     shape: ObstacleShape::Box {
                         half_extents_m: DVec3::splat(0.04),
@@ -102,6 +106,7 @@ fn a_thousand_solves_allocate_nothing_after_warm_up() {
             scene
                 .add(Obstacle {
                     padding_m: 0.0,
+                    touch_links: cik_engine::TouchLinks::NONE,
                     id: 3,
                     shape: ObstacleShape::hull(hull),
                     pose: at(DVec3::new(0.15, 0.0, 0.15)),
@@ -110,6 +115,7 @@ fn a_thousand_solves_allocate_nothing_after_warm_up() {
             scene
                 .add(Obstacle {
                     padding_m: 0.0,
+                    touch_links: cik_engine::TouchLinks::NONE,
                     id: 4,
                     shape: ObstacleShape::Capsule {
                         half_length_m: 0.1,
@@ -121,12 +127,25 @@ fn a_thousand_solves_allocate_nothing_after_warm_up() {
             scene
                 .add(Obstacle {
                     padding_m: 0.0,
+                    touch_links: cik_engine::TouchLinks::NONE,
                     id: 5,
                     shape: ObstacleShape::Cylinder {
                         half_height_m: 0.1,
                         radius_m: 0.03,
                     },
                     pose: at(DVec3::new(0.15, 0.1, -0.1)),
+                })
+                .unwrap();
+            // Mesh parts the tip's link may touch (the other links keep their clearance).
+            let tip_link = solver.model().chains()[0].tip;
+            solver
+                .scene_mut()
+                .add(Obstacle {
+                    padding_m: 0.0,
+                    touch_links: cik_engine::TouchLinks::of(&[tip_link]).unwrap(),
+                    id: 6,
+                    shape: ObstacleShape::Convex(parts.into()),
+                    pose: at(DVec3::new(0.05, 0.0, -0.05)),
                 })
                 .unwrap();
             // Warm-up.

@@ -63,6 +63,7 @@ fn sweep(padding_m: f64) -> f64 {
             shape: ObstacleShape::Sphere { radius_m: RADIUS_M },
             pose: Pose::new(DMat3::IDENTITY, from),
             padding_m,
+            touch_links: cik_engine::TouchLinks::NONE,
         })
         .unwrap();
     let mut q = vec![0.0; 6];

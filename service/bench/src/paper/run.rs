@@ -141,6 +141,7 @@ pub fn run(
     for o in &task.obstacles {
         solver.scene_mut().add(Obstacle {
             padding_m: 0.0,
+            touch_links: cik_engine::TouchLinks::NONE,
             id: o.id,
             shape: o.shape.clone(),
             pose: o.pose_at(0),

@@ -341,6 +341,11 @@ impl CollisionScene {
             let mut cost = 0.0;
             let mut near = false;
             for (k, ((a, b), c)) in self.world.iter().zip(&self.capsules).enumerate() {
+                if entry.obstacle.touch_links.contains(c.link) {
+                    // Allowed to touch: no clearance, no cost, no minimum distance.
+                    self.proximities[slot * caps + k] = None;
+                    continue;
+                }
                 // The padding grows the obstacle: it joins the radii the distance subtracts.
                 let padding = entry.obstacle.padding_m;
                 let prox = capsule_obstacle(

@@ -7,6 +7,7 @@ mod capsule_fit;
 mod collision_scene;
 mod decomposition;
 mod hull;
+mod mesh;
 mod narrow;
 mod obstacle;
 mod proximity_capsule_cylinder;
@@ -20,6 +21,7 @@ pub use collision_scene::{
 };
 pub use decomposition::{DecomposeError, DecomposeSettings, decompose_mesh};
 pub use hull::{ConvexHull, HullBuildError, HullSettings, MAX_COORDINATE_M};
+pub use mesh::{MeshBuildError, TriangleMesh};
 pub use narrow::{Proximity, capsule_obstacle};
-pub use obstacle::{MAX_OBSTACLE_EXTENT_M, Obstacle, ObstacleId, ObstacleShape};
+pub use obstacle::{MAX_OBSTACLE_EXTENT_M, Obstacle, ObstacleId, ObstacleShape, TouchLinks};
 pub use segment::{closest_between_segments, closest_on_segment};

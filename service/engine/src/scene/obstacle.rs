@@ -5,7 +5,45 @@ use std::sync::Arc;
 use glam::DVec3;
 
 use super::hull::ConvexHull;
-use crate::robot::Pose;
+use crate::robot::{LinkId, Pose};
+
+/// Links that may touch an obstacle (the object to grasp): a set of link ids below
+/// [`TouchLinks::CAPACITY`], bit `i` for link `i`. Such a link has no clearance from the
+/// obstacle at all: the environment term, the minimum distance and the near-collision flag
+/// leave the pair out, as MoveIt's allowed-collision matrix does, because both models are
+/// conservative (the link's capsule and the obstacle's hull are each larger than the real
+/// part) and a gripper's capsule holds the space between its fingers where the object goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct TouchLinks(pub u64);
+
+impl TouchLinks {
+    /// No link may touch.
+    pub const NONE: Self = Self(0);
+
+    /// Link ids that can be in a set: `0..CAPACITY`.
+    pub const CAPACITY: usize = 64;
+
+    /// The set of these links; `None` if one is at or beyond [`TouchLinks::CAPACITY`].
+    #[must_use]
+    pub fn of(links: &[LinkId]) -> Option<Self> {
+        links.iter().try_fold(Self::NONE, |set, &l| {
+            (l < Self::CAPACITY).then(|| Self(set.0 | (1 << l)))
+        })
+    }
+
+    /// Whether `link` may touch.
+    #[inline]
+    #[must_use]
+    pub fn contains(self, link: LinkId) -> bool {
+        link < Self::CAPACITY && (self.0 >> link) & 1 == 1
+    }
+
+    /// Whether no link may touch.
+    #[must_use]
+    pub fn is_empty(self) -> bool {
+        self.0 == 0
+    }
+}
 
 /// Largest accepted size of a primitive (radius, half extent, half length), m: anything
 /// bigger is a unit mistake or garbage, and would overflow distance arithmetic.
@@ -74,6 +112,16 @@ impl ObstacleShape {
         }
     }
 
+    /// How far its hulls reach beyond the exact hulls of their points (m, the largest over
+    /// convex parts): the simplification's achieved error; 0 for primitives.
+    #[must_use]
+    pub fn hull_excess_m(&self) -> f64 {
+        match self {
+            Self::Convex(parts) => parts.iter().map(|p| p.excess_m).fold(0.0, f64::max),
+            _ => 0.0,
+        }
+    }
+
     /// Whether every size is finite, positive and at most [`MAX_OBSTACLE_EXTENT_M`].
     #[must_use]
     pub fn is_valid(&self) -> bool {
@@ -110,6 +158,9 @@ pub struct Obstacle {
     /// Clearance kept beyond its surface (m): distances to it are measured to its surface
     /// grown by this much, by the environment term and in the scene's minimum distance.
     pub padding_m: f64,
+    /// Links that may touch it (clearance 0, pairs left out), e.g. the gripper's for the
+    /// object it grasps; the others keep the full clearance.
+    pub touch_links: TouchLinks,
 }
 
 impl Obstacle {
