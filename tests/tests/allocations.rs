@@ -1,6 +1,7 @@
 //! The real service's solver loop never calls the system allocator after start-up: its own
 //! counter, published in the status, stays constant over 10,000 solving cycles at 1 kHz with
-//! goals and obstacle poses streaming in.
+//! goals and obstacle poses streaming in, among obstacles of every kind (a mesh that the wrist
+//! may touch included).
 
 use std::time::{Duration, Instant};
 
@@ -18,6 +19,17 @@ fn the_solver_loop_allocates_nothing_over_10_s_at_1_khz() {
             .unwrap();
         c.set_padding(3, 0.02).unwrap();
         c.add_cylinder(3, 0.1, 0.04, at([0.5, -0.4, 0.3])).unwrap();
+        // A mesh (a tetrahedron's hull) the wrist may touch, near the tip.
+        c.allow_touch(4, &["wrist_3_link"]).unwrap();
+        let tetra = [
+            [0.0, 0.0, 0.0],
+            [0.1, 0.0, 0.0],
+            [0.0, 0.1, 0.0],
+            [0.0, 0.0, 0.1],
+        ];
+        let faces = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
+        c.add_mesh(4, &tetra, &faces, at([0.55, -0.1, 0.45]), false)
+            .unwrap();
         let stream = |c: &mut Client, t_s: f64| {
             let x = 0.05 * (t_s * 2.0).sin();
             c.set_goal(ChainTarget::relative([x, 0.0, 0.02], IDENTITY))
@@ -31,7 +43,7 @@ fn the_solver_loop_allocates_nothing_over_10_s_at_1_khz() {
             std::thread::sleep(Duration::from_millis(1));
         }
         let before = wait_stats(&mut c, Duration::from_secs(3), |s| {
-            s.shapes_applied >= 3 && s.goals_answered > 500
+            s.shapes_applied >= 4 && s.goals_answered > 500
         });
         // The counter is live: iceoryx2's first sample loan and the connections reached the
         // heap before the cache was warm.

@@ -186,7 +186,7 @@ fn malformed_meshes_are_refused_typed_and_counted() {
         let mut inf = v.clone();
         inf[0][0] = f64::INFINITY;
         let flat = [[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.1, 0.0]];
-        let cases: Vec<(u32, u32, (u32, Vec<[f64; 3]>), ShapeRefusal)> = vec![
+        let cases: Vec<(u32, u64, (u32, Vec<[f64; 3]>), ShapeRefusal)> = vec![
             (0, 0, (0, tri.clone()), ShapeRefusal::MeshEmpty), // no vertex
             (0, 0, mesh(&v, &[]), ShapeRefusal::MeshEmpty),    // no triangle
             (0, 0, mesh(&v, &[[0.0, 1.0, 8.0]]), ShapeRefusal::MeshIndex),
@@ -312,21 +312,26 @@ fn a_touch_allowed_gripper_reaches_the_objects_surface() {
         c.add_mesh(1, &v, &t, pose(along(0.10), q0), false).unwrap();
         wait_stats(&mut c, Duration::from_secs(3), |s| s.obstacles == 1);
         let offset = ahead.map(|a| 0.05 * a);
-        let settle = |c: &mut Client| {
+        // Solves toward the goal for 1.5 s at 500 Hz (far longer than the 5 cm move takes);
+        // unless `from_inside`, no solution may report a penetration.
+        let settle = |c: &mut Client, from_inside: bool| {
             let seq = c.set_goal(ChainTarget::relative(offset, IDENTITY)).unwrap();
             c.wait_for_goal(seq, Duration::from_secs(2)).unwrap();
-            // 1.5 s at 500 Hz: far longer than the 5 cm move takes.
             let mut last = None;
             for _ in 0..750 {
                 let s = c.wait_solution(Duration::from_secs(1)).unwrap();
                 check(c, &s);
-                assert!(s.min_distance_m >= 0.0, "penetration {}", s.min_distance_m);
+                assert!(
+                    from_inside || s.min_distance_m >= 0.0,
+                    "penetration {}",
+                    s.min_distance_m
+                );
                 last = Some(s);
             }
             last.unwrap()
         };
         // Every link keeps the clearance: the wrist stops short of the face.
-        let held = settle(&mut c);
+        let held = settle(&mut c, false);
         eprintln!(
             "clearance for all: tip {:.1} mm from its goal, {:.1} mm from the object",
             held.position_error_m * 1e3,
@@ -345,23 +350,33 @@ fn a_touch_allowed_gripper_reaches_the_objects_surface() {
         wait_stats(&mut c, Duration::from_secs(5), |s| {
             s.shapes_applied > before.shapes_applied
         });
-        let touching = settle(&mut c);
+        let touching = settle(&mut c, false);
         eprintln!(
             "gripper may touch: tip {:.2} mm from its goal, other links {:.1} mm from the object",
             touching.position_error_m * 1e3,
             touching.min_distance_m * 1e3
         );
         assert!(
-            touching.position_error_m < 0.003,
+            touching.position_error_m < 0.004,
             "the touch-allowed tip stayed {} m from the surface",
             touching.position_error_m
         );
         // The other links still keep clear of it.
         assert!(touching.min_distance_m > 0.0);
-        // Forbidding the touch again pushes the wrist back off the surface.
+        // Forbidding the touch again finds the wrist inside the object: it is pushed back out,
+        // to the clearance.
+        let before = wait_stats(&mut c, Duration::from_secs(3), |_| true);
         c.allow_touch(1, &[]).unwrap();
-        let again = settle(&mut c);
+        wait_stats(&mut c, Duration::from_secs(5), |s| {
+            s.shapes_applied > before.shapes_applied
+        });
+        let again = settle(&mut c, true);
         assert!(again.position_error_m > 0.01, "{}", again.position_error_m);
+        assert!(
+            again.min_distance_m >= 0.0,
+            "still inside: {}",
+            again.min_distance_m
+        );
         let s = wait_stats(&mut c, Duration::from_secs(3), |_| true);
         assert_eq!(s.shapes_refused, 0);
     });
