@@ -73,6 +73,13 @@ fn channel_mesh() -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
     (v, t)
 }
 
+/// A mesh's vertices and triangles, borrowed.
+type MeshRef<'a> = (&'a [[f64; 3]], &'a [[u32; 3]]);
+
+/// A raw mesh command: its flags, touch mask, vertex count and slice, and the reason the
+/// service must give for refusing it.
+type RawMesh = (u32, u64, (u32, Vec<[f64; 3]>), ShapeRefusal);
+
 fn pose(position_m: [f64; 3], quaternion_xyzw: [f64; 4]) -> PoseMsg {
     PoseMsg {
         position_m,
@@ -135,7 +142,7 @@ fn malformed_meshes_are_refused_typed_and_counted() {
         nan[3][2] = f64::NAN;
         let mut repeated = t.clone();
         repeated[4] = [2, 2, 5];
-        let cases: [(&[[f64; 3]], &[[u32; 3]]); 5] = [
+        let cases: [MeshRef<'_>; 5] = [
             (&[], &t),
             (&v, &[]),
             (&v, &[[0, 1, 8]]),
@@ -186,7 +193,7 @@ fn malformed_meshes_are_refused_typed_and_counted() {
         let mut inf = v.clone();
         inf[0][0] = f64::INFINITY;
         let flat = [[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.1, 0.0]];
-        let cases: Vec<(u32, u64, (u32, Vec<[f64; 3]>), ShapeRefusal)> = vec![
+        let cases: Vec<RawMesh> = vec![
             (0, 0, (0, tri.clone()), ShapeRefusal::MeshEmpty), // no vertex
             (0, 0, mesh(&v, &[]), ShapeRefusal::MeshEmpty),    // no triangle
             (0, 0, mesh(&v, &[[0.0, 1.0, 8.0]]), ShapeRefusal::MeshIndex),
