@@ -16,11 +16,12 @@
 //! vertices are found through the dual: the hull of the points `d_i / h_i`, each of whose
 //! faces is a vertex where three planes meet.
 
+use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::Instant;
 
 use glam::DVec3;
 use parry3d_f64::query::PointQuery;
-use parry3d_f64::shape::ConvexPolyhedron;
+use parry3d_f64::shape::{ConvexPolyhedron, SupportMap};
 
 /// Largest accepted coordinate of an obstacle position or a cloud point, m. Hulls check their
 /// points against it, and obstacles (which may be hulls) their poses.
@@ -142,10 +143,90 @@ const PREFILTER_DIRECTIONS: usize = 48;
 /// Most refinement rounds (each cuts every vertex beyond the bound).
 const MAX_ROUNDS: usize = 48;
 
+/// The support function of a polytope by hill climbing over its vertex graph, from where the
+/// last query ended: a vertex that no neighbour beats in a direction is the polytope's
+/// farthest one in it (a linear function on a polytope has no other local maximum), and the
+/// successive directions of one distance query are close, so a query costs a few dot
+/// products whatever the vertex count, where a scan costs one per vertex. Lock-free: the
+/// warm start is a relaxed atomic, any value of which gives the right answer.
+#[derive(Debug)]
+pub(super) struct ClimbSupport {
+    points: Vec<DVec3>,
+    /// `adjacent[offsets[i]..offsets[i + 1]]` are the neighbours of vertex `i`.
+    offsets: Vec<u32>,
+    adjacent: Vec<u32>,
+    start: AtomicU32,
+}
+
+impl ClimbSupport {
+    fn new(poly: &ConvexPolyhedron) -> Self {
+        let points = poly.points().to_vec();
+        let mut lists = vec![Vec::new(); points.len()];
+        for e in poly.edges() {
+            let [a, b] = e.vertices;
+            lists[a as usize].push(b);
+            lists[b as usize].push(a);
+        }
+        let mut offsets = Vec::with_capacity(points.len() + 1);
+        let mut adjacent = Vec::new();
+        offsets.push(0);
+        for mut l in lists {
+            l.sort_unstable();
+            l.dedup();
+            adjacent.extend(l);
+            offsets.push(adjacent.len() as u32);
+        }
+        Self {
+            points,
+            offsets,
+            adjacent,
+            start: AtomicU32::new(0),
+        }
+    }
+}
+
+impl Clone for ClimbSupport {
+    fn clone(&self) -> Self {
+        Self {
+            points: self.points.clone(),
+            offsets: self.offsets.clone(),
+            adjacent: self.adjacent.clone(),
+            start: AtomicU32::new(self.start.load(Ordering::Relaxed)),
+        }
+    }
+}
+
+impl SupportMap for ClimbSupport {
+    #[inline]
+    fn local_support_point(&self, dir: DVec3) -> DVec3 {
+        let n = self.points.len();
+        let mut i = (self.start.load(Ordering::Relaxed) as usize).min(n - 1);
+        let mut best = self.points[i].dot(dir);
+        loop {
+            let (from, to) = (self.offsets[i] as usize, self.offsets[i + 1] as usize);
+            let mut next = i;
+            for &j in &self.adjacent[from..to] {
+                let d = self.points[j as usize].dot(dir);
+                if d > best {
+                    best = d;
+                    next = j as usize;
+                }
+            }
+            if next == i {
+                break;
+            }
+            i = next;
+        }
+        self.start.store(i as u32, Ordering::Relaxed);
+        self.points[i]
+    }
+}
+
 /// A convex obstacle: a polytope and its face planes.
 #[derive(Debug, Clone)]
 pub struct ConvexHull {
     core: ConvexPolyhedron,
+    climb: ClimbSupport,
     /// Outward unit normals and offsets of the core's faces, `n . x <= offset` inside.
     planes: Vec<(DVec3, f64)>,
     /// Vertices of the exact hull, when it was computed (clouds with few candidates).
@@ -265,6 +346,7 @@ impl ConvexHull {
         };
         let planes = face_planes(&core);
         Ok(Self {
+            climb: ClimbSupport::new(&core),
             core,
             planes,
             exact_vertices,
@@ -281,6 +363,12 @@ impl ConvexHull {
     #[must_use]
     pub fn core(&self) -> &ConvexPolyhedron {
         &self.core
+    }
+
+    /// The core's support function for the narrow phase (hill climbing, see
+    /// [`ClimbSupport`]).
+    pub(super) fn support(&self) -> &ClimbSupport {
+        &self.climb
     }
 
     /// Vertices of the core (obstacle frame).

@@ -3,8 +3,9 @@
 
 use glam::DVec3;
 use parry3d_f64::math::Pose as PPose;
-use parry3d_f64::query::{ClosestPoints, closest_points};
-use parry3d_f64::shape::{Cuboid, Segment, Shape};
+use parry3d_f64::query::ClosestPoints;
+use parry3d_f64::query::details::closest_points_support_map_support_map;
+use parry3d_f64::shape::{Cuboid, Segment, SupportMap};
 
 use super::hull::ConvexHull;
 use super::obstacle::ObstacleShape;
@@ -118,7 +119,7 @@ pub fn capsule_obstacle(
                     a,
                     b,
                     radius_m,
-                    part.core(),
+                    part.support(),
                     part.planes(),
                     pose,
                     ppose,
@@ -136,24 +137,21 @@ fn polytope(
     a: DVec3,
     b: DVec3,
     radius_m: f64,
-    shape: &dyn Shape,
+    shape: &dyn SupportMap,
     planes: &[(DVec3, f64)],
     pose: &Pose,
     ppose: &PPose,
     max_distance_m: f64,
 ) -> Option<Proximity> {
     let segment = Segment::new(a, b);
-    match closest_points(
-        &PPose::IDENTITY,
-        &segment,
-        ppose,
-        shape,
-        max_distance_m + radius_m,
-    ) {
-        Ok(ClosestPoints::WithinMargin(p, q)) if p.distance(q) > 1e-9 => {
+    // GJK with the segment in the base frame; the obstacle's witness comes back in its own.
+    match closest_points_support_map_support_map(ppose, &segment, shape, max_distance_m + radius_m)
+    {
+        ClosestPoints::WithinMargin(p, q_local) if p.distance(*ppose * q_local) > 1e-9 => {
+            let q = *ppose * q_local;
             Some(from_points(p, q, perpendicular(b - a), radius_m))
         }
-        Ok(ClosestPoints::Disjoint) => None,
+        ClosestPoints::Disjoint => None,
         // Overlapping (or touching): the face whose plane the segment is least far behind.
         _ => {
             let inv = pose.inverse();
