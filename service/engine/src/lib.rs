@@ -48,9 +48,11 @@ pub use scene::{
     Ball, CapsuleSource, CollisionScene, ConvexHull, DecomposeError, DecomposeSettings, EnvPair,
     FittedCapsule, HullBuildError, HullSettings, LinkCapsule, MAX_COORDINATE_M,
     MAX_OBSTACLE_EXTENT_M, Obstacle, ObstacleAddError, ObstacleId, ObstacleShape,
-    ObstacleUpdateError, Proximity, SPLIT_VOLUME_RATIO, SceneSettings, capsule_obstacle,
-    capsule_volume_m3, closest_between_segments, closest_on_segment, decompose_mesh, fit_capsule,
-    fit_link_capsules, pair_cost, self_collision_pairs,
+    ObstacleUpdateError, Proximity, SCENE_CLOUD_FLAT_M, SPLIT_VOLUME_RATIO, SceneCloud,
+    SceneCloudBuildError, SceneCloudBuilder, SceneCloudSettings, SceneCloudSettingsError,
+    SceneSettings, capsule_obstacle, capsule_volume_m3, closest_between_segments,
+    closest_on_segment, decompose_mesh, fit_capsule, fit_link_capsules, pair_cost,
+    self_collision_pairs,
 };
 #[allow(deprecated)]
 pub use solver::ResetError;

@@ -1,5 +1,5 @@
 //! Collision scene: link capsules, obstacles (primitives and simplified hulls), broad phase,
-//! narrow phase and the active set.
+//! narrow phase and the active set; scene clouds segmented into convex parts.
 
 mod acm;
 mod capsule;
@@ -7,10 +7,14 @@ mod capsule_fit;
 mod collision_scene;
 mod decomposition;
 mod hull;
+mod kdop;
 mod narrow;
 mod obstacle;
 mod proximity_capsule_cylinder;
+mod scene_cloud;
 mod segment;
+mod support_plane;
+mod voxel_grid;
 
 pub use acm::self_collision_pairs;
 pub use capsule::{CapsuleSource, LinkCapsule, SPLIT_VOLUME_RATIO, fit_link_capsules};
@@ -22,4 +26,8 @@ pub use decomposition::{DecomposeError, DecomposeSettings, decompose_mesh};
 pub use hull::{ConvexHull, HullBuildError, HullSettings, MAX_COORDINATE_M};
 pub use narrow::{Proximity, capsule_obstacle};
 pub use obstacle::{MAX_OBSTACLE_EXTENT_M, Obstacle, ObstacleId, ObstacleShape};
+pub use scene_cloud::{
+    SCENE_CLOUD_FLAT_M, SceneCloud, SceneCloudBuildError, SceneCloudBuilder, SceneCloudSettings,
+    SceneCloudSettingsError,
+};
 pub use segment::{closest_between_segments, closest_on_segment};
