@@ -11,6 +11,7 @@ mod panoc;
 mod paper;
 mod path;
 mod scene;
+mod scene_cloud;
 mod soak;
 mod solve;
 mod stats;
@@ -44,6 +45,8 @@ enum Command {
     Paper(paper::PaperArgs),
     /// Broad-phase cost as the obstacle count grows.
     Scene(scene::SceneArgs),
+    /// Scene clouds: segmentation of synthetic depth-camera clouds of a table with objects.
+    SceneCloud(scene_cloud::SceneCloudArgs),
     /// A long run of the real service: memory, overruns, latency and goal accounting.
     Soak(soak::SoakArgs),
     /// Solve along a goal path: time per solve and motion quality.
@@ -65,6 +68,7 @@ fn main() -> anyhow::Result<()> {
         Command::Solve(args) => solve::run(&args),
         Command::Hull(args) => hull::run(&args),
         Command::Scene(args) => scene::run(&args),
+        Command::SceneCloud(args) => scene_cloud::run(&args),
         Command::Ipc(args) => ipc::run(&args),
         Command::Jitter(args) => jitter::run(&args),
         Command::Soak(args) => soak::run(&args),

@@ -16,6 +16,14 @@ pub fn monotonic_ns() -> u64 {
     t.tv_sec as u64 * NS_PER_S + t.tv_nsec as u64
 }
 
+/// Nanoseconds of CPU time the calling thread has run (`CLOCK_THREAD_CPUTIME_ID`): what a
+/// benchmark spent itself, without the time other processes on a shared host took the core.
+#[must_use]
+pub fn thread_cpu_ns() -> u64 {
+    let t = rustix::time::clock_gettime(ClockId::ThreadCPUTime);
+    t.tv_sec as u64 * NS_PER_S + t.tv_nsec as u64
+}
+
 /// Sleeps until `deadline_ns` of `CLOCK_MONOTONIC`, or until a signal handler runs: whether the
 /// deadline was reached (`false`: cut short by a signal, so that the caller can look for a
 /// termination request and sleep on). The deadline is absolute: a loop that sleeps to slot

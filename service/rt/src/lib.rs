@@ -34,7 +34,8 @@ mod process;
 mod sched;
 
 pub use clock::{
-    monotonic_ns, sleep_until_ns, sleep_until_ns_or_signal, spin_until_ns, wait_readable_until_ns,
+    monotonic_ns, sleep_until_ns, sleep_until_ns_or_signal, spin_until_ns, thread_cpu_ns,
+    wait_readable_until_ns,
 };
 pub use latency::{CPU_LATENCY_DEVICE, hold_cpu_latency};
 pub use memory::lock_memory;

@@ -3,7 +3,8 @@
 //! conservative hull per cluster of the rest.
 //!
 //! Steps, each O(n) in the points or smaller:
-//! 1. every point checked (finite, within [`MAX_COORDINATE_M`]) and a strided sample taken;
+//! 1. a strided sample taken (every point is checked, finite and within
+//!    [`MAX_COORDINATE_M`], as the grid bins it);
 //! 2. the support plane found in the sample by seeded RANSAC and refined by least squares
 //!    (its frame: z the normal, x the main in-plane direction of its inliers);
 //! 3. the points binned into a hash grid of voxels in that frame, each voxel keeping the
@@ -245,7 +246,7 @@ impl SceneCloudBuilder {
         if points.is_empty() {
             return Err(SceneCloudBuildError::Empty);
         }
-        self.check_and_sample(points)?;
+        self.take_sample(points)?;
         let mut rng = SplitMix(settings.seed);
         let search = find_support_plane(
             &self.sample,
@@ -264,9 +265,13 @@ impl SceneCloudBuilder {
         };
         let voxel = settings.voxel_m;
         let origin = rotation * self.sample[0];
-        self.grid
-            .rebuild(points, rotation, origin, voxel)
-            .map_err(|_| SceneCloudBuildError::TooLarge)?;
+        if self.grid.rebuild(points, rotation, origin, voxel).is_err() {
+            // A point the grid could not take: a bad one (the first is named), or too far.
+            for (index, p) in points.iter().enumerate() {
+                point_check(index, (*p).into())?;
+            }
+            return Err(SceneCloudBuildError::TooLarge);
+        }
         let (lo, hi) = self.bounds(|_| true);
         let scale = lo.abs().max(hi.abs()).max_element();
         if plane.is_some() && hi.z - lo.z <= SCENE_CLOUD_FLAT_M + 1e-15 * scale {
@@ -281,31 +286,18 @@ impl SceneCloudBuilder {
         result
     }
 
-    /// Checks every point and takes the strided sample the plane is searched in.
-    fn check_and_sample<P: Copy + Into<DVec3>>(
+    /// Takes the strided sample the plane is searched in, each of its points checked (the
+    /// grid checks the others).
+    fn take_sample<P: Copy + Into<DVec3>>(
         &mut self,
         points: &[P],
     ) -> Result<(), SceneCloudBuildError> {
         let stride = points.len().div_ceil(PLANE_SAMPLE).max(1);
         self.sample.clear();
-        for (c, chunk) in points.chunks(stride).enumerate() {
-            for (k, p) in chunk.iter().enumerate() {
-                let p: DVec3 = (*p).into();
-                let index = c * stride + k;
-                if !p.is_finite() {
-                    return Err(SceneCloudBuildError::BadPoint {
-                        index,
-                        finite: false,
-                    });
-                }
-                if p.abs().max_element() > MAX_COORDINATE_M {
-                    return Err(SceneCloudBuildError::BadPoint {
-                        index,
-                        finite: true,
-                    });
-                }
-            }
-            self.sample.push(chunk[0].into());
+        for index in (0..points.len()).step_by(stride) {
+            let p: DVec3 = points[index].into();
+            point_check(index, p)?;
+            self.sample.push(p);
         }
         Ok(())
     }
@@ -457,6 +449,16 @@ impl SceneCloudBuilder {
             });
         }
         clusters
+    }
+}
+
+/// A point that is not finite, or beyond [`MAX_COORDINATE_M`], refused by its index.
+fn point_check(index: usize, p: DVec3) -> Result<(), SceneCloudBuildError> {
+    let finite = p.is_finite();
+    if finite && p.abs().max_element() <= MAX_COORDINATE_M {
+        Ok(())
+    } else {
+        Err(SceneCloudBuildError::BadPoint { index, finite })
     }
 }
 

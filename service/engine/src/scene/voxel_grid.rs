@@ -10,9 +10,20 @@ pub(super) const MAX_CELL_INDEX: i64 = (1 << 20) - 16;
 const BIAS: i64 = 1 << 20;
 const EMPTY: u64 = u64::MAX;
 
+/// Entries of the cache of recent cells (a power of two), 16 KiB.
+const RECENT_BITS: u32 = 10;
+
 /// Packs three cell indices (each within [`MAX_CELL_INDEX`]) into one key.
 fn pack(i: i64, j: i64, k: i64) -> u64 {
     (((i + BIAS) as u64) << 42) | (((j + BIAS) as u64) << 21) | ((k + BIAS) as u64)
+}
+
+/// `x.floor()` as an integer, for `|x|` within [`MAX_CELL_INDEX`]: a truncation and a
+/// compare (`f64::floor` is a library call on targets without SSE4.1, the cost of the
+/// whole binning).
+fn floor(x: f64) -> i64 {
+    let t = x as i64;
+    t - i64::from((t as f64) > x)
 }
 
 /// The key offset of a neighbour `(di, dj, dk)` cells away (added with wrapping arithmetic:
@@ -48,13 +59,14 @@ pub(super) struct VoxelGrid {
     shift: u32,
 }
 
-/// Why the grid could not hold a cloud.
+/// Why the grid could not hold a cloud: a point beyond its reach, or not finite.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct TooLarge;
 
 impl VoxelGrid {
     /// Empties the grid and bins `points` (cloud frame) into cells of `voxel_m`, in the frame
-    /// whose axes are the rows of `rotation`, anchored at `origin` (grid frame).
+    /// whose axes are the rows of `rotation`, anchored at `origin` (grid frame). A point more
+    /// than [`MAX_CELL_INDEX`] cells from the origin, or not finite, stops it.
     pub fn rebuild<P: Copy + Into<DVec3>>(
         &mut self,
         points: &[P],
@@ -73,19 +85,24 @@ impl VoxelGrid {
         }
         let inv = 1.0 / voxel_m;
         let limit = MAX_CELL_INDEX as f64;
-        let mut last = (EMPTY, 0u32);
+        let mut recent = [(EMPTY, 0u32); 1 << RECENT_BITS];
         for &p in points {
             let g = rotation * p.into();
-            let c = ((g - origin) * inv).floor();
-            if c.abs().max_element() > limit {
+            let c = (g - origin) * inv;
+            // Written so that NaN fails it too: the caller finds out which point and why.
+            if !(c.x.abs() <= limit && c.y.abs() <= limit && c.z.abs() <= limit) {
                 return Err(TooLarge);
             }
-            let key = pack(c.x as i64, c.y as i64, c.z as i64);
-            let index = if key == last.0 {
-                last.1
+            let key = pack(floor(c.x), floor(c.y), floor(c.z));
+            // A small direct-mapped cache of recent cells in front of the table: a camera's
+            // rows revisit the cells of the rows just before, and the table is too large for
+            // the first-level cache.
+            let r = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - RECENT_BITS)) as usize;
+            let index = if recent[r].0 == key {
+                recent[r].1
             } else {
                 let index = self.insert(key, g);
-                last = (key, index);
+                recent[r] = (key, index);
                 index
             };
             let v = &mut self.voxels[index as usize];
@@ -181,8 +198,8 @@ mod tests {
                 .iter()
                 .copied()
                 .filter(|p| {
-                    let c = (*p * (1.0 / 0.05)).floor();
-                    pack(c.x as i64, c.y as i64, c.z as i64) == v.key
+                    let c = *p * (1.0 / 0.05);
+                    pack(floor(c.x), floor(c.y), floor(c.z)) == v.key
                 })
                 .collect();
             assert_eq!(mine.len(), v.count as usize);
@@ -194,15 +211,23 @@ mod tests {
                 Some(v.key)
             );
         }
+        for x in [-2.5, -2.0, -0.5, -0.0, 0.0, 0.3, 1.0, 7.9] {
+            assert_eq!(floor(x), x.floor() as i64, "{x}");
+        }
         let far = pack(100, 100, 100);
         assert_eq!(grid.find(far), None);
         assert_eq!(far.wrapping_add(key_offset(-1, 2, -3)), pack(99, 102, 97));
     }
 
     #[test]
-    fn a_cloud_wider_than_the_packed_key_is_refused() {
-        let points = [DVec3::ZERO, DVec3::new(1.0e5, 0.0, 0.0)];
+    fn a_cloud_wider_than_the_packed_key_or_not_finite_is_refused() {
+        let mut points = [DVec3::ZERO, DVec3::new(1.0e5, 0.0, 0.0)];
         let mut grid = VoxelGrid::default();
+        assert_eq!(
+            grid.rebuild(&points, DMat3::IDENTITY, DVec3::ZERO, 0.01),
+            Err(TooLarge)
+        );
+        points[1] = DVec3::new(0.0, f64::NAN, 0.0);
         assert_eq!(
             grid.rebuild(&points, DMat3::IDENTITY, DVec3::ZERO, 0.01),
             Err(TooLarge)
