@@ -3,7 +3,7 @@
 
 use std::time::Duration;
 
-use cik_client::{ChainTarget, Client as RustClient, GoalOptions, PoseMsg};
+use cik_client::{ChainTarget, Client as RustClient, GoalOptions, PoseMsg, SceneCloudOptions};
 use numpy::{PyReadonlyArray2, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -39,6 +39,26 @@ impl Client {
 /// An obstacle's pose from Python's arguments; ObstacleError if malformed.
 fn obstacle_pose(position: &[f64], quaternion: &[f64]) -> PyResult<PoseMsg> {
     pose(position, quaternion).map_err(ObstacleError::new_err)
+}
+
+/// Points from an (N, 3) float64 array; ObstacleError if it is not one.
+fn points_array(points: &Bound<'_, PyAny>) -> PyResult<Vec<[f64; 3]>> {
+    let arr: PyReadonlyArrayDyn<'_, f64> = points
+        .extract()
+        .map_err(|_| ObstacleError::new_err("points must be a float64 array of shape (N, 3)"))?;
+    if arr.ndim() != 2 || arr.shape()[1] != 3 {
+        return Err(ObstacleError::new_err(format!(
+            "points must have shape (N, 3), got {:?}",
+            arr.shape()
+        )));
+    }
+    let arr2: PyReadonlyArray2<'_, f64> = points.extract()?;
+    let view = arr2.as_array();
+    Ok(view
+        .rows()
+        .into_iter()
+        .map(|r| [r[0], r[1], r[2]])
+        .collect())
 }
 
 #[pymethods]
@@ -241,24 +261,43 @@ impl Client {
         quaternion: Vec<f64>,
     ) -> PyResult<u64> {
         let p = obstacle_pose(&position, &quaternion)?;
-        let arr: PyReadonlyArrayDyn<'_, f64> = points.extract().map_err(|_| {
-            ObstacleError::new_err("points must be a float64 array of shape (N, 3)")
-        })?;
-        if arr.ndim() != 2 || arr.shape()[1] != 3 {
-            return Err(ObstacleError::new_err(format!(
-                "points must have shape (N, 3), got {:?}",
-                arr.shape()
-            )));
-        }
-        let arr2: PyReadonlyArray2<'_, f64> = points.extract()?;
-        let view = arr2.as_array();
-        let pts: Vec<[f64; 3]> = view
-            .rows()
-            .into_iter()
-            .map(|r| [r[0], r[1], r[2]])
-            .collect();
+        let pts = points_array(points)?;
         let c = self.get()?;
         py.detach(|| c.add_point_cloud(id, &pts, p)).map_err(py_err)
+    }
+
+    /// Adds (or replaces) a scene cloud, a depth camera's whole cloud, from an (N, 3) float64
+    /// array (obstacle frame, m; position and quaternion the camera's pose): the service
+    /// segments it into convex parts (a slab for the table top, a hull per cluster of the
+    /// rest) holding every point, and a new cloud with the same id replaces it whole. Each
+    /// setting 0 takes the service's default: voxel (m, 0.01), cluster_tolerance (m, the
+    /// voxel), plane_tolerance (m, 0.01), max_parts (32). Clouds the service refuses (one
+    /// plane only, settings out of range) are counted in ``stats()["shapes_refused"]``.
+    #[pyo3(signature = (id, points, position = vec![0.0, 0.0, 0.0], quaternion = vec![0.0, 0.0, 0.0, 1.0], voxel = 0.0, cluster_tolerance = 0.0, plane_tolerance = 0.0, max_parts = 0))]
+    #[allow(clippy::too_many_arguments)]
+    fn add_scene_cloud(
+        &mut self,
+        py: Python<'_>,
+        id: u32,
+        points: &Bound<'_, PyAny>,
+        position: Vec<f64>,
+        quaternion: Vec<f64>,
+        voxel: f64,
+        cluster_tolerance: f64,
+        plane_tolerance: f64,
+        max_parts: u32,
+    ) -> PyResult<u64> {
+        let p = obstacle_pose(&position, &quaternion)?;
+        let pts = points_array(points)?;
+        let settings = SceneCloudOptions {
+            voxel_m: voxel,
+            cluster_tolerance_m: cluster_tolerance,
+            plane_tolerance_m: plane_tolerance,
+            max_parts,
+        };
+        let c = self.get()?;
+        py.detach(|| c.add_scene_cloud(id, &pts, p, &settings))
+            .map_err(py_err)
     }
 
     /// Moves one obstacle.

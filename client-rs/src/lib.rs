@@ -40,6 +40,7 @@ pub use error::{
     ServiceStopError, TermNameError, WaitError,
 };
 pub use goal::{ChainTarget, GoalBuildError, GoalBuilder, GoalOptions};
+pub use obstacle::SceneCloudOptions;
 pub use robot::RobotDescription;
 pub use service_process::{
     DEFAULT_START_TIMEOUT, SERVICE_BIN_ENV, ServiceProcess, ServiceProcessBuilder, service_binary,

@@ -1,4 +1,5 @@
-//! Obstacles: adding spheres, boxes, capsules, cylinders and point clouds, moving and removing them,
+//! Obstacles: adding spheres, boxes, capsules, cylinders, point clouds and scene clouds, moving
+//! and removing them,
 //! each value checked before it is sent; the cache keeps what a restarted service must get
 //! again.
 
@@ -184,6 +185,42 @@ impl Client {
         self.add_shape(id, ShapeKind::PointCloud, [0.0; 4], pose, points)
     }
 
+    /// Adds (or replaces) a scene cloud: a depth camera's whole cloud (obstacle frame, m; `pose`
+    /// the camera's pose in the base frame), which the service segments into convex parts (a
+    /// slab for the table top, a hull per cluster of the rest) holding every point, off its
+    /// solver thread; a new cloud with the same id replaces the old one whole (send one per
+    /// camera frame). Clouds the service refuses (one plane only, bad settings) are counted in
+    /// `LoopStats::shapes_refused`.
+    ///
+    /// # Errors
+    /// [`ObstacleError`] for no point, a point that is not finite, too many points, a bad
+    /// setting, a bad pose, or a vanished service.
+    pub fn add_scene_cloud(
+        &mut self,
+        id: u32,
+        points: &[[f64; 3]],
+        pose: PoseMsg,
+        settings: &SceneCloudOptions,
+    ) -> Result<u64, ObstacleError> {
+        if points.is_empty() {
+            return Err(ObstacleError::Invalid {
+                id,
+                reason: "a scene cloud needs at least one point",
+            });
+        }
+        if points.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(ObstacleError::Invalid {
+                id,
+                reason: "a point is not finite",
+            });
+        }
+        let size = settings.to_size().ok_or(ObstacleError::Invalid {
+            id,
+            reason: "scene cloud settings must be finite and >= 0, max_parts at most 256",
+        })?;
+        self.add_shape(id, ShapeKind::SceneCloud, size, pose, points)
+    }
+
     /// Sets the clearance (m, finite, `>= 0`) kept from obstacle `id` beyond its surface, as
     /// MoveIt's padding does: the service treats the obstacle as grown by it, and reports
     /// distances to that grown surface (`Solution::min_distance_m`, near collision). It holds
@@ -275,6 +312,38 @@ impl Client {
         // Remember the poses for re-adding after a reconnect.
         self.shapes.moved(msg.poses());
         Ok(())
+    }
+}
+
+/// How the service segments a scene cloud ([`Client::add_scene_cloud`]); 0 (the default of
+/// each) takes the service's default. The service checks the ranges and refuses (and counts)
+/// a cloud whose settings are out of them.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SceneCloudOptions {
+    /// Voxel edge (m, 1e-4 to 1; default 0.01): the grid the cloud is binned into, and the
+    /// least thickness of every part.
+    pub voxel_m: f64,
+    /// Points closer than this stay in one cluster (m, at most 4 voxels; default the voxel).
+    pub cluster_tolerance_m: f64,
+    /// Points within this of the support plane (the table top) belong to its slab (m, at most
+    /// 0.1; default 0.01).
+    pub plane_tolerance_m: f64,
+    /// Most parts (1 to 256; default 32): beyond it the nearest clusters are merged.
+    pub max_parts: u32,
+}
+
+impl SceneCloudOptions {
+    /// The settings as `ShapeCommand::size` carries them, if finite, `>= 0` and `max_parts`
+    /// at most 256.
+    #[must_use]
+    pub fn to_size(&self) -> Option<[f64; 4]> {
+        let size = [
+            self.voxel_m,
+            self.cluster_tolerance_m,
+            self.plane_tolerance_m,
+            f64::from(self.max_parts),
+        ];
+        (size.iter().all(|v| v.is_finite() && *v >= 0.0) && self.max_parts <= 256).then_some(size)
     }
 }
 

@@ -95,6 +95,12 @@ pub enum ShapeKind {
     PointCloud = 4,
     /// Along local z, centred on the origin: `size[0]` = half height, `size[1]` = radius (m).
     Cylinder = 5,
+    /// A depth camera's whole cloud (the slice, obstacle frame, m), segmented into convex
+    /// parts (a slab for the support plane, a hull per cluster) that hold every point.
+    /// Settings, each 0 for its default: `size[0]` voxel edge (m, default 0.01), `size[1]`
+    /// cluster tolerance (m, default the voxel edge), `size[2]` support-plane tolerance (m,
+    /// default 0.01), `size[3]` most parts (a whole number 1 to 256, default 32).
+    SceneCloud = 7,
 }
 
 impl ShapeKind {
@@ -107,6 +113,7 @@ impl ShapeKind {
             3 => Some(Self::Capsule),
             4 => Some(Self::PointCloud),
             5 => Some(Self::Cylinder),
+            7 => Some(Self::SceneCloud),
             _ => None,
         }
     }

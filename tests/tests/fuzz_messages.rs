@@ -113,7 +113,7 @@ proptest! {
         prop_assert_eq!(GoalFrame::from_wire(v).is_some(), v <= 1);
         prop_assert_eq!(ModeMsg::from_wire(v).is_some(), v <= 4);
         prop_assert_eq!(ShapeOp::from_wire(v).is_some(), (1..=3).contains(&v));
-        prop_assert_eq!(ShapeKind::from_wire(v).is_some(), (1..=5).contains(&v));
+        prop_assert_eq!(ShapeKind::from_wire(v).is_some(), (1..=5).contains(&v) || v == 7);
     }
 
     #[test]

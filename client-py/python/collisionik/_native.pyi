@@ -282,6 +282,25 @@ class Client:
         self, id: int, points: npt.ArrayLike, position: Sequence[float] = ..., quaternion: Sequence[float] = ...
     ) -> int:
         """Adds (or replaces) a point-cloud obstacle from an (N, 3) array."""
+    def add_scene_cloud(
+        self,
+        id: int,
+        points: npt.ArrayLike,
+        position: Sequence[float] = ...,
+        quaternion: Sequence[float] = ...,
+        voxel: float = ...,
+        cluster_tolerance: float = ...,
+        plane_tolerance: float = ...,
+        max_parts: int = ...,
+    ) -> int:
+        """Adds (or replaces) a scene cloud, a depth camera's whole cloud, from an (N, 3)
+        float64 array (obstacle frame, m; position and quaternion the camera's pose): the
+        service segments it into convex parts (a slab for the table top, a hull per cluster)
+        holding every point; a new cloud with the same id replaces it whole. Settings 0 take
+        the service's defaults (voxel 0.01 m, cluster_tolerance the voxel, plane_tolerance
+        0.01 m, max_parts 32). Raises ObstacleError for no point, a non-finite point or a
+        negative setting; clouds the service refuses are counted in
+        ``stats()["shapes_refused"]``."""
     def set_padding(self, id: int, padding: float) -> Optional[int]:
         """Sets the clearance (m, >= 0) kept from obstacle ``id`` beyond its surface, as
         MoveIt's padding does: the service treats it as grown by ``padding`` and reports

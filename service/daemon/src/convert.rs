@@ -2,8 +2,11 @@
 //! value checked: nothing read from shared memory reaches the solver unvalidated.
 
 use cik_engine::glam::{DQuat, DVec3};
+use std::sync::Arc;
+
 use cik_engine::{
-    EeGoal, GoalFrame, Kinematics, Mode, Obstacle, ObstacleShape, Pose, Robot, Term, Weights,
+    EeGoal, GoalFrame, HullSettings, Kinematics, Mode, Obstacle, ObstacleShape, Pose, Robot,
+    SceneCloudBuildError, SceneCloudBuilder, SceneCloudSettings, Term, Weights,
 };
 use cik_schemas::{
     ChainInfo, Goal, GoalFrame as WireFrame, GoalKind, MAX_CHAINS, MAX_COORDINATE_M, MAX_DOF,
@@ -111,14 +114,49 @@ pub enum ShapeReject {
     Padding,
     /// The cloud has no hull.
     Cloud(cik_engine::HullBuildError),
+    /// The scene cloud was refused (bad settings, bad points, one plane only, ...).
+    SceneCloud(SceneCloudBuildError),
 }
 
-/// Builds the obstacle of an add/replace command (hulls for clouds). Allocates and may take
-/// milliseconds: the worker thread calls it, never the solver thread.
+/// What the shape worker keeps between commands: the hull settings, and the scene-cloud
+/// builder with its buffers (a camera sends one cloud after another).
+#[derive(Debug, Default)]
+pub struct ShapeBuilder {
+    /// How point clouds become hulls.
+    pub hull: HullSettings,
+    /// Segments scene clouds.
+    pub scene_cloud: SceneCloudBuilder,
+}
+
+/// The scene-cloud settings a command's `size` carries (each 0 for its default; see
+/// `ShapeKind::SceneCloud`). A value out of range is kept as given (a whole-number part
+/// count as 0), for the builder's validation to refuse by name.
+#[must_use]
+pub fn scene_cloud_settings(size: &[f64; 4]) -> SceneCloudSettings {
+    let d = SceneCloudSettings::default();
+    let or = |v: f64, default: f64| if v == 0.0 { default } else { v };
+    let voxel_m = or(size[0], d.voxel_m);
+    let max_parts = match size[3] {
+        0.0 => d.max_parts,
+        v if v.fract() == 0.0 && (1.0..=256.0).contains(&v) => v as usize,
+        _ => 0,
+    };
+    SceneCloudSettings {
+        voxel_m,
+        cluster_tolerance_m: or(size[1], voxel_m),
+        plane_tolerance_m: or(size[2], d.plane_tolerance_m),
+        max_parts,
+        ..d
+    }
+}
+
+/// Builds the obstacle of an add/replace command (hulls for clouds, convex parts for scene
+/// clouds). Allocates and may take milliseconds: the worker thread calls it, never the solver
+/// thread.
 pub fn build_obstacle(
     cmd: &ShapeCommand,
     points: &[[f64; 3]],
-    hull: &cik_engine::HullSettings,
+    builder: &mut ShapeBuilder,
 ) -> Result<Obstacle, ShapeReject> {
     let pose = read_pose(&cmd.pose).ok_or(ShapeReject::Pose)?;
     let s = cmd.size;
@@ -138,8 +176,15 @@ pub fn build_obstacle(
         ShapeKind::PointCloud => {
             let pts: Vec<DVec3> = points.iter().map(|p| DVec3::from_array(*p)).collect();
             ObstacleShape::hull(
-                cik_engine::ConvexHull::build(&pts, hull).map_err(ShapeReject::Cloud)?,
+                cik_engine::ConvexHull::build(&pts, &builder.hull).map_err(ShapeReject::Cloud)?,
             )
+        }
+        ShapeKind::SceneCloud => {
+            let cloud = builder
+                .scene_cloud
+                .build(points, &scene_cloud_settings(&s))
+                .map_err(ShapeReject::SceneCloud)?;
+            ObstacleShape::Convex(Arc::from(cloud.parts))
         }
     };
     if !shape.is_valid() {
@@ -221,6 +266,54 @@ mod tests {
             reserved: 0,
         };
         g
+    }
+
+    #[test]
+    fn scene_cloud_settings_take_zero_for_default_and_keep_bad_values_for_refusal() {
+        let d = SceneCloudSettings::default();
+        assert_eq!(scene_cloud_settings(&[0.0; 4]), d);
+        let s = scene_cloud_settings(&[0.005, 0.0, 0.02, 8.0]);
+        assert_eq!(
+            (
+                s.voxel_m,
+                s.cluster_tolerance_m,
+                s.plane_tolerance_m,
+                s.max_parts
+            ),
+            (0.005, 0.005, 0.02, 8)
+        );
+        assert!(s.validate().is_ok());
+        for bad in [
+            [f64::NAN, 0.0, 0.0, 0.0],
+            [-0.01, 0.0, 0.0, 0.0],
+            [0.0, 0.0, 0.0, 2.5],
+        ] {
+            assert!(scene_cloud_settings(&bad).validate().is_err(), "{bad:?}");
+        }
+        let mut points = Vec::new();
+        for i in 0..20 {
+            for j in 0..20 {
+                points.push([f64::from(i) * 0.01, f64::from(j) * 0.01, 0.0]);
+            }
+        }
+        let cmd = ShapeCommand {
+            op: 1,
+            id: 3,
+            kind: ShapeKind::SceneCloud as u32,
+            pose: PoseMsg::IDENTITY,
+            ..ShapeCommand::default()
+        };
+        let mut builder = ShapeBuilder::default();
+        assert_eq!(
+            build_obstacle(&cmd, &points, &mut builder).unwrap_err(),
+            ShapeReject::SceneCloud(SceneCloudBuildError::Coplanar)
+        );
+        points.push([0.05, 0.05, 0.1]);
+        let o = build_obstacle(&cmd, &points, &mut builder).expect("a plane and a point");
+        let ObstacleShape::Convex(parts) = &o.shape else {
+            panic!("a scene cloud is convex parts");
+        };
+        assert_eq!(parts.len(), 2, "the slab and the point above it");
     }
 
     #[test]

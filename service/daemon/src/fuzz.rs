@@ -3,11 +3,11 @@
 //! are either rejected with a typed reason or turned into values the solver can trust.
 
 use cik_engine::glam::{DQuat, DVec3};
-use cik_engine::{EeGoal, GoalFrame, HullSettings, ObstacleShape};
+use cik_engine::{EeGoal, GoalFrame, ObstacleShape};
 use cik_schemas::{ChainGoal, Goal, MAX_CHAINS, MAX_TERMS, PoseMsg, ShapeCommand};
 use proptest::prelude::*;
 
-use crate::convert::{build_obstacle, read_goal, read_pose};
+use crate::convert::{ShapeBuilder, build_obstacle, read_goal, read_pose};
 
 /// Any float: arbitrary bits half of the time, otherwise the values that break code.
 fn float() -> impl Strategy<Value = f64> {
@@ -32,7 +32,7 @@ fn float() -> impl Strategy<Value = f64> {
 
 /// Small integers most of the time (near the valid values), any value otherwise.
 fn int() -> impl Strategy<Value = u32> {
-    prop_oneof![0..6u32, any::<u32>()]
+    prop_oneof![0..8u32, any::<u32>()]
 }
 
 fn pose() -> impl Strategy<Value = PoseMsg> {
@@ -114,7 +114,7 @@ proptest! {
         points in prop::collection::vec(prop::array::uniform3(float()), 0..40),
     ) {
         let cmd = ShapeCommand { seq: 1, op, id, kind, reserved: 0, size, padding_m, pose };
-        if let Ok(o) = build_obstacle(&cmd, &points, &HullSettings::default()) {
+        if let Ok(o) = build_obstacle(&cmd, &points, &mut ShapeBuilder::default()) {
             prop_assert_eq!(o.id, id);
             prop_assert!(o.is_valid());
             prop_assert!(o.padding_m >= 0.0);
@@ -138,7 +138,10 @@ proptest! {
         for _ in 0..dup {
             pts.extend_from_slice(&points);
         }
-        let cmd = ShapeCommand { seq: 1, op: 1, id: 7, kind: 4, ..ShapeCommand::default() };
-        let _ = build_obstacle(&cmd, &pts, &HullSettings::default());
+        let mut builder = ShapeBuilder::default();
+        for kind in [4, 7] {
+            let cmd = ShapeCommand { seq: 1, op: 1, id: 7, kind, ..ShapeCommand::default() };
+            let _ = build_obstacle(&cmd, &pts, &mut builder);
+        }
     }
 }

@@ -1,14 +1,14 @@
-//! The shape worker: receives obstacle shape commands, builds hulls off the solver thread, and
-//! hands finished scene changes to it through a bounded channel.
+//! The shape worker: receives obstacle shape commands, builds hulls and scene-cloud parts off
+//! the solver thread, and hands finished scene changes to it through a bounded channel.
 
 use std::sync::mpsc::{Receiver, SyncSender};
 use std::time::Duration;
 
-use cik_engine::{HullSettings, Obstacle, ObstacleId};
+use cik_engine::{Obstacle, ObstacleId};
 use cik_schemas::{ServiceName, ShapeOp, wake};
 use iceoryx2::prelude::*;
 
-use crate::convert::{ShapeReject, build_obstacle};
+use crate::convert::{ShapeBuilder, ShapeReject, build_obstacle};
 use crate::ports::WorkerPorts;
 
 /// Longest the worker sleeps without a shape command: it then frees the obstacles the solver
@@ -75,7 +75,7 @@ pub fn run(
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<ipc::Service>()?;
     let ports = WorkerPorts::create(&node, &name)?;
-    let hull = HullSettings::default();
+    let mut builder = ShapeBuilder::default();
     let mut last_cleanup = std::time::Instant::now();
     while !stop.load(std::sync::atomic::Ordering::Relaxed) {
         // Woken by the clients' shapes-ready event, never by their goals: a wake-up takes the
@@ -110,10 +110,10 @@ pub fn run(
             let change = match ShapeOp::from_wire(cmd.op) {
                 Some(ShapeOp::Remove) => Ok(SceneChange::Remove(cmd.id)),
                 Some(ShapeOp::Add) => {
-                    build_obstacle(&cmd, sample.payload(), &hull).map(SceneChange::Add)
+                    build_obstacle(&cmd, sample.payload(), &mut builder).map(SceneChange::Add)
                 }
                 Some(ShapeOp::Replace) => {
-                    build_obstacle(&cmd, sample.payload(), &hull).map(SceneChange::Replace)
+                    build_obstacle(&cmd, sample.payload(), &mut builder).map(SceneChange::Replace)
                 }
                 None => Err(ShapeReject::Kind),
             };
