@@ -277,7 +277,6 @@ impl Client {
     #[allow(clippy::too_many_arguments)]
     fn add_scene_cloud(
         &mut self,
-        py: Python<'_>,
         id: u32,
         points: &Bound<'_, PyAny>,
         position: Vec<f64>,
@@ -286,15 +285,16 @@ impl Client {
         cluster_tolerance: f64,
         plane_tolerance: f64,
         max_parts: u32,
+        py: Python<'_>,
     ) -> PyResult<u64> {
-        let p = obstacle_pose(&position, &quaternion)?;
-        let pts = points_array(points)?;
         let settings = SceneCloudOptions {
             voxel_m: voxel,
             cluster_tolerance_m: cluster_tolerance,
             plane_tolerance_m: plane_tolerance,
             max_parts,
         };
+        let p = obstacle_pose(&position, &quaternion)?;
+        let pts = points_array(points)?;
         let c = self.get()?;
         py.detach(|| c.add_scene_cloud(id, &pts, p, &settings))
             .map_err(py_err)
