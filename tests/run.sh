@@ -47,6 +47,8 @@ cargo test --workspace
 step "benchmark smoke runs"
 "$CIK_BENCH" fk --robot ur5 --calls 20000 --json > /dev/null
 "$CIK_BENCH" solve --robot ur5 --scene spheres4 --period 400 --instants 400 --json > /dev/null
+# Scene clouds: fails unless every input point lies inside a part.
+"$CIK_BENCH" scene-cloud --clouds 2 --points 100000 --grid-m 0.02 --json > /dev/null
 
 step "the live demo (README command 1), 3 s"
 cargo run --release --quiet -p cik-client --example live_demo -- --seconds 3

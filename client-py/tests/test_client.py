@@ -104,6 +104,57 @@ def test_cylinder_added_avoided_and_bad_ones_refused(service_1khz: ServiceProces
         assert c.stats()["obstacles"] == 1
 
 
+def box_on_plate_cloud() -> np.ndarray:
+    """A camera-like cloud of a box (8 x 8 x 20 cm, centred) standing on a 12 x 12 cm plate,
+    every 5 mm, with 1 mm of noise."""
+    rng = np.random.default_rng(11)
+    g = np.linspace(-0.06, 0.06, 25)
+    px, py = np.meshgrid(g, g)
+    keep = (np.abs(px) > 0.04) | (np.abs(py) > 0.04)
+    plate = np.stack([px[keep], py[keep], np.full(keep.sum(), -0.1)], axis=1)
+    t, z = np.meshgrid(np.linspace(-0.04, 0.04, 17), np.linspace(-0.1, 0.1, 41))
+    t, z = t.ravel(), z.ravel()
+    w = np.full(t.size, 0.04)
+    faces = ((t, -w, z), (t, w, z), (-w, t, z), (w, t, z))
+    sides = [np.stack(f, axis=1) for f in faces]
+    u, v = np.meshgrid(np.linspace(-0.04, 0.04, 17), np.linspace(-0.04, 0.04, 17))
+    top = np.stack([u.ravel(), v.ravel(), np.full(u.size, 0.1)], axis=1)
+    cloud = np.concatenate([plate, *sides, top])
+    return cloud + rng.uniform(-0.001, 0.001, size=cloud.shape)
+
+
+def test_scene_cloud_avoided_and_bad_ones_refused(service_1khz: ServiceProcess) -> None:
+    cloud = box_on_plate_cloud()
+    with collisionik.Client(service_1khz.instance) as c:
+        c.set_goal([0.0, 0.0, 0.0], relative=True)
+        c.add_scene_cloud(10, cloud, (FOREARM - [0.0, 0.6, 0.0]).tolist())
+        deadline = time.monotonic() + 5
+        while c.stats()["obstacles"] != 1:
+            assert time.monotonic() < deadline, c.stats()
+            time.sleep(0.02)
+        closest = sweep_through_forearm(c, 10)  # asserts min_distance_m >= 0 throughout
+        assert closest < 0.15, f"the scene cloud never came close ({closest})"
+        with pytest.raises(collisionik.ObstacleError):
+            c.add_scene_cloud(11, np.zeros((0, 3)))  # no point: refused by the client
+        bad = cloud.copy()
+        bad[3, 1] = math.nan
+        with pytest.raises(collisionik.ObstacleError):
+            c.add_scene_cloud(11, bad)
+        with pytest.raises(collisionik.ObstacleError):
+            c.add_scene_cloud(11, cloud, voxel=-0.01)
+        # One plane only (a table top with nothing on it): the service's refusal, counted.
+        u, v = np.meshgrid(np.linspace(0.0, 0.5, 50), np.linspace(0.0, 0.5, 50))
+        plane = np.stack([u.ravel(), v.ravel(), 0.3 * u.ravel()], axis=1)
+        before = c.stats()["shapes_refused"]
+        c.add_scene_cloud(11, plane, [1.5, 1.5, 1.0])
+        deadline = time.monotonic() + 5
+        while c.stats()["shapes_refused"] != before + 1:
+            assert time.monotonic() < deadline, c.stats()
+            time.sleep(0.02)
+        assert c.stats()["obstacles"] == 1
+        assert c.stats()["rate_hz"] > 0
+
+
 def test_padded_sphere_is_kept_outside_its_padding(service_1khz: ServiceProcess) -> None:
     with collisionik.Client(service_1khz.instance) as c:
         with pytest.raises(collisionik.ObstacleError):
