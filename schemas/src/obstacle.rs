@@ -100,6 +100,12 @@ pub enum ShapeKind {
     /// numbers, exact in `f64`). One conservative hull, or convex parts with
     /// [`ShapeFlags::DECOMPOSE`].
     Mesh = 6,
+    /// A depth camera's whole cloud (the slice, obstacle frame, m), segmented into convex
+    /// parts (a slab for the support plane, a hull per cluster) that hold every point.
+    /// Settings, each 0 for its default: `size[0]` voxel edge (m, default 0.01), `size[1]`
+    /// cluster tolerance (m, default the voxel edge), `size[2]` support-plane tolerance (m,
+    /// default 0.01), `size[3]` most parts (a whole number 1 to 256, default 32).
+    SceneCloud = 7,
 }
 
 impl ShapeKind {
@@ -113,6 +119,7 @@ impl ShapeKind {
             4 => Some(Self::PointCloud),
             5 => Some(Self::Cylinder),
             6 => Some(Self::Mesh),
+            7 => Some(Self::SceneCloud),
             _ => None,
         }
     }
@@ -159,6 +166,8 @@ pub enum ShapeRefusal {
     TouchLinks = 11,
     /// The scene refused it: duplicate id (add), unknown id (remove), or full.
     Scene = 12,
+    /// The scene cloud was refused (bad settings or points, one point, line or plane only).
+    SceneCloud = 13,
 }
 
 impl ShapeRefusal {
@@ -179,6 +188,7 @@ impl ShapeRefusal {
             10 => Self::MeshHull,
             11 => Self::TouchLinks,
             12 => Self::Scene,
+            13 => Self::SceneCloud,
             _ => return None,
         })
     }
