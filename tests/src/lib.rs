@@ -271,6 +271,31 @@ pub fn goal_publisher(
         .expect("a goal publisher")
 }
 
+/// A publisher of raw shape commands (header `ShapeCommand`, slice of points, up to 64 to
+/// start with) on the instance's obstacle-shapes topic, past the client's checks.
+///
+/// # Panics
+/// If the shapes service is not there or has no room for another publisher.
+#[must_use]
+pub fn shape_publisher(
+    node: &iceoryx2::prelude::Node<iceoryx2::prelude::ipc::Service>,
+    instance: &str,
+) -> iceoryx2::port::publisher::Publisher<
+    iceoryx2::prelude::ipc::Service,
+    [[f64; 3]],
+    cik_schemas::ShapeCommand,
+> {
+    node.service_builder(&topic(instance, cik_schemas::ServiceKind::ObstacleShapes))
+        .publish_subscribe::<[[f64; 3]]>()
+        .user_header::<cik_schemas::ShapeCommand>()
+        .open()
+        .expect("the obstacle-shapes service")
+        .publisher_builder()
+        .initial_max_slice_len(64)
+        .create()
+        .expect("a shape publisher")
+}
+
 /// A notifier on the service's wake event.
 ///
 /// # Panics

@@ -8,7 +8,8 @@ use std::time::Duration;
 
 use cik_schemas::{ServiceKind, ShapeCommand, ShapeKind, ShapeOp};
 use cik_tests::{
-    IDENTITY, at, check, event_notifier, raw_node, start_service, topic, wait_stats, with_timeout,
+    IDENTITY, at, check, event_notifier, raw_node, shape_publisher, start_service, wait_stats,
+    with_timeout,
 };
 
 /// A cube's corners plus its centre: a cloud with a proper hull.
@@ -33,16 +34,7 @@ fn bad_shape_commands_are_refused_and_the_scene_kept() {
         wait_stats(&mut c, Duration::from_secs(3), |s| s.obstacles == 1);
 
         let node = raw_node();
-        let shapes = node
-            .service_builder(&topic(service.instance(), ServiceKind::ObstacleShapes))
-            .publish_subscribe::<[[f64; 3]]>()
-            .user_header::<ShapeCommand>()
-            .open()
-            .unwrap()
-            .publisher_builder()
-            .initial_max_slice_len(64)
-            .create()
-            .unwrap();
+        let shapes = shape_publisher(&node, service.instance());
         let shapes_ready = event_notifier(&node, service.instance(), ServiceKind::ShapesReady);
         let cmd = |seq: u64, op: u32, id: u32, kind: u32, size: [f64; 4]| ShapeCommand {
             seq,

@@ -10,8 +10,8 @@ use std::time::Duration;
 use cik_client::{ChainTarget, Client, ObstacleError, PoseMsg};
 use cik_schemas::{ServiceKind, ShapeCommand, ShapeFlags, ShapeKind, ShapeOp, ShapeRefusal};
 use cik_tests::{
-    IDENTITY, at, check, event_notifier, raw_node, start_service, sweep_along_y, topic, wait_stats,
-    with_timeout,
+    IDENTITY, at, check, event_notifier, raw_node, shape_publisher, start_service, sweep_along_y,
+    wait_stats, with_timeout,
 };
 
 /// A box mesh with these half extents, centred on the origin: 8 vertices, 12 triangles.
@@ -167,16 +167,7 @@ fn malformed_meshes_are_refused_typed_and_counted() {
 
         // Raw commands, past the client's checks: each refused with its reason.
         let node = raw_node();
-        let shapes = node
-            .service_builder(&topic(service.instance(), ServiceKind::ObstacleShapes))
-            .publish_subscribe::<[[f64; 3]]>()
-            .user_header::<ShapeCommand>()
-            .open()
-            .unwrap()
-            .publisher_builder()
-            .initial_max_slice_len(64)
-            .create()
-            .unwrap();
+        let shapes = shape_publisher(&node, service.instance());
         let shapes_ready = event_notifier(&node, service.instance(), ServiceKind::ShapesReady);
         let mesh = |vertices: &[[f64; 3]], triangles: &[[f64; 3]]| {
             let mut points = vertices.to_vec();
