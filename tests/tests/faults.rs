@@ -81,17 +81,19 @@ fn a_stalled_subscriber_never_blocks_the_service() {
         let mut received = 0;
         while started.elapsed() < Duration::from_secs(2) {
             let s = c
-                .wait_solution(Duration::from_millis(200))
+                .wait_solution(Duration::from_secs(1))
                 .expect("solutions keep coming");
             check(&c, &s);
             received += 1;
         }
-        assert!(received > 1000, "only {received} solutions in 2 s at 1 kHz");
+        // A blocked service stops within 16 samples; the bounds below are far under 1 kHz so
+        // that a host stall (10-70 ms here, a loaded CI machine's more) cannot fail the test.
+        assert!(received > 200, "only {received} solutions in 2 s at 1 kHz");
         let stats = wait_stats(&mut c, Duration::from_secs(3), |s| s.cycles > 2000);
-        // A service blocked on the stalled subscriber would stop within 16 samples; one that
-        // is merely preempted on a busy 2-core machine loses a few per cent.
+        // A service blocked on the stalled subscriber would stop within 16 samples (a rate near
+        // 0); one that is merely preempted on a busy 2-core machine loses a few tens of per cent.
         assert!(
-            stats.rate_hz > 700.0,
+            stats.rate_hz > 200.0,
             "loop rate {} Hz with a stalled subscriber",
             stats.rate_hz
         );
