@@ -10,11 +10,13 @@ use common::{ROBOTS, random_q, robot};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+/// No time cap: a host stall must not cut a solve short and change a flag.
 fn solver(name: &str, dt_s: f64) -> Solver {
     Solver::for_robot(
         &robot(name),
         SolverSettings {
             dt_s,
+            max_time_s: None,
             ..SolverSettings::default()
         },
     )

@@ -16,6 +16,7 @@
 
 mod context;
 mod declare;
+mod hessian_estimate;
 mod term;
 mod total;
 

@@ -14,7 +14,7 @@ use crate::scene::{EnvPair, LinkCapsule};
 #[derive(Debug, Clone)]
 pub struct Objective {
     kin: Kinematics,
-    chains: Vec<ChainState>,
+    pub(super) chains: Vec<ChainState>,
     pub(crate) history: History,
     /// Weight per term as used (after the mode is applied).
     pub(crate) weights: Weights,

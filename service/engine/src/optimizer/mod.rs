@@ -3,7 +3,10 @@
 //! The optimizer knows nothing of robots. It sees `f(x, grad) -> value`, bounds and a budget,
 //! and keeps all its buffers in a workspace allocated once.
 
+mod cholesky;
 mod projected_lbfgs;
+
+pub(crate) use cholesky::cholesky_solve;
 
 pub use projected_lbfgs::ProjectedLbfgs;
 
@@ -60,6 +63,12 @@ pub trait BoxOptimizer {
     ) -> OptimizerReport
     where
         F: FnMut(&[f64], &mut [f64]) -> f64;
+
+    /// Gives the next calls an estimate `B0` of the objective's Hessian (`n x n`, row-major,
+    /// symmetric, positive semi-definite), or `None` for none. A quasi-Newton method takes its
+    /// inverse as the initial inverse Hessian, in place of a scaled identity; an optimizer
+    /// that cannot use it ignores it (the default).
+    fn set_initial_hessian(&mut self, _hessian: Option<&[f64]>) {}
 
     /// Drops whatever the optimizer carries from one call to the next (curvature memory), so
     /// that the next call starts afresh; called when the problem jumps (a solver reset).

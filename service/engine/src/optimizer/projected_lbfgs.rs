@@ -6,10 +6,14 @@
 //! direction falls back to the projected gradient with the memory cleared. The memory is
 //! kept from one call to the next (`keep_memory`): the solver's problems change little from
 //! one instant to the next, and its first direction is then already a quasi-Newton one.
+//! Given a Hessian estimate `B0` ([`BoxOptimizer::set_initial_hessian`]), the two-loop
+//! recursion starts from `B0^-1` restricted to the free variables instead of a scaled
+//! identity, so that the first step is already a Newton step of the terms `B0` models.
 
 // Index loops over the several parallel arrays of the method read better than zipped iterators.
 #![allow(clippy::needless_range_loop)]
 
+use super::cholesky::cholesky_solve;
 use super::{BoxOptimizer, Budget, OptimizerReport, Termination};
 
 /// Projected L-BFGS: tolerances, memory size, and the workspace.
@@ -42,6 +46,13 @@ pub struct ProjectedLbfgs {
     x_trial: Vec<f64>,
     g_trial: Vec<f64>,
     free: Vec<bool>,
+    /// `B0`, `n x n` row-major, if one was given; in force in a call while `hessian_on`.
+    hessian: Vec<f64>,
+    hessian_given: bool,
+    hessian_on: bool,
+    /// Scratch of the free block of `B0` (its Cholesky factor) and of its right-hand side.
+    factor: Vec<f64>,
+    rhs: Vec<f64>,
 }
 
 impl ProjectedLbfgs {
@@ -68,6 +79,11 @@ impl ProjectedLbfgs {
             x_trial: vec![0.0; n],
             g_trial: vec![0.0; n],
             free: vec![true; n],
+            hessian: vec![0.0; n * n],
+            hessian_given: false,
+            hessian_on: false,
+            factor: vec![0.0; n * n],
+            rhs: vec![0.0; n],
         }
     }
 
@@ -88,7 +104,7 @@ impl ProjectedLbfgs {
         for i in 0..n {
             self.dir[i] = if self.free[i] { -self.grad[i] } else { 0.0 };
         }
-        if self.stored == 0 {
+        if self.stored == 0 && !self.hessian_on {
             let gmax = self.dir.iter().fold(0.0f64, |m, v| m.max(v.abs()));
             if gmax > 0.0 {
                 let scale = (self.initial_step / gmax).min(1.0);
@@ -107,12 +123,19 @@ impl ProjectedLbfgs {
                 }
             }
         }
-        let p0 = self.pair(0);
-        let (s0, y0) = (&self.s[p0 * n..(p0 + 1) * n], &self.y[p0 * n..(p0 + 1) * n]);
-        let yy = dot_free(y0, y0, &self.free);
-        let sy = dot_free(s0, y0, &self.free);
-        let gamma = if yy > 0.0 && sy > 0.0 { sy / yy } else { 1.0 };
-        self.dir.iter_mut().for_each(|d| *d *= gamma);
+        if !(self.hessian_on && self.apply_initial_hessian()) {
+            if self.stored == 0 {
+                // The estimate failed to factor and there is no curvature: a gradient step.
+                self.hessian_on = false;
+                return self.direction();
+            }
+            let p0 = self.pair(0);
+            let (s0, y0) = (&self.s[p0 * n..(p0 + 1) * n], &self.y[p0 * n..(p0 + 1) * n]);
+            let yy = dot_free(y0, y0, &self.free);
+            let sy = dot_free(s0, y0, &self.free);
+            let gamma = if yy > 0.0 && sy > 0.0 { sy / yy } else { 1.0 };
+            self.dir.iter_mut().for_each(|d| *d *= gamma);
+        }
         for k in (0..self.stored).rev() {
             let p = self.pair(k);
             let (s, y) = (&self.s[p * n..(p + 1) * n], &self.y[p * n..(p + 1) * n]);
@@ -124,6 +147,45 @@ impl ProjectedLbfgs {
                 }
             }
         }
+    }
+
+    /// `dir = B0_ff^-1 dir` on the free variables `f` (the fixed ones stay zero); `false`,
+    /// with `dir` untouched, if that block is not positive definite.
+    fn apply_initial_hessian(&mut self) -> bool {
+        let n = self.n;
+        let m = self.free.iter().filter(|f| **f).count();
+        let mut trace = 0.0;
+        let mut r = 0;
+        for i in 0..n {
+            if !self.free[i] {
+                continue;
+            }
+            let mut c = 0;
+            for j in 0..=i {
+                if self.free[j] {
+                    self.factor[r * m + c] = self.hessian[i * n + j];
+                    c += 1;
+                }
+            }
+            trace += self.hessian[i * n + i];
+            self.rhs[r] = self.dir[i];
+            r += 1;
+        }
+        if m == 0 || trace.is_nan() || trace <= 0.0 {
+            return false;
+        }
+        let (factor, rhs) = (&mut self.factor[..m * m], &mut self.rhs[..m]);
+        if !cholesky_solve(factor, rhs, m, 1e-12 * trace) {
+            return false;
+        }
+        let mut r = 0;
+        for i in 0..n {
+            if self.free[i] {
+                self.dir[i] = self.rhs[r];
+                r += 1;
+            }
+        }
+        true
     }
 
     /// Records the pair `s = x_trial - x_old`, `y = g_trial - grad` if its curvature is positive.
@@ -157,6 +219,17 @@ fn dot_free(a: &[f64], b: &[f64], free: &[bool]) -> f64 {
 }
 
 impl BoxOptimizer for ProjectedLbfgs {
+    fn set_initial_hessian(&mut self, hessian: Option<&[f64]>) {
+        match hessian {
+            Some(h) => {
+                assert_eq!(h.len(), self.n * self.n, "an n x n matrix");
+                self.hessian.copy_from_slice(h);
+                self.hessian_given = true;
+            }
+            None => self.hessian_given = false,
+        }
+    }
+
     fn forget(&mut self) {
         self.stored = 0;
         self.head = 0;
@@ -180,6 +253,7 @@ impl BoxOptimizer for ProjectedLbfgs {
         if !self.keep_memory {
             self.forget();
         }
+        self.hessian_on = self.hessian_given;
         let mut value = f(x, &mut self.grad);
         let mut evaluations = 1;
         let mut iterations = 0;
@@ -249,11 +323,12 @@ impl BoxOptimizer for ProjectedLbfgs {
                 step *= 0.5;
             }
             if !accepted {
-                if self.stored > 0 && pg_max > self.restart_gradient {
+                if (self.stored > 0 || self.hessian_on) && pg_max > self.restart_gradient {
                     // The quasi-Newton direction (perhaps from an earlier call's curvature)
                     // found no decrease far from a stationary point: retry along the
                     // projected gradient before stopping, rather than stop there.
                     self.forget();
+                    self.hessian_on = false;
                     continue;
                 }
                 break Termination::Converged;
@@ -311,6 +386,61 @@ mod tests {
             (x[0] - 0.5).abs() < 1e-9 && (x[1] - 0.25).abs() < 1e-4,
             "{x:?}"
         );
+    }
+
+    /// `0.5 x^T A x - b^T x` with an ill-conditioned `A`.
+    const A: [f64; 9] = [100.0, 9.0, 0.0, 9.0, 1.0, 0.0, 0.0, 0.0, 0.05];
+    fn quadratic(x: &[f64], g: &mut [f64]) -> f64 {
+        let b = [1.0, -1.0, 0.5];
+        let mut v = 0.0;
+        for i in 0..3 {
+            let ax: f64 = (0..3).map(|k| A[i * 3 + k] * x[k]).sum();
+            g[i] = ax - b[i];
+            v += 0.5 * x[i] * ax - b[i] * x[i];
+        }
+        v
+    }
+
+    #[test]
+    fn an_exact_initial_hessian_gives_a_newton_step() {
+        let (lo, hi) = ([-1e3; 3], [1e3; 3]);
+        let mut plain = ProjectedLbfgs::new(3, 6);
+        let mut x_plain = [0.0; 3];
+        let r_plain = plain.minimize(quadratic, &mut x_plain, &lo, &hi, budget(200));
+        let mut newton = ProjectedLbfgs::new(3, 6);
+        newton.set_initial_hessian(Some(&A));
+        let mut x = [0.0; 3];
+        let r = newton.minimize(quadratic, &mut x, &lo, &hi, budget(200));
+        assert_eq!(r.termination, Termination::Converged, "{r:?}");
+        // One Newton step lands on the minimum; the next iteration only confirms it.
+        assert!(r.iterations <= 2, "{r:?}");
+        assert!(r_plain.iterations > r.iterations, "{r_plain:?} vs {r:?}");
+        let mut g = [0.0; 3];
+        let _ = quadratic(&x, &mut g);
+        assert!(g.iter().all(|g| g.abs() < 1e-6), "{g:?}");
+        for (a, b) in x.iter().zip(&x_plain) {
+            assert!((a - b).abs() < 1e-4, "{x:?} vs {x_plain:?}");
+        }
+    }
+
+    #[test]
+    fn an_initial_hessian_respects_the_box_and_a_useless_one_is_survived() {
+        // Unconstrained minimum at x2 = 10: the bound at 2 holds it.
+        let (lo, hi) = ([-1e3, -1e3, -2.0], [1e3, 1e3, 2.0]);
+        let mut reference = ProjectedLbfgs::new(3, 6);
+        let mut x_ref = [0.0; 3];
+        let _ = reference.minimize(quadratic, &mut x_ref, &lo, &hi, budget(500));
+        for hessian in [A, [0.0; 9], [1.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0]] {
+            let mut opt = ProjectedLbfgs::new(3, 6);
+            opt.set_initial_hessian(Some(&hessian));
+            let mut x = [0.0; 3];
+            let r = opt.minimize(quadratic, &mut x, &lo, &hi, budget(500));
+            assert_eq!(r.termination, Termination::Converged, "{hessian:?}: {r:?}");
+            assert!(x[2] <= 2.0, "{x:?}");
+            for (a, b) in x.iter().zip(&x_ref) {
+                assert!((a - b).abs() < 1e-4, "{hessian:?}: {x:?} vs {x_ref:?}");
+            }
+        }
     }
 
     #[test]

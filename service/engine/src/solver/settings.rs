@@ -99,6 +99,10 @@ pub struct SolverSettings {
     /// Warm start of each solve: the last solutions extrapolated at constant acceleration
     /// (2), velocity (1), or the last solution itself (0).
     pub warm_start_order: usize,
+    /// Start each solve's quasi-Newton method from the Gauss-Newton Hessian of the pose and
+    /// joint-space terms ([`crate::Objective::hessian_estimate`]) instead of a scaled
+    /// identity: the same minimum, reached in fewer iterations.
+    pub hessian_start: bool,
     /// Objective mode.
     pub mode: Mode,
     /// Base weights per term.
@@ -142,6 +146,7 @@ impl Default for SolverSettings {
             lbfgs_memory: 6,
             warm_start_order: 2,
             tip_smoothing: 1.0,
+            hessian_start: true,
             mode: Mode::Cik,
             weights: Weights::default(),
             manipulability_floor_ratio: 0.1,

@@ -5,7 +5,6 @@ use std::time::{Duration, Instant};
 use glam::{DMat3, DQuat, DVec3};
 
 mod build;
-mod cholesky;
 mod flags;
 mod hold;
 mod self_floor;
@@ -64,6 +63,8 @@ pub struct Solver<O = ProjectedLbfgs> {
     jjt: Vec<f64>,
     jd: Vec<f64>,
     smooth_step: Vec<f64>,
+    /// The optimizer's starting Hessian estimate, `dof x dof`.
+    hessian: Vec<f64>,
 }
 
 impl<O: BoxOptimizer> Solver<O> {
@@ -231,6 +232,13 @@ impl<O: BoxOptimizer> Solver<O> {
         self.extrapolate(order, out);
         if order > 0 && self.redundant {
             self.split_null_space_step(out);
+        }
+        if self.settings.hessian_start {
+            self.objective
+                .hessian_estimate(&self.model, out, &mut self.hessian);
+            self.optimizer.set_initial_hessian(Some(&self.hessian));
+        } else {
+            self.optimizer.set_initial_hessian(None);
         }
         let budget = Budget {
             max_iterations: self.settings.max_iterations,

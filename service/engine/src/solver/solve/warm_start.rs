@@ -4,9 +4,8 @@
 use glam::{DMat3, DQuat, DVec3};
 
 use super::Solver;
-use super::cholesky::cholesky_solve;
 use crate::objective::Term;
-use crate::optimizer::BoxOptimizer;
+use crate::optimizer::{BoxOptimizer, cholesky_solve};
 
 impl<O: BoxOptimizer> Solver<O> {
     /// The pose goal of chain `c` with the tip's acceleration penalised: the minimiser of

@@ -1,10 +1,10 @@
-//! A small dense Cholesky solve for the warm start's `J J^T` systems (at most 6 rows per
-//! chain), in place and without allocating.
+//! A small dense Cholesky solve, in place and without allocating: the warm start's `J J^T`
+//! systems and the optimizer's initial metric (a few rows each).
 
 /// Solves `(A + damping I) x = b` in place (`b` becomes `x`) for a symmetric positive
 /// definite `m x m` matrix `a` of which the lower triangle is read (and overwritten by its
 /// Cholesky factor). `false` if the matrix is not positive definite.
-pub(super) fn cholesky_solve(a: &mut [f64], b: &mut [f64], m: usize, damping: f64) -> bool {
+pub(crate) fn cholesky_solve(a: &mut [f64], b: &mut [f64], m: usize, damping: f64) -> bool {
     for i in 0..m {
         for j in 0..=i {
             let mut v = a[i * m + j] - (0..j).map(|k| a[i * m + k] * a[j * m + k]).sum::<f64>();

@@ -1,0 +1,99 @@
+//! `Objective::hessian_estimate`: the Gauss-Newton Hessian of the pose and joint-space terms,
+//! the metric the optimizer starts each solve from.
+
+use super::ee_orientation::rotation_error;
+use super::term::Term;
+use super::total::Objective;
+use crate::robot::RobotModel;
+
+impl Objective {
+    /// Writes into `out` (`n x n`, row-major, symmetric) the Gauss-Newton estimate of the
+    /// objective's Hessian at `q`, from the terms whose Hessian it knows in closed form:
+    ///
+    /// - each term `w groove(|e|)` (pose errors, joint differences) gives `w r J_e^T J_e` with
+    ///   `r = groove'(|e|) / |e|` (at least 0) and `J_e` the error's Jacobian: the tips'
+    ///   Jacobians from the last evaluation for the pose terms (the chain positions there,
+    ///   against the goals now set), the identity for the joint differences at `q`;
+    /// - the joint-limit band gives `2 w / width^2` on the diagonal of a joint inside it.
+    ///
+    /// The collision and singularity terms are left out: the optimizer learns their
+    /// curvature from its steps. The estimate is positive semi-definite by construction.
+    /// Allocation-free.
+    ///
+    /// # Panics
+    /// If `q` does not have one entry per dof or `out` is not `n x n`.
+    pub fn hessian_estimate(&self, model: &RobotModel, q: &[f64], out: &mut [f64]) {
+        let n = model.dof();
+        assert_eq!(q.len(), n, "one value per dof");
+        assert_eq!(out.len(), n * n, "an n x n matrix");
+        out.fill(0.0);
+        let w = &self.weights;
+        let (wp, wo) = (w.get(Term::EePosition), w.get(Term::EeOrientation));
+        for chain in &self.chains {
+            let e = (chain.position - chain.goal_position).length();
+            let sp = wp * self.terms.ee_position.groove.value_and_ratio(e).1.max(0.0);
+            let angle = rotation_error(chain.rotation * chain.goal_rotation.transpose()).length();
+            let so = wo
+                * self
+                    .terms
+                    .ee_orientation
+                    .groove
+                    .value_and_ratio(angle)
+                    .1
+                    .max(0.0);
+            if sp <= 0.0 && so <= 0.0 {
+                continue;
+            }
+            for (i, ji) in chain.jacobian.iter().enumerate() {
+                for (k, jk) in chain.jacobian.iter().enumerate().take(i + 1) {
+                    let v = sp * (ji[0] * jk[0] + ji[1] * jk[1] + ji[2] * jk[2])
+                        + so * (ji[3] * jk[3] + ji[4] * jk[4] + ji[5] * jk[5]);
+                    out[i * n + k] += v;
+                }
+            }
+        }
+        let h = &self.history;
+        let norm = |d: &dyn Fn(usize) -> f64| (0..n).map(|i| d(i) * d(i)).sum::<f64>().sqrt();
+        let differences: [(Term, f64); 3] = [
+            (Term::MinVelocity, norm(&|i| q[i] - h.q1[i])),
+            (
+                Term::MinAcceleration,
+                norm(&|i| q[i] - 2.0 * h.q1[i] + h.q2[i]),
+            ),
+            (
+                Term::MinJerk,
+                norm(&|i| q[i] - 3.0 * h.q1[i] + 3.0 * h.q2[i] - h.q3[i]),
+            ),
+        ];
+        let mut diagonal = 0.0;
+        for (term, x) in differences {
+            let groove = match term {
+                Term::MinVelocity => &self.terms.min_velocity.groove,
+                Term::MinAcceleration => &self.terms.min_acceleration.groove,
+                _ => &self.terms.min_jerk.groove,
+            };
+            let weight = w.get(term);
+            if weight > 0.0 {
+                diagonal += weight * groove.value_and_ratio(x).1.max(0.0);
+            }
+        }
+        let wl = w.get(Term::JointLimits);
+        let band = self.terms.joint_limits.band;
+        for (i, (joint, &qi)) in model.joints().iter().zip(q).enumerate() {
+            let mut d = diagonal;
+            let range = joint.upper - joint.lower;
+            if wl > 0.0 && range.is_finite() && range > 0.0 {
+                let width = band * range;
+                if qi > joint.upper - width || qi < joint.lower + width {
+                    d += 2.0 * wl / (width * width);
+                }
+            }
+            out[i * n + i] += d;
+        }
+        for i in 0..n {
+            for k in 0..i {
+                out[k * n + i] = out[i * n + k];
+            }
+        }
+    }
+}
