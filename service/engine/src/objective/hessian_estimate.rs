@@ -1,10 +1,13 @@
-//! `Objective::hessian_estimate`: the Gauss-Newton Hessian of the pose and joint-space terms,
-//! the metric the optimizer starts each solve from.
+//! `Objective::hessian_estimate`: the Gauss-Newton Hessian of the pose, joint-space and
+//! environment terms, the metric the optimizer starts each solve from.
+
+use glam::DVec3;
 
 use super::ee_orientation::rotation_error;
 use super::term::Term;
 use super::total::Objective;
 use crate::robot::RobotModel;
+use crate::scene::{EnvPair, pair_cost};
 
 impl Objective {
     /// Writes into `out` (`n x n`, row-major, symmetric) the Gauss-Newton estimate of the
@@ -14,15 +17,19 @@ impl Objective {
     ///   `r = groove'(|e|) / |e|` (at least 0) and `J_e` the error's Jacobian: the tips'
     ///   Jacobians from the last evaluation for the pose terms (the chain positions there,
     ///   against the goals now set), the identity for the joint differences at `q`;
-    /// - the joint-limit band gives `2 w / width^2` on the diagonal of a joint inside it.
+    /// - the joint-limit band gives `2 w / width^2` on the diagonal of a joint inside it;
+    /// - the environment term `w g(chi)`, `chi = sum_k c(dis_k)`, gives
+    ///   `w (g''(chi) s s^T + g'(chi) sum_k c''(dis_k) a_k a_k^T)` with `a_k` the gradient of
+    ///   pair `k`'s witness distance at the last evaluation and `s = sum_k c'(dis_k) a_k`
+    ///   (`g''` and `c''` by central differences of their derivatives, floored at 0).
     ///
-    /// The collision and singularity terms are left out: the optimizer learns their
+    /// The self-collision and singularity terms are left out: the optimizer learns their
     /// curvature from its steps. The estimate is positive semi-definite by construction.
     /// Allocation-free.
     ///
     /// # Panics
     /// If `q` does not have one entry per dof or `out` is not `n x n`.
-    pub fn hessian_estimate(&self, model: &RobotModel, q: &[f64], out: &mut [f64]) {
+    pub fn hessian_estimate(&mut self, model: &RobotModel, q: &[f64], out: &mut [f64]) {
         let n = model.dof();
         assert_eq!(q.len(), n, "one value per dof");
         assert_eq!(out.len(), n * n, "an n x n matrix");
@@ -90,9 +97,69 @@ impl Objective {
             }
             out[i * n + i] += d;
         }
+        self.add_env_estimate(model, out);
         for i in 0..n {
             for k in 0..i {
                 out[k * n + i] = out[i * n + k];
+            }
+        }
+    }
+
+    /// Adds the environment term's Gauss-Newton matrix to the lower triangle of `out`.
+    fn add_env_estimate(&mut self, model: &RobotModel, out: &mut [f64]) {
+        let weight = self.weights.get(Term::EnvCollision);
+        if weight <= 0.0 || self.env_pairs.is_empty() {
+            return;
+        }
+        let n = model.dof();
+        let kin = &self.kin;
+        let witness = |pair: &EnvPair| {
+            let p = kin.link_pose(pair.link).transform_point(pair.local_point);
+            (
+                p,
+                pair.normal.dot(p - pair.obstacle_point) - pair.radius_sum_m,
+            )
+        };
+        let chi: f64 = self
+            .env_pairs
+            .iter()
+            .map(|pair| pair_cost(witness(pair).1).0)
+            .sum();
+        let groove = &self.terms.env_collision.groove;
+        let dg = groove.value_and_derivative(chi).1.max(0.0);
+        let h = 1e-6 * (1.0 + chi);
+        let ddg = ((groove.value_and_derivative(chi + h).1
+            - groove.value_and_derivative(chi - h).1)
+            / (2.0 * h))
+            .max(0.0);
+        let (row, sum) = &mut self.estimate_scratch;
+        sum.fill(0.0);
+        for pair in &self.env_pairs {
+            let (p, dis) = witness(pair);
+            let dc = pair_cost(dis).1;
+            let h = 1e-6 * dis.abs().max(1e-3);
+            let ddc = ((pair_cost(dis + h).1 - pair_cost(dis - h).1) / (2.0 * h)).max(0.0);
+            row.fill(0.0);
+            for &dof in model.dof_path(pair.link) {
+                let c = kin.jacobian_column(model, dof, p);
+                row[dof] = pair.normal.dot(DVec3::new(c[0], c[1], c[2]));
+            }
+            let s = weight * dg * ddc;
+            for i in 0..n {
+                sum[i] += dc * row[i];
+                if s > 0.0 && row[i] != 0.0 {
+                    for k in 0..=i {
+                        out[i * n + k] += s * row[i] * row[k];
+                    }
+                }
+            }
+        }
+        let s = weight * ddg;
+        if s > 0.0 {
+            for i in 0..n {
+                for k in 0..=i {
+                    out[i * n + k] += s * sum[i] * sum[k];
+                }
             }
         }
     }

@@ -13,7 +13,7 @@ use crate::scene::{EnvPair, LinkCapsule};
 /// Built once per robot; [`Objective::evaluate`] allocates nothing.
 #[derive(Debug, Clone)]
 pub struct Objective {
-    kin: Kinematics,
+    pub(super) kin: Kinematics,
     pub(super) chains: Vec<ChainState>,
     pub(crate) history: History,
     /// Weight per term as used (after the mode is applied).
@@ -26,7 +26,9 @@ pub struct Objective {
     self_pairs: Vec<(usize, usize)>,
     /// Distance of each checked pair at the last rebase (m), aligned with `self_pairs`.
     self_floors_m: Vec<f64>,
-    env_pairs: Vec<EnvPair>,
+    pub(super) env_pairs: Vec<EnvPair>,
+    /// Scratch of [`Objective::hessian_estimate`]: one row and one sum, `dof` each.
+    pub(super) estimate_scratch: (Vec<f64>, Vec<f64>),
 }
 
 impl Objective {
@@ -72,6 +74,7 @@ impl Objective {
             self_pairs: Vec::new(),
             self_floors_m: Vec::new(),
             env_pairs: Vec::new(),
+            estimate_scratch: (vec![0.0; n], vec![0.0; n]),
         }
     }
 
