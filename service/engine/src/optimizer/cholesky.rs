@@ -5,6 +5,16 @@
 /// definite `m x m` matrix `a` of which the lower triangle is read (and overwritten by its
 /// Cholesky factor). `false` if the matrix is not positive definite.
 pub(crate) fn cholesky_solve(a: &mut [f64], b: &mut [f64], m: usize, damping: f64) -> bool {
+    if !cholesky_factor(a, m, damping) {
+        return false;
+    }
+    cholesky_substitute(a, b, m);
+    true
+}
+
+/// Overwrites the lower triangle of the `m x m` matrix `a` with the Cholesky factor `L` of
+/// `A + damping I` (`L L^T`); `false` if that matrix is not positive definite.
+pub(crate) fn cholesky_factor(a: &mut [f64], m: usize, damping: f64) -> bool {
     for i in 0..m {
         for j in 0..=i {
             let mut v = a[i * m + j] - (0..j).map(|k| a[i * m + k] * a[j * m + k]).sum::<f64>();
@@ -19,13 +29,17 @@ pub(crate) fn cholesky_solve(a: &mut [f64], b: &mut [f64], m: usize, damping: f6
             }
         }
     }
+    true
+}
+
+/// Solves `L L^T x = b` in place for the factor `L` that [`cholesky_factor`] left in `l`.
+pub(crate) fn cholesky_substitute(l: &[f64], b: &mut [f64], m: usize) {
     for i in 0..m {
-        b[i] = (b[i] - (0..i).map(|k| a[i * m + k] * b[k]).sum::<f64>()) / a[i * m + i];
+        b[i] = (b[i] - (0..i).map(|k| l[i * m + k] * b[k]).sum::<f64>()) / l[i * m + i];
     }
     for i in (0..m).rev() {
-        b[i] = (b[i] - (i + 1..m).map(|k| a[k * m + i] * b[k]).sum::<f64>()) / a[i * m + i];
+        b[i] = (b[i] - (i + 1..m).map(|k| l[k * m + i] * b[k]).sum::<f64>()) / l[i * m + i];
     }
-    true
 }
 
 #[cfg(test)]

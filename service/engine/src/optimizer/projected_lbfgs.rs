@@ -13,8 +13,8 @@
 // Index loops over the several parallel arrays of the method read better than zipped iterators.
 #![allow(clippy::needless_range_loop)]
 
-use super::cholesky::cholesky_solve;
 use super::{BoxOptimizer, Budget, OptimizerReport, Termination};
+use super::{cholesky_factor, cholesky_substitute};
 
 /// Projected L-BFGS: tolerances, memory size, and the workspace.
 #[derive(Debug, Clone)]
@@ -50,8 +50,12 @@ pub struct ProjectedLbfgs {
     hessian: Vec<f64>,
     hessian_given: bool,
     hessian_on: bool,
-    /// Scratch of the free block of `B0` (its Cholesky factor) and of its right-hand side.
+    /// The Cholesky factor of the free block of `B0`, valid for the free set `factor_free`
+    /// while `factor_valid` (the free set rarely changes within a call), and the scratch of
+    /// its right-hand side.
     factor: Vec<f64>,
+    factor_free: Vec<bool>,
+    factor_valid: bool,
     rhs: Vec<f64>,
 }
 
@@ -83,6 +87,8 @@ impl ProjectedLbfgs {
             hessian_given: false,
             hessian_on: false,
             factor: vec![0.0; n * n],
+            factor_free: vec![false; n],
+            factor_valid: false,
             rhs: vec![0.0; n],
         }
     }
@@ -154,6 +160,38 @@ impl ProjectedLbfgs {
     fn apply_initial_hessian(&mut self) -> bool {
         let n = self.n;
         let m = self.free.iter().filter(|f| **f).count();
+        if m == 0 {
+            return false;
+        }
+        if !(self.factor_valid && self.factor_free == self.free) {
+            self.factor_free.copy_from_slice(&self.free);
+            self.factor_valid = self.factor_free_block(m);
+        }
+        if !self.factor_valid {
+            return false;
+        }
+        let mut r = 0;
+        for i in 0..n {
+            if self.free[i] {
+                self.rhs[r] = self.dir[i];
+                r += 1;
+            }
+        }
+        cholesky_substitute(&self.factor[..m * m], &mut self.rhs[..m], m);
+        let mut r = 0;
+        for i in 0..n {
+            if self.free[i] {
+                self.dir[i] = self.rhs[r];
+                r += 1;
+            }
+        }
+        true
+    }
+
+    /// Packs the `m x m` free block of `B0` into `factor` and factors it; `false` if it is
+    /// not positive definite.
+    fn factor_free_block(&mut self, m: usize) -> bool {
+        let n = self.n;
         let mut trace = 0.0;
         let mut r = 0;
         for i in 0..n {
@@ -168,24 +206,12 @@ impl ProjectedLbfgs {
                 }
             }
             trace += self.hessian[i * n + i];
-            self.rhs[r] = self.dir[i];
             r += 1;
         }
-        if m == 0 || trace.is_nan() || trace <= 0.0 {
+        if trace.is_nan() || trace <= 0.0 {
             return false;
         }
-        let (factor, rhs) = (&mut self.factor[..m * m], &mut self.rhs[..m]);
-        if !cholesky_solve(factor, rhs, m, 1e-12 * trace) {
-            return false;
-        }
-        let mut r = 0;
-        for i in 0..n {
-            if self.free[i] {
-                self.dir[i] = self.rhs[r];
-                r += 1;
-            }
-        }
-        true
+        cholesky_factor(&mut self.factor[..m * m], m, 1e-12 * trace)
     }
 
     /// Records the pair `s = x_trial - x_old`, `y = g_trial - grad` if its curvature is positive.
@@ -225,6 +251,7 @@ impl BoxOptimizer for ProjectedLbfgs {
                 assert_eq!(h.len(), self.n * self.n, "an n x n matrix");
                 self.hessian.copy_from_slice(h);
                 self.hessian_given = true;
+                self.factor_valid = false;
             }
             None => self.hessian_given = false,
         }

@@ -65,6 +65,9 @@ pub struct Solver<O = ProjectedLbfgs> {
     smooth_step: Vec<f64>,
     /// The optimizer's starting Hessian estimate, `dof x dof`.
     hessian: Vec<f64>,
+    /// The optimizer's last evaluation: configuration and gradient.
+    last_q: Vec<f64>,
+    last_grad: Vec<f64>,
 }
 
 impl<O: BoxOptimizer> Solver<O> {
@@ -247,8 +250,15 @@ impl<O: BoxOptimizer> Solver<O> {
         };
         let model = &self.model;
         let objective = &mut self.objective;
+        let (last_q, last_grad) = (&mut self.last_q, &mut self.last_grad);
+        let mut last_value = f64::NAN;
         let report = self.optimizer.minimize(
-            |x, g| objective.evaluate(model, x, g),
+            |x, g| {
+                last_value = objective.evaluate(model, x, g);
+                last_q.copy_from_slice(x);
+                last_grad.copy_from_slice(g);
+                last_value
+            },
             out,
             &self.lower,
             &self.upper,
@@ -262,9 +272,16 @@ impl<O: BoxOptimizer> Solver<O> {
         for ((v, lo), hi) in out.iter_mut().zip(&self.lower).zip(&self.upper) {
             *v = v.clamp(*lo, *hi);
         }
-        // Term values and errors at the output itself (the optimizer's last call may have
-        // been a rejected trial point).
-        let objective_value = self.evaluate_at(out);
+        // Term values and errors at the output itself: the optimizer's last evaluation when
+        // that was at the output (it usually is), else evaluated again (its last call was a
+        // rejected trial point).
+        let reused = *out == *self.last_q && last_value.is_finite();
+        let objective_value = if reused {
+            self.grad.copy_from_slice(&self.last_grad);
+            last_value
+        } else {
+            self.evaluate_at(out)
+        };
         let terms = *self.objective.values();
         let lagging = self.step_lagging(out);
         // A pair floored at the start that has moved apart keeps its new distance as floor.
@@ -301,7 +318,7 @@ impl<O: BoxOptimizer> Solver<O> {
         Ok(SolveStatus {
             termination: report.termination,
             iterations: report.iterations,
-            evaluations: report.evaluations + 1,
+            evaluations: report.evaluations + usize::from(!reused),
             objective: objective_value,
             terms,
             position_error_m,

@@ -160,6 +160,8 @@ impl<O: BoxOptimizer> Solver<O> {
             jd: vec![0.0; 6 * start_poses.len()],
             smooth_step: vec![0.0; n],
             hessian: vec![0.0; n * n],
+            last_q: vec![f64::NAN; n],
+            last_grad: vec![0.0; n],
             settings,
         })
     }
