@@ -64,6 +64,11 @@ pub(crate) struct EvalContext<'a> {
     pub history: &'a History,
     pub chains: &'a [ChainState],
     pub capsules: &'a [LinkCapsule],
+    /// Each capsule's core segment in the base frame at `q`, aligned with `capsules`; filled
+    /// only when the self-collision term is evaluated.
+    pub capsule_world: &'a [(DVec3, DVec3)],
+    /// Each capsule's bounding radius about its segment's midpoint (m).
+    pub capsule_bound_m: &'a [f64],
     pub self_pairs: &'a [(usize, usize)],
     /// Distance (m) of each checked pair at the last rebase, aligned with `self_pairs`.
     pub self_floors_m: &'a [f64],

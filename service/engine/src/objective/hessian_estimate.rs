@@ -112,6 +112,7 @@ impl Objective {
             return;
         }
         let n = model.dof();
+        let trace: f64 = (0..n).map(|i| out[i * n + i]).sum();
         let kin = &self.kin;
         let witness = |pair: &EnvPair| {
             let p = kin.link_pose(pair.link).transform_point(pair.local_point);
@@ -140,11 +141,15 @@ impl Objective {
             let h = 1e-6 * dis.abs().max(1e-3);
             let ddc = ((pair_cost(dis + h).1 - pair_cost(dis - h).1) / (2.0 * h)).max(0.0);
             row.fill(0.0);
+            let mut row_norm2 = 0.0;
             for &dof in model.dof_path(pair.link) {
                 let c = kin.jacobian_column(model, dof, p);
                 row[dof] = pair.normal.dot(DVec3::new(c[0], c[1], c[2]));
+                row_norm2 += row[dof] * row[dof];
             }
+            // A far pair's curvature is lost in the rounding of the rest: skip its update.
             let s = weight * dg * ddc;
+            let s = if s * row_norm2 > 1e-9 * trace { s } else { 0.0 };
             for i in 0..n {
                 sum[i] += dc * row[i];
                 if s > 0.0 && row[i] != 0.0 {

@@ -44,13 +44,9 @@ impl ObjectiveTerm for SelfCollision {
         let mut value = 0.0;
         for (&(i, j), &floor) in ctx.self_pairs.iter().zip(ctx.self_floors_m) {
             let (ci, cj) = (&ctx.capsules[i], &ctx.capsules[j]);
-            let (a0, a1) = ci.world_segment(ctx.kin.link_pose(ci.link));
-            let (b0, b1) = cj.world_segment(ctx.kin.link_pose(cj.link));
+            let ((a0, a1), (b0, b1)) = (ctx.capsule_world[i], ctx.capsule_world[j]);
             // Bounding spheres first: most pairs are far apart and need no segment query.
-            let reach = 0.5 * (a0.distance(a1) + b0.distance(b1))
-                + ci.radius_m
-                + cj.radius_m
-                + self.margin_m;
+            let reach = ctx.capsule_bound_m[i] + ctx.capsule_bound_m[j] + self.margin_m;
             if (a0 + a1).distance_squared(b0 + b1) >= 4.0 * reach * reach {
                 continue;
             }

@@ -23,6 +23,11 @@ pub struct Objective {
     /// Every term's object (its parameters, e.g. a groove), one field per term.
     pub terms: Terms,
     capsules: Vec<LinkCapsule>,
+    /// Each capsule's core segment in the base frame at the last evaluation (filled when the
+    /// self-collision term is evaluated), and its bounding radius about the segment's
+    /// midpoint (m): half the segment plus the radius.
+    capsule_world: Vec<(DVec3, DVec3)>,
+    capsule_bound_m: Vec<f64>,
     self_pairs: Vec<(usize, usize)>,
     /// Distance of each checked pair at the last rebase (m), aligned with `self_pairs`.
     self_floors_m: Vec<f64>,
@@ -71,6 +76,8 @@ impl Objective {
                 log_manipulability_floor: &log_manipulability_floor,
             }),
             capsules: Vec::new(),
+            capsule_world: Vec::new(),
+            capsule_bound_m: Vec::new(),
             self_pairs: Vec::new(),
             self_floors_m: Vec::new(),
             env_pairs: Vec::new(),
@@ -87,6 +94,11 @@ impl Objective {
         self_pairs: Vec<(usize, usize)>,
         max_env_pairs: usize,
     ) {
+        self.capsule_world = vec![(DVec3::ZERO, DVec3::ZERO); capsules.len()];
+        self.capsule_bound_m = capsules
+            .iter()
+            .map(|c| 0.5 * c.a.distance(c.b) + c.radius_m)
+            .collect();
         self.capsules = capsules;
         self.self_floors_m = vec![f64::INFINITY; self_pairs.len()];
         self.self_pairs = self_pairs;
@@ -240,6 +252,11 @@ impl Objective {
                     .jacobian(model, chain.tip, chain.position, &mut chain.jacobian);
             }
         }
+        if terms.contains(&Term::SelfCollision) && self.weights.get(Term::SelfCollision) > 0.0 {
+            for (w, c) in self.capsule_world.iter_mut().zip(&self.capsules) {
+                *w = c.world_segment(self.kin.link_pose(c.link));
+            }
+        }
         grad.fill(0.0);
         self.values = TermValues::default();
         let ctx = EvalContext {
@@ -249,6 +266,8 @@ impl Objective {
             history: &self.history,
             chains: &self.chains,
             capsules: &self.capsules,
+            capsule_world: &self.capsule_world,
+            capsule_bound_m: &self.capsule_bound_m,
             self_pairs: &self.self_pairs,
             self_floors_m: &self.self_floors_m,
             env_pairs: &self.env_pairs,
