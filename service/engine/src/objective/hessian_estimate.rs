@@ -1,0 +1,171 @@
+//! `Objective::hessian_estimate`: the Gauss-Newton Hessian of the pose, joint-space and
+//! environment terms, the metric the optimizer starts each solve from.
+
+use glam::DVec3;
+
+use super::ee_orientation::rotation_error;
+use super::term::Term;
+use super::total::Objective;
+use crate::robot::RobotModel;
+use crate::scene::{EnvPair, pair_cost};
+
+impl Objective {
+    /// Writes into `out` (`n x n`, row-major, symmetric) the Gauss-Newton estimate of the
+    /// objective's Hessian at `q`, from the terms whose Hessian it knows in closed form:
+    ///
+    /// - each term `w groove(|e|)` (pose errors, joint differences) gives `w r J_e^T J_e` with
+    ///   `r = groove'(|e|) / |e|` (at least 0) and `J_e` the error's Jacobian: the tips'
+    ///   Jacobians from the last evaluation for the pose terms (the chain positions there,
+    ///   against the goals now set), the identity for the joint differences at `q`;
+    /// - the joint-limit band gives `2 w / width^2` on the diagonal of a joint inside it;
+    /// - the environment term `w g(chi)`, `chi = sum_k c(dis_k)`, gives
+    ///   `w (g''(chi) s s^T + g'(chi) sum_k c''(dis_k) a_k a_k^T)` with `a_k` the gradient of
+    ///   pair `k`'s witness distance at the last evaluation and `s = sum_k c'(dis_k) a_k`
+    ///   (`g''` and `c''` by central differences of their derivatives, floored at 0).
+    ///
+    /// The self-collision and singularity terms are left out: the optimizer learns their
+    /// curvature from its steps. The estimate is positive semi-definite by construction.
+    /// Allocation-free.
+    ///
+    /// # Panics
+    /// If `q` does not have one entry per dof or `out` is not `n x n`.
+    pub fn hessian_estimate(&mut self, model: &RobotModel, q: &[f64], out: &mut [f64]) {
+        let n = model.dof();
+        assert_eq!(q.len(), n, "one value per dof");
+        assert_eq!(out.len(), n * n, "an n x n matrix");
+        out.fill(0.0);
+        let w = &self.weights;
+        let (wp, wo) = (w.get(Term::EePosition), w.get(Term::EeOrientation));
+        for chain in &self.chains {
+            let e = (chain.position - chain.goal_position).length();
+            let sp = wp * self.terms.ee_position.groove.value_and_ratio(e).1.max(0.0);
+            let angle = rotation_error(chain.rotation * chain.goal_rotation.transpose()).length();
+            let so = wo
+                * self
+                    .terms
+                    .ee_orientation
+                    .groove
+                    .value_and_ratio(angle)
+                    .1
+                    .max(0.0);
+            if sp <= 0.0 && so <= 0.0 {
+                continue;
+            }
+            for (i, ji) in chain.jacobian.iter().enumerate() {
+                for (k, jk) in chain.jacobian.iter().enumerate().take(i + 1) {
+                    let v = sp * (ji[0] * jk[0] + ji[1] * jk[1] + ji[2] * jk[2])
+                        + so * (ji[3] * jk[3] + ji[4] * jk[4] + ji[5] * jk[5]);
+                    out[i * n + k] += v;
+                }
+            }
+        }
+        let h = &self.history;
+        let norm = |d: &dyn Fn(usize) -> f64| (0..n).map(|i| d(i) * d(i)).sum::<f64>().sqrt();
+        let differences: [(Term, f64); 3] = [
+            (Term::MinVelocity, norm(&|i| q[i] - h.q1[i])),
+            (
+                Term::MinAcceleration,
+                norm(&|i| q[i] - 2.0 * h.q1[i] + h.q2[i]),
+            ),
+            (
+                Term::MinJerk,
+                norm(&|i| q[i] - 3.0 * h.q1[i] + 3.0 * h.q2[i] - h.q3[i]),
+            ),
+        ];
+        let mut diagonal = 0.0;
+        for (term, x) in differences {
+            let groove = match term {
+                Term::MinVelocity => &self.terms.min_velocity.groove,
+                Term::MinAcceleration => &self.terms.min_acceleration.groove,
+                _ => &self.terms.min_jerk.groove,
+            };
+            let weight = w.get(term);
+            if weight > 0.0 {
+                diagonal += weight * groove.value_and_ratio(x).1.max(0.0);
+            }
+        }
+        let wl = w.get(Term::JointLimits);
+        let band = self.terms.joint_limits.band;
+        for (i, (joint, &qi)) in model.joints().iter().zip(q).enumerate() {
+            let mut d = diagonal;
+            let range = joint.upper - joint.lower;
+            if wl > 0.0 && range.is_finite() && range > 0.0 {
+                let width = band * range;
+                if qi > joint.upper - width || qi < joint.lower + width {
+                    d += 2.0 * wl / (width * width);
+                }
+            }
+            out[i * n + i] += d;
+        }
+        self.add_env_estimate(model, out);
+        for i in 0..n {
+            for k in 0..i {
+                out[k * n + i] = out[i * n + k];
+            }
+        }
+    }
+
+    /// Adds the environment term's Gauss-Newton matrix to the lower triangle of `out`.
+    fn add_env_estimate(&mut self, model: &RobotModel, out: &mut [f64]) {
+        let weight = self.weights.get(Term::EnvCollision);
+        if weight <= 0.0 || self.env_pairs.is_empty() {
+            return;
+        }
+        let n = model.dof();
+        let trace: f64 = (0..n).map(|i| out[i * n + i]).sum();
+        let kin = &self.kin;
+        let witness = |pair: &EnvPair| {
+            let p = kin.link_pose(pair.link).transform_point(pair.local_point);
+            (
+                p,
+                pair.normal.dot(p - pair.obstacle_point) - pair.radius_sum_m,
+            )
+        };
+        let chi: f64 = self
+            .env_pairs
+            .iter()
+            .map(|pair| pair_cost(witness(pair).1).0)
+            .sum();
+        let groove = &self.terms.env_collision.groove;
+        let dg = groove.value_and_derivative(chi).1.max(0.0);
+        let h = 1e-6 * (1.0 + chi);
+        let ddg = ((groove.value_and_derivative(chi + h).1
+            - groove.value_and_derivative(chi - h).1)
+            / (2.0 * h))
+            .max(0.0);
+        let (row, sum) = &mut self.estimate_scratch;
+        sum.fill(0.0);
+        for pair in &self.env_pairs {
+            let (p, dis) = witness(pair);
+            let dc = pair_cost(dis).1;
+            let h = 1e-6 * dis.abs().max(1e-3);
+            let ddc = ((pair_cost(dis + h).1 - pair_cost(dis - h).1) / (2.0 * h)).max(0.0);
+            row.fill(0.0);
+            let mut row_norm2 = 0.0;
+            for &dof in model.dof_path(pair.link) {
+                let c = kin.jacobian_column(model, dof, p);
+                row[dof] = pair.normal.dot(DVec3::new(c[0], c[1], c[2]));
+                row_norm2 += row[dof] * row[dof];
+            }
+            // A far pair's curvature is lost in the rounding of the rest: skip its update.
+            let s = weight * dg * ddc;
+            let s = if s * row_norm2 > 1e-9 * trace { s } else { 0.0 };
+            for i in 0..n {
+                sum[i] += dc * row[i];
+                if s > 0.0 && row[i] != 0.0 {
+                    for k in 0..=i {
+                        out[i * n + k] += s * row[i] * row[k];
+                    }
+                }
+            }
+        }
+        let s = weight * ddg;
+        if s > 0.0 {
+            for i in 0..n {
+                for k in 0..=i {
+                    out[i * n + k] += s * sum[i] * sum[k];
+                }
+            }
+        }
+    }
+}
