@@ -1,6 +1,7 @@
 //! `cik-bench`: benchmarks of the CollisionIK engine and the paper's experiments; JSON out.
 
 mod capsules;
+mod cell;
 mod chart;
 mod cloud;
 mod fk;

@@ -11,6 +11,7 @@ use cik_engine::{
 };
 use serde_json::json;
 
+use crate::cell::{Cell, CellKind};
 use crate::panoc::Panoc;
 use crate::path::{GoalSequence, PathKind};
 use crate::stats::derivatives;
@@ -25,6 +26,35 @@ pub enum SceneKind {
     Spheres4,
     /// 100 hulls of the `--cloud` point cloud (2x), on rings around the robot.
     Bunnies100,
+    /// A bookcase of boards; its own goal path reaches between two of them (`--path` unused).
+    Shelf,
+    /// A table with ten boxes and cylinders; its own goal path loops among them.
+    Tabletop,
+    /// Bars and rails around the tool; its own goal path runs along them.
+    Cage,
+}
+
+impl SceneKind {
+    /// The cluttered cell of this scene, if it is one.
+    fn cell(self) -> Option<CellKind> {
+        match self {
+            Self::Shelf => Some(CellKind::Shelf),
+            Self::Tabletop => Some(CellKind::Tabletop),
+            Self::Cage => Some(CellKind::Cage),
+            Self::Free | Self::Spheres4 | Self::Bunnies100 => None,
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Self::Free => "free",
+            Self::Spheres4 => "spheres4",
+            Self::Bunnies100 => "bunnies100",
+            Self::Shelf => "shelf",
+            Self::Tabletop => "tabletop",
+            Self::Cage => "cage",
+        }
+    }
 }
 
 /// Arguments of `cik-bench solve`.
@@ -231,6 +261,19 @@ fn drive<O: BoxOptimizer>(
     }
     let n = solver.model().dof();
     let start = *solver.start_pose(0);
+    let cell = args.scene.cell().map(|kind| {
+        let mut at_start = Kinematics::new(solver.model());
+        let _ = at_start.update(solver.model(), &robot.config.start);
+        let origins: Vec<DVec3> = (0..solver.model().links().len())
+            .map(|l| at_start.link_pose(l).translation)
+            .collect();
+        Cell::new(kind, start, args.period, &origins)
+    });
+    if let Some(cell) = &cell {
+        for obstacle in cell.obstacles() {
+            solver.scene_mut().add(obstacle)?;
+        }
+    }
     let mut env_collisions = 0usize;
     let mut self_collisions = 0usize;
     let mut min_clearance = f64::INFINITY;
@@ -267,7 +310,10 @@ fn drive<O: BoxOptimizer>(
     let mut history = Vec::with_capacity(args.instants + 1);
     history.push(robot.config.start.clone());
     for k in 0..args.instants {
-        let (given, clean) = sequence.next(k + 1);
+        let (given, clean) = match &cell {
+            Some(cell) => (cell.goal(k + 1), cell.goal(k + 1)),
+            None => sequence.next(k + 1),
+        };
         goals[0] = given;
         if let Some(w) = goals_out.as_mut() {
             use std::io::Write;
@@ -330,12 +376,8 @@ fn drive<O: BoxOptimizer>(
     let evals = Summary::of(&mut evaluations);
     let out = json!({
         "robot": robot.config.name,
-        "scene": match args.scene {
-            SceneKind::Free => "free",
-            SceneKind::Spheres4 => "spheres4",
-            SceneKind::Bunnies100 => "bunnies100",
-        },
-        "path": args.path.name(),
+        "scene": args.scene.name(),
+        "path": cell.as_ref().map_or(args.path.name(), Cell::name),
         "period": args.period,
         "instants": args.instants,
         "mode": args.mode,
