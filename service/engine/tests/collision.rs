@@ -106,66 +106,110 @@ fn exact_env_term(model: &cik_engine::RobotModel, scene: &mut CollisionScene, q:
     cik_engine::Groove::ENV_COLLISION.value(chi)
 }
 
-#[test]
-fn env_term_gradient_matches_differences_of_the_exact_distances() {
-    let mut rng = ChaCha8Rng::seed_from_u64(21);
-    let mut checked = 0;
+/// One scene per robot and random configuration (`per_robot` of each): the robot's model, its
+/// link capsules, the configuration and its kinematics, and an empty scene of `settings`
+/// around those capsules; `fill` gets them with the tip's position.
+fn random_scenes(
+    rng: &mut ChaCha8Rng,
+    settings: SceneSettings,
+    per_robot: usize,
+    mut fill: impl FnMut(&mut ChaCha8Rng, RandomScene<'_>),
+) {
     for name in ROBOTS {
         let r = robot(name);
         let model = &r.model;
         let capsules = fit_link_capsules(model, |l| r.config.link_radius_m(l), |_| None);
-        // A wide margin and room for every obstacle keep the active set fixed under the
-        // differences, so the exact term is smooth.
-        let settings = SceneSettings {
-            margin_m: 20.0,
-            max_active: 8,
-            capacity: 16,
-        };
-        for _ in 0..25 {
-            let q = random_q(model, &mut rng);
+        for _ in 0..per_robot {
+            let q = random_q(model, rng);
             let mut kin = Kinematics::new(model);
             kin.update(model, &q).unwrap();
             let tip = kin.link_pose(model.chains()[0].tip).translation;
-            let mut scene = CollisionScene::new(capsules.clone(), settings);
-            for o in mixed_obstacles(tip * 0.7, &mut rng) {
-                scene.add(o).unwrap();
-            }
-            scene.update(&kin);
-            // Away from contact: every pair at least 1 cm clear.
-            if scene.pairs().iter().any(|p| p.distance_m < 0.01) {
-                continue;
-            }
-            let mut weights = Weights([0.0; Term::COUNT]);
-            weights.set(Term::EnvCollision, 1.0);
-            let mut obj = Objective::new(model, &q, weights, vec![f64::NEG_INFINITY]);
-            obj.set_collision_model(capsules.clone(), Vec::new(), 64);
-            obj.set_env_pairs(scene.pairs());
-            let mut grad = vec![0.0; model.dof()];
-            let value = obj.evaluate_terms(model, &q, &mut grad, &[Term::EnvCollision]);
-            assert!(
-                (value - exact_env_term(model, &mut scene, &q)).abs() < 1e-9 * (1.0 + value.abs()),
-                "{name}: model differs from exact at its own point"
+            let scene = CollisionScene::new(capsules.clone(), settings);
+            fill(
+                rng,
+                RandomScene {
+                    name,
+                    model,
+                    capsules: &capsules,
+                    q,
+                    kin,
+                    tip,
+                    scene,
+                },
             );
-            let h = 1e-6;
-            let mut fd = vec![0.0; model.dof()];
-            for i in 0..model.dof() {
-                let mut qp = q.clone();
-                qp[i] += h;
-                let mut qm = q.clone();
-                qm[i] -= h;
-                fd[i] = (exact_env_term(model, &mut scene, &qp)
-                    - exact_env_term(model, &mut scene, &qm))
-                    / (2.0 * h);
-            }
-            let (diff, scale) = error_and_scale(&grad, &fd);
-            assert!(
-                diff <= 1e-5 * scale.max(1e-6),
-                "{name}: relative error {:e}\n{grad:?}\n{fd:?}",
-                diff / scale
-            );
-            checked += 1;
         }
     }
+}
+
+struct RandomScene<'a> {
+    name: &'a str,
+    model: &'a cik_engine::RobotModel,
+    capsules: &'a [cik_engine::LinkCapsule],
+    q: Vec<f64>,
+    kin: Kinematics,
+    tip: DVec3,
+    scene: CollisionScene,
+}
+
+#[test]
+fn env_term_gradient_matches_differences_of_the_exact_distances() {
+    let mut rng = ChaCha8Rng::seed_from_u64(21);
+    let mut checked = 0;
+    // A wide margin and room for every obstacle keep the active set fixed under the
+    // differences, so the exact term is smooth.
+    let settings = SceneSettings {
+        margin_m: 20.0,
+        max_active: 8,
+        capacity: 16,
+    };
+    random_scenes(&mut rng, settings, 25, |rng, s| {
+        let RandomScene {
+            name,
+            model,
+            capsules,
+            q,
+            kin,
+            tip,
+            mut scene,
+        } = s;
+        for o in mixed_obstacles(tip * 0.7, rng) {
+            scene.add(o).unwrap();
+        }
+        scene.update(&kin);
+        // Away from contact: every pair at least 1 cm clear.
+        if scene.pairs().iter().any(|p| p.distance_m < 0.01) {
+            return;
+        }
+        let mut weights = Weights([0.0; Term::COUNT]);
+        weights.set(Term::EnvCollision, 1.0);
+        let mut obj = Objective::new(model, &q, weights, vec![f64::NEG_INFINITY]);
+        obj.set_collision_model(capsules.to_vec(), Vec::new(), 64);
+        obj.set_env_pairs(scene.pairs());
+        let mut grad = vec![0.0; model.dof()];
+        let value = obj.evaluate_terms(model, &q, &mut grad, &[Term::EnvCollision]);
+        assert!(
+            (value - exact_env_term(model, &mut scene, &q)).abs() < 1e-9 * (1.0 + value.abs()),
+            "{name}: model differs from exact at its own point"
+        );
+        let h = 1e-6;
+        let mut fd = vec![0.0; model.dof()];
+        for i in 0..model.dof() {
+            let mut qp = q.clone();
+            qp[i] += h;
+            let mut qm = q.clone();
+            qm[i] -= h;
+            fd[i] = (exact_env_term(model, &mut scene, &qp)
+                - exact_env_term(model, &mut scene, &qm))
+                / (2.0 * h);
+        }
+        let (diff, scale) = error_and_scale(&grad, &fd);
+        assert!(
+            diff <= 1e-5 * scale.max(1e-6),
+            "{name}: relative error {:e}\n{grad:?}\n{fd:?}",
+            diff / scale
+        );
+        checked += 1;
+    });
     assert!(
         checked >= 20,
         "only {checked} configurations were away from contact"
@@ -385,4 +429,83 @@ fn allowed_collision_matrix_drops_adjacent_and_rigid_pairs() {
             obj.self_distance_m()
         );
     }
+}
+
+/// The active set and minimum distance by brute force: every capsule against every obstacle
+/// with the exact narrow phase, the `max_active` costliest obstacles kept.
+fn brute_force_active_set(
+    scene: &CollisionScene,
+    kin: &Kinematics,
+) -> (f64, Vec<(u32, usize, f64)>) {
+    let margin = scene.settings().margin_m;
+    let mut min = f64::INFINITY;
+    let mut scored = Vec::new();
+    for o in scene.obstacles() {
+        let ppose = parry3d_f64::math::Pose::from_parts(
+            o.pose.translation,
+            DQuat::from_mat3(&o.pose.rotation).normalize(),
+        );
+        let mut cost = 0.0;
+        let mut pairs = Vec::new();
+        for c in scene.capsules() {
+            let (a, b) = c.world_segment(kin.link_pose(c.link));
+            let p =
+                cik_engine::capsule_obstacle(a, b, c.radius_m, &o.shape, &o.pose, &ppose, margin);
+            if let Some(p) = p {
+                cost += cik_engine::pair_cost(p.distance_m).0;
+                min = f64::min(min, p.distance_m);
+                pairs.push((o.id, c.link, p.distance_m));
+            }
+        }
+        if !pairs.is_empty() {
+            scored.push((cost, pairs));
+        }
+    }
+    scored.sort_by(|x, y| y.0.total_cmp(&x.0));
+    scored.truncate(scene.settings().max_active);
+    let mut pairs: Vec<_> = scored.into_iter().flat_map(|(_, p)| p).collect();
+    pairs.sort_by(|x, y| x.2.total_cmp(&y.2));
+    (min, pairs)
+}
+
+#[test]
+fn bounds_skip_pairs_without_changing_the_active_set_or_the_minimum() {
+    let mut rng = ChaCha8Rng::seed_from_u64(33);
+    let (mut skipped, mut total) = (0, 0);
+    // The default margin and active-set size, room for the obstacles.
+    let settings = SceneSettings {
+        capacity: 64,
+        ..SceneSettings::default()
+    };
+    random_scenes(&mut rng, settings, 20, |rng, s| {
+        let RandomScene {
+            name,
+            kin,
+            tip,
+            mut scene,
+            ..
+        } = s;
+        // Four clutters of every kind, near the arm and up to a metre and more away.
+        for k in 0..4 {
+            let centre = tip * (0.3 + 0.4 * f64::from(k));
+            for mut o in mixed_obstacles(centre, rng) {
+                o.id += 10 * k;
+                scene.add(o).unwrap();
+            }
+        }
+        scene.update(&kin);
+        let (min, expected) = brute_force_active_set(&scene, &kin);
+        assert_eq!(scene.min_distance_m(), min, "{name}: minimum distance");
+        let mut got: Vec<_> = scene.pairs().iter().map(|p| p.distance_m).collect();
+        got.sort_by(f64::total_cmp);
+        let want: Vec<_> = expected.iter().map(|p| p.2).collect();
+        assert_eq!(got, want, "{name}: active pairs");
+        let all = scene.capsules().len() * scene.len();
+        skipped += all - scene.exact_pairs();
+        total += all;
+    });
+    assert!(
+        skipped * 4 > total,
+        "the bounds skipped only {skipped} of {total} pairs"
+    );
 }

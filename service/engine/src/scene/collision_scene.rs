@@ -10,7 +10,7 @@ use parry3d_f64::partitioning::Bvh;
 
 use super::capsule::LinkCapsule;
 use super::hull::MAX_COORDINATE_M;
-use super::narrow::{Proximity, capsule_obstacle};
+use super::narrow::{Proximity, capsule_obstacle, capsule_obstacle_lower_bound_m};
 use super::obstacle::{Obstacle, ObstacleId};
 use crate::robot::{Kinematics, LinkId, Pose};
 
@@ -79,10 +79,23 @@ pub struct EnvPair {
     pub distance_m: f64,
 }
 
+/// A candidate obstacle's bounds from the cheap lower bounds of its pairs' distances.
+#[derive(Debug, Clone, Copy)]
+struct Bound {
+    /// Most its cost can be (the pair costs at the lower bounds).
+    cost_ub: f64,
+    /// Least its padded distance can be (m).
+    distance_lb_m: f64,
+    slot: usize,
+}
+
 #[derive(Debug, Clone)]
 struct Entry {
     obstacle: Obstacle,
     ppose: PPose,
+    /// Radius of a ball around the obstacle's origin holding its shape (m).
+    shape_bound_m: f64,
+    /// The same grown by the padding (m).
     bound_m: f64,
 }
 
@@ -99,6 +112,10 @@ pub struct CollisionScene {
     world: Vec<(DVec3, DVec3)>,
     marked: Vec<bool>,
     candidates: Vec<usize>,
+    bounds: Vec<Bound>,
+    lower_m: Vec<f64>,
+    top_costs: Vec<f64>,
+    exact_pairs: usize,
     proximities: Vec<Option<Proximity>>,
     scored: Vec<(f64, usize)>,
     pairs: Vec<EnvPair>,
@@ -140,6 +157,10 @@ impl CollisionScene {
             version: 0,
             marked: Vec::with_capacity(capacity),
             candidates: Vec::with_capacity(capacity),
+            bounds: Vec::with_capacity(capacity),
+            lower_m: Vec::with_capacity(capacity * caps),
+            top_costs: Vec::with_capacity(settings.max_active + 1),
+            exact_pairs: 0,
             proximities: Vec::with_capacity(capacity * caps),
             scored: Vec::with_capacity(capacity),
             pairs: Vec::with_capacity(settings.max_active * caps),
@@ -221,9 +242,11 @@ impl CollisionScene {
                 self.marked.push(false);
                 self.slots.len() - 1
             });
+        let shape_bound_m = obstacle.shape.bounding_radius_m();
         let entry = Entry {
             ppose: to_parry(&obstacle.pose),
-            bound_m: obstacle.shape.bounding_radius_m() + obstacle.padding_m,
+            shape_bound_m,
+            bound_m: shape_bound_m + obstacle.padding_m,
             obstacle,
         };
         self.bvh.insert(Self::aabb(&entry), slot as u32);
@@ -231,6 +254,8 @@ impl CollisionScene {
         self.ids.insert(id, slot);
         self.proximities
             .resize(self.slots.len() * self.capsules.len(), None);
+        self.lower_m
+            .resize(self.slots.len() * self.capsules.len(), f64::INFINITY);
         self.version += 1;
         Ok(())
     }
@@ -299,6 +324,13 @@ impl CollisionScene {
         self.min_distance_m
     }
 
+    /// How many (capsule, obstacle) pairs the last [`CollisionScene::update`] computed exact
+    /// distances of (those its bounds could not rule out).
+    #[must_use]
+    pub fn exact_pairs(&self) -> usize {
+        self.exact_pairs
+    }
+
     /// The active pairs of the last update.
     #[must_use]
     pub fn pairs(&self) -> &[EnvPair] {
@@ -330,22 +362,76 @@ impl CollisionScene {
                 }
             }
         }
-        // Narrow phase: every capsule against every candidate.
-        self.min_distance_m = f64::INFINITY;
-        self.scored.clear();
+        // Bounds: a cheap lower bound on every pair's distance, so an upper bound on each
+        // candidate's cost and a lower bound on its distance.
+        self.bounds.clear();
         for &slot in &self.candidates {
             self.marked[slot] = false;
+            let Some(entry) = self.slots[slot].as_ref() else {
+                continue;
+            };
+            let padding = entry.obstacle.padding_m;
+            let mut bound = Bound {
+                cost_ub: 0.0,
+                distance_lb_m: f64::INFINITY,
+                slot,
+            };
+            for (k, ((a, b), c)) in self.world.iter().zip(&self.capsules).enumerate() {
+                let lower = if entry.obstacle.touch_links.contains(c.link) {
+                    f64::INFINITY
+                } else {
+                    capsule_obstacle_lower_bound_m(
+                        *a,
+                        *b,
+                        c.radius_m,
+                        &entry.obstacle.shape,
+                        &entry.obstacle.pose,
+                        entry.shape_bound_m,
+                    ) - padding
+                };
+                self.lower_m[slot * caps + k] = lower;
+                if lower <= margin {
+                    bound.cost_ub += pair_cost(lower).0;
+                    bound.distance_lb_m = bound.distance_lb_m.min(lower);
+                }
+            }
+            if bound.distance_lb_m <= margin {
+                self.bounds.push(bound);
+            }
+        }
+        // Narrow phase, costliest bound first: exact distances for every candidate that could
+        // be among the max_active costliest or hold the least distance; the others cannot
+        // change the active set or the minimum, so they are skipped.
+        self.bounds
+            .sort_unstable_by(|x, y| y.cost_ub.total_cmp(&x.cost_ub));
+        self.min_distance_m = f64::INFINITY;
+        self.scored.clear();
+        self.top_costs.clear();
+        self.exact_pairs = 0;
+        let max_active = self.settings.max_active;
+        for bound in &self.bounds {
+            let full = self.top_costs.len() >= max_active;
+            if full
+                && bound.cost_ub < self.top_costs[max_active - 1]
+                && bound.distance_lb_m > self.min_distance_m
+            {
+                continue;
+            }
+            let slot = bound.slot;
             let Some(entry) = self.slots[slot].as_ref() else {
                 continue;
             };
             let mut cost = 0.0;
             let mut near = false;
             for (k, ((a, b), c)) in self.world.iter().zip(&self.capsules).enumerate() {
-                if entry.obstacle.touch_links.contains(c.link) {
-                    // Allowed to touch: no clearance, no cost, no minimum distance.
+                let lower = self.lower_m[slot * caps + k];
+                if lower > margin {
+                    // Beyond the margin (or allowed to touch: no clearance, no cost, no
+                    // minimum distance).
                     self.proximities[slot * caps + k] = None;
                     continue;
                 }
+                self.exact_pairs += 1;
                 // The padding grows the obstacle: it joins the radii the distance subtracts.
                 let padding = entry.obstacle.padding_m;
                 let prox = capsule_obstacle(
@@ -371,6 +457,14 @@ impl CollisionScene {
             }
             if near {
                 self.scored.push((cost, slot));
+                // The max_active costliest so far, in descending order.
+                let at = self.top_costs.partition_point(|&c| c >= cost);
+                if at < max_active {
+                    if self.top_costs.len() == max_active {
+                        self.top_costs.pop();
+                    }
+                    self.top_costs.insert(at, cost);
+                }
             }
         }
         // Active set: the max_active candidates of highest cost.

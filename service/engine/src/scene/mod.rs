@@ -11,6 +11,7 @@ mod kdop;
 mod mesh;
 mod narrow;
 mod obstacle;
+mod proximity_capsule_box;
 mod proximity_capsule_cylinder;
 mod scene_cloud;
 mod segment;

@@ -5,10 +5,11 @@ use glam::DVec3;
 use parry3d_f64::math::Pose as PPose;
 use parry3d_f64::query::ClosestPoints;
 use parry3d_f64::query::details::closest_points_support_map_support_map;
-use parry3d_f64::shape::{Cuboid, Segment, SupportMap};
+use parry3d_f64::shape::{Segment, SupportMap};
 
 use super::hull::ConvexHull;
 use super::obstacle::ObstacleShape;
+use super::proximity_capsule_box::capsule_box;
 use super::proximity_capsule_cylinder::capsule_cylinder;
 use super::segment::{closest_between_segments, closest_on_segment};
 use crate::robot::Pose;
@@ -60,6 +61,28 @@ pub(super) fn from_points(
     }
 }
 
+/// The proximity of a core segment `[la, lb]` (obstacle frame) that must travel `depth_m`
+/// along the unit `n` (obstacle frame) to leave the obstacle: the end deepest along `n`
+/// carries the witness, the obstacle's witness lies `depth_m` ahead of it.
+pub(super) fn pushed_out(
+    la: DVec3,
+    lb: DVec3,
+    n: DVec3,
+    depth_m: f64,
+    radius_m: f64,
+    pose: &Pose,
+) -> Proximity {
+    let end = pose.transform_point(if n.dot(la) <= n.dot(lb) { la } else { lb });
+    let normal = pose.rotation * n;
+    Proximity {
+        distance_m: -depth_m - radius_m,
+        normal,
+        link_point: end,
+        obstacle_point: end + normal * depth_m,
+        radius_sum_m: radius_m,
+    }
+}
+
 /// Proximity of the capsule `[a, b]` (base frame) of radius `radius_m` to an obstacle, or
 /// `None` if it is farther than `max_distance_m`.
 pub fn capsule_obstacle(
@@ -93,24 +116,7 @@ pub fn capsule_obstacle(
             radius_m: r,
         } => capsule_cylinder(a, b, radius_m, *half_height_m, *r, pose, max_distance_m),
         ObstacleShape::Box { half_extents_m: h } => {
-            let planes = [
-                (DVec3::X, h.x),
-                (DVec3::NEG_X, h.x),
-                (DVec3::Y, h.y),
-                (DVec3::NEG_Y, h.y),
-                (DVec3::Z, h.z),
-                (DVec3::NEG_Z, h.z),
-            ];
-            polytope(
-                a,
-                b,
-                radius_m,
-                &Cuboid::new(*h),
-                &planes,
-                pose,
-                ppose,
-                max_distance_m,
-            )
+            capsule_box(a, b, radius_m, *h, pose, max_distance_m)
         }
         ObstacleShape::Convex(parts) => parts
             .iter()
@@ -127,6 +133,41 @@ pub fn capsule_obstacle(
                 )
             })
             .min_by(|x, y| x.distance_m.total_cmp(&y.distance_m)),
+    }
+}
+
+/// A cheap lower bound on the distance (m) from the capsule `[a, b]` of radius `radius_m` to
+/// an obstacle held by a ball of `bounding_radius_m` around its origin: exact for spheres and
+/// capsules, the distance to the capsule around a cylinder's axis, to the bounding ball
+/// otherwise.
+pub(super) fn capsule_obstacle_lower_bound_m(
+    a: DVec3,
+    b: DVec3,
+    radius_m: f64,
+    shape: &ObstacleShape,
+    pose: &Pose,
+    bounding_radius_m: f64,
+) -> f64 {
+    let c = pose.translation;
+    match shape {
+        ObstacleShape::Sphere { radius_m: r } => {
+            closest_on_segment(a, b, c).1.distance(c) - radius_m - r
+        }
+        ObstacleShape::Capsule {
+            half_length_m: half,
+            radius_m: r,
+        }
+        | ObstacleShape::Cylinder {
+            half_height_m: half,
+            radius_m: r,
+        } => {
+            let axis = pose.rotation.z_axis * *half;
+            let (p, q) = closest_between_segments(a, b, c - axis, c + axis);
+            p.distance(q) - radius_m - r
+        }
+        ObstacleShape::Box { .. } | ObstacleShape::Convex(_) => {
+            closest_on_segment(a, b, c).1.distance(c) - radius_m - bounding_radius_m
+        }
     }
 }
 

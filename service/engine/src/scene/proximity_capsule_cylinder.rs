@@ -7,7 +7,7 @@ use std::f64::consts::TAU;
 
 use glam::DVec3;
 
-use super::narrow::{Proximity, from_points, perpendicular};
+use super::narrow::{Proximity, from_points, perpendicular, pushed_out};
 use crate::robot::Pose;
 
 /// Samples of the great circle of directions perpendicular to the core segment, before the
@@ -178,21 +178,7 @@ fn overlap(la: DVec3, lb: DVec3, radius_m: f64, h: f64, r: f64, pose: &Pose) -> 
             }
         }
     }
-    // The end deepest along the push-out direction carries the witness.
-    let end = pose.transform_point(if best_n.dot(la) <= best_n.dot(lb) {
-        la
-    } else {
-        lb
-    });
-    let normal = pose.rotation * best_n;
-    let sep = -best;
-    Proximity {
-        distance_m: sep - radius_m,
-        normal,
-        link_point: end,
-        obstacle_point: end - normal * sep,
-        radius_sum_m: radius_m,
-    }
+    pushed_out(la, lb, best_n, best, radius_m, pose)
 }
 
 #[cfg(test)]
