@@ -17,9 +17,58 @@ const CIRCLE_SAMPLES: usize = 24;
 /// 3e-7 rad, where the depth is flat to well under a micrometre.
 const REFINE_STEPS: usize = 30;
 
-/// Golden-section steps over the core's parameter: the bracket shrinks by 0.618 per step, to
-/// about 4e-9 of the core's length.
-const SEGMENT_STEPS: usize = 40;
+/// Most steps of the root search along the core; it stops well before, once the bracket is
+/// [`SEGMENT_TOLERANCE`] wide.
+const SEGMENT_STEPS: usize = 60;
+/// Width of the bracket (in the core's parameter) at which the root search stops.
+const SEGMENT_TOLERANCE: f64 = 1e-10;
+
+/// The parameter `t` in `[0, 1]` of the point of the core `a + t d` nearest to the cylinder
+/// (local frame). The squared distance to a convex set is convex and continuously
+/// differentiable along the core, its derivative `2 (p - closest(p)) . d` nondecreasing: its
+/// root (or the end where it does not change sign) is the minimum, found by regula falsi
+/// with the Illinois modification, which keeps a bracket and converges superlinearly.
+fn closest_parameter(a: DVec3, d: DVec3, h: f64, r: f64) -> f64 {
+    let slope = |t: f64| {
+        let p = a + d * t;
+        (p - closest_point(p, h, r)).dot(d)
+    };
+    let (mut lo, mut hi) = (0.0, 1.0);
+    let (mut f_lo, mut f_hi) = (slope(lo), slope(hi));
+    if f_lo >= 0.0 {
+        return 0.0;
+    }
+    if f_hi <= 0.0 {
+        return 1.0;
+    }
+    // Which end was kept last (-1 low, 1 high): a second time in a row halves its value.
+    let mut kept = 0;
+    let mut t = 0.5;
+    for _ in 0..SEGMENT_STEPS {
+        t = (lo - f_lo * (hi - lo) / (f_hi - f_lo)).clamp(lo, hi);
+        let f = slope(t);
+        if f == 0.0 {
+            break;
+        }
+        if f < 0.0 {
+            (lo, f_lo) = (t, f);
+            if kept == 1 {
+                f_hi *= 0.5;
+            }
+            kept = 1;
+        } else {
+            (hi, f_hi) = (t, f);
+            if kept == -1 {
+                f_lo *= 0.5;
+            }
+            kept = -1;
+        }
+        if hi - lo <= SEGMENT_TOLERANCE {
+            break;
+        }
+    }
+    t
+}
 
 /// Proximity of the capsule `[a, b]` (base frame) of radius `radius_m` to a cylinder along the
 /// local z axis of `pose`, or `None` beyond `max_distance_m`.
@@ -36,13 +85,8 @@ pub fn capsule_cylinder(
     let inv = pose.inverse();
     let (la, lb) = (inv.transform_point(a), inv.transform_point(b));
     let d = lb - la;
-    // The distance from a point of the core to the (convex) cylinder is convex along the
-    // core, so a golden-section search finds its minimum.
-    let f = |t: f64| (la + d * t - closest_point(la + d * t, h, r)).length();
-    let inner = golden_min(&f, 0.0, 1.0, SEGMENT_STEPS);
-    let (t, gap) = [(0.0, f(0.0)), (1.0, f(1.0)), inner]
-        .into_iter()
-        .min_by(|x, y| x.1.total_cmp(&y.1))?;
+    let t = closest_parameter(la, d, h, r);
+    let gap = (la + d * t - closest_point(la + d * t, h, r)).length();
     if gap - radius_m > max_distance_m {
         return None;
     }
