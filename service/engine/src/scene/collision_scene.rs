@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use glam::DVec3;
 use parry3d_f64::bounding_volume::Aabb;
 use parry3d_f64::math::Pose as PPose;
-use parry3d_f64::partitioning::Bvh;
+use parry3d_f64::partitioning::{Bvh, BvhLeafUpdateStatus};
 
 use super::capsule::LinkCapsule;
 use super::hull::MAX_COORDINATE_M;
@@ -309,9 +309,10 @@ impl CollisionScene {
         entry.obstacle.pose = pose;
         entry.ppose = to_parry(&pose);
         let aabb = Self::aabb(entry);
-        // Leaves are enlarged by a small margin, so small motions leave the tree alone.
-        let _ = self.bvh.insert_or_update_partially(aabb, slot as u32, 0.02);
-        self.bvh_dirty = true;
+        // Leaves are enlarged by a small margin, so small motions leave the tree alone, and
+        // then need no refit either (whose cost grows with the whole scene).
+        let status = self.bvh.insert_or_update_partially(aabb, slot as u32, 0.02);
+        self.bvh_dirty |= !matches!(status, BvhLeafUpdateStatus::Unchanged);
         self.version += 1;
         Ok(())
     }
