@@ -247,3 +247,49 @@ impl Cell {
         out
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use cik_engine::{Kinematics, Robot, Solver, SolverSettings};
+
+    /// Every cell leaves the starting configuration clear of its obstacles but within 30 cm of
+    /// one, and its goal loop starts at the starting tip and closes; the run itself (clearance
+    /// and collisions along the path) is the benchmark's to report.
+    #[test]
+    fn every_cell_leaves_the_start_clear_and_its_path_starts_at_the_tip() {
+        for name in ["ur5", "sawyer"] {
+            let robot = Robot::load(name, &crate::robot_search_path()).unwrap();
+            for kind in [CellKind::Shelf, CellKind::Tabletop, CellKind::Cage] {
+                let mut settings = SolverSettings::default();
+                settings.scene.capacity = 64;
+                let mut solver = Solver::for_robot(&robot, settings).unwrap();
+                let start = *solver.start_pose(0);
+                let mut kin = Kinematics::new(solver.model());
+                kin.update(solver.model(), &robot.config.start).unwrap();
+                let origins: Vec<DVec3> = (0..solver.model().links().len())
+                    .map(|l| kin.link_pose(l).translation)
+                    .collect();
+                let cell = Cell::new(kind, start, 400.0, &origins);
+                for o in cell.obstacles() {
+                    solver.scene_mut().add(o).unwrap();
+                }
+                solver.scene_mut().update(&kin);
+                let clear = solver.scene().min_distance_m();
+                assert!(
+                    clear > 0.02 && clear < 0.3,
+                    "{name} {}: {clear} m clear at the start",
+                    cell.name()
+                );
+                assert!(
+                    (cell.goal(0).position_m - start.translation).length() < 1e-12,
+                    "{name} {}: the path starts elsewhere",
+                    cell.name()
+                );
+                // The loop closes.
+                let end = cell.goal(400).position_m;
+                assert!((end - start.translation).length() < 1e-9);
+            }
+        }
+    }
+}
