@@ -95,3 +95,6 @@ step "pytest: forward kinematics against pinocchio"
 
 step "pytest: the Python client against the real service"
 "$venv/bin/python" -m pytest -q client-py/tests
+
+step "the network path: cik-tunnel over Zenoh between two iceoryx2 domains (tests/tunnel.sh)"
+tests/tunnel.sh

@@ -44,13 +44,23 @@ fn obstacle_pose(position: &[f64], quaternion: &[f64]) -> PyResult<PoseMsg> {
 #[pymethods]
 impl Client {
     /// Connects to the service instance ``instance``, waiting up to ``timeout`` seconds.
+    /// ``remote=True`` (or ``$CIK_REMOTE``) takes it as served by ``cik-tunnel`` from another
+    /// host or domain: its liveness is then its status heartbeat, and calls raise
+    /// DisconnectedError once it has been silent for three seconds.
     ///
     /// Raises ServiceAbsentError if no such service runs, SchemaMismatchError if it speaks
     /// another schema version, ConnectError otherwise.
     #[new]
-    #[pyo3(signature = (instance, timeout = 1.0))]
-    fn new(py: Python<'_>, instance: &str, timeout: f64) -> PyResult<Self> {
-        Self::connect(py, instance, self::timeout(timeout)?)
+    #[pyo3(signature = (instance, timeout = 1.0, remote = false))]
+    fn new(py: Python<'_>, instance: &str, timeout: f64, remote: bool) -> PyResult<Self> {
+        let timeout = self::timeout(timeout)?;
+        if !remote {
+            return Self::connect(py, instance, timeout);
+        }
+        let inner = py
+            .detach(|| RustClient::connect_remote_with_timeout(instance, timeout))
+            .map_err(py_err)?;
+        Ok(Self { inner: Some(inner) })
     }
 
     fn __enter__(slf: Py<Self>) -> Py<Self> {

@@ -7,7 +7,7 @@ use std::time::Duration;
 use cik_schemas::{ServiceName, Solution, Status};
 use iceoryx2::prelude::{LogLevel, set_log_level};
 
-use crate::connection::Connection;
+use crate::connection::{Connection, Reach};
 use crate::error::ConnectError;
 use crate::robot::RobotDescription;
 use crate::shape_cache::ShapeCache;
@@ -28,7 +28,6 @@ pub struct Client {
     pub(crate) shape_seq: u64,
     pub(crate) transforms_seq: u64,
     pub(crate) latest: Option<Solution>,
-    stats: Option<Status>,
     pub(crate) shapes: ShapeCache,
     pub(crate) spin: Duration,
     client_id: u64,
@@ -54,19 +53,48 @@ impl Client {
         Self::connect_with_timeout(instance, Duration::from_secs(1))
     }
 
-    /// Connects, waiting up to `timeout` for the service to answer.
+    /// Connects, waiting up to `timeout` for the service to answer. With `$CIK_REMOTE` set
+    /// (see [`REMOTE_ENV`](crate::REMOTE_ENV)) the service is taken as remote, as by
+    /// [`Client::connect_remote_with_timeout`].
     ///
     /// # Errors
     /// As [`Client::connect`].
     pub fn connect_with_timeout(instance: &str, timeout: Duration) -> Result<Self, ConnectError> {
+        Self::open(instance, timeout, Reach::from_env())
+    }
+
+    /// Connects to the instance `instance` served in this process's domain by `cik-tunnel`
+    /// from another host or domain (1 s to answer). The service's liveness is then its
+    /// status heartbeat: when nothing is heard from it for
+    /// [`REMOTE_SILENCE`](crate::REMOTE_SILENCE) (the tunnel or the service died, or the
+    /// link broke), calls fail with their `Disconnected` error instead of waiting, and the
+    /// client reconnects once the status flows again.
+    ///
+    /// # Errors
+    /// As [`Client::connect`].
+    pub fn connect_remote(instance: &str) -> Result<Self, ConnectError> {
+        Self::connect_remote_with_timeout(instance, Duration::from_secs(1))
+    }
+
+    /// [`Client::connect_remote`], waiting up to `timeout` for the service to answer.
+    ///
+    /// # Errors
+    /// As [`Client::connect`].
+    pub fn connect_remote_with_timeout(
+        instance: &str,
+        timeout: Duration,
+    ) -> Result<Self, ConnectError> {
+        Self::open(instance, timeout, Reach::Remote)
+    }
+
+    fn open(instance: &str, timeout: Duration, reach: Reach) -> Result<Self, ConnectError> {
         set_log_level(LogLevel::Error);
         let name = ServiceName::new(instance)
             .map_err(|_| ConnectError::InvalidInstance(instance.to_string()))?;
-        let (connection, status) = Connection::open(name, timeout)?;
+        let (connection, status) = Connection::open(name, timeout, reach)?;
         Ok(Self {
             connection,
             robot: RobotDescription::from_wire(&status.robot),
-            stats: Some(status),
             next_seq: 1,
             shape_seq: 1,
             transforms_seq: 1,
@@ -105,10 +133,7 @@ impl Client {
 
     /// The latest status (robot description and loop statistics).
     pub fn stats(&mut self) -> Option<Status> {
-        while let Ok(Some(s)) = self.connection.ports.status.receive() {
-            self.stats = Some(*s);
-        }
-        self.stats
+        Some(self.connection.status())
     }
 
     /// Whether the service we are connected to is still the one running; reconnects if it
@@ -116,10 +141,11 @@ impl Client {
     /// the connection is usable.
     pub fn ensure_connected(&mut self) -> bool {
         let restarted = self.connection.restarted();
-        // On every call (every goal): one `kill(pid, 0)` system call, about a microsecond. The
-        // thorough check, which reads iceoryx2's files (hundreds of microseconds), runs only
-        // when a wait times out (`service_exists`).
-        if !restarted && self.connection.process_alive() {
+        // On every call (every goal): one `kill(pid, 0)` system call, about a microsecond (or
+        // a receive on the status topic, for a remote service). The thorough check, which
+        // reads iceoryx2's files (hundreds of microseconds), runs only when a wait times out
+        // (`service_exists`).
+        if !restarted && self.connection.alive() {
             return true;
         }
         self.reconnect()
@@ -137,7 +163,6 @@ impl Client {
             return false;
         };
         self.robot = RobotDescription::from_wire(&status.robot);
-        self.stats = Some(status);
         self.latest = None;
         self.shapes.replay(&mut self.connection);
         true

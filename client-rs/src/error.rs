@@ -28,6 +28,9 @@ pub enum ConnectError {
     /// The service exists but did not publish its description in time.
     #[error("service `{0}` did not answer in time")]
     Timeout(String),
+    /// `$CIK_DOMAIN` names no valid domain.
+    #[error("${env}: {0}", env = cik_schemas::DOMAIN_ENV)]
+    Domain(#[from] cik_schemas::DomainError),
     /// iceoryx2 refused a port (wrong types, capacity exhausted, ...).
     #[error("cannot open `{service}`: {reason}")]
     Port {
@@ -164,6 +167,9 @@ pub enum ServiceStartError {
     /// The instance name is not valid.
     #[error("invalid instance name `{0}`: {rule}", rule = cik_schemas::ServiceNameError)]
     InvalidInstance(String),
+    /// The domain (given, or `$CIK_DOMAIN`) is not valid.
+    #[error(transparent)]
+    Domain(cik_schemas::DomainError),
     /// The process could not be started.
     #[error("cannot start {}: {reason}", .exe.display())]
     Spawn {
@@ -198,6 +204,34 @@ pub enum ServiceStartError {
         /// The instance.
         instance: String,
         /// iceoryx2's error.
+        reason: String,
+    },
+}
+
+/// Why [`TunnelProcess`](crate::TunnelProcess) could not start a tunnel.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum TunnelProcessError {
+    /// No `cik-tunnel` binary was found.
+    #[error(
+        "cik-tunnel not found (looked at {}); build it with `cargo build --release -p cik-tunnel --features tunnel` or set CIK_TUNNEL_BIN",
+        paths(.looked_in)
+    )]
+    NotFound {
+        /// Every place looked at, in order.
+        looked_in: Vec<PathBuf>,
+    },
+    /// The instance name is not valid.
+    #[error("invalid instance name `{0}`: {rule}", rule = cik_schemas::ServiceNameError)]
+    InvalidInstance(String),
+    /// The domain is not valid.
+    #[error(transparent)]
+    Domain(cik_schemas::DomainError),
+    /// The process could not be started.
+    #[error("cannot start {}: {reason}", .exe.display())]
+    Spawn {
+        /// The binary.
+        exe: PathBuf,
+        /// The operating system's error.
         reason: String,
     },
 }

@@ -27,20 +27,23 @@ mod robot;
 mod round_trip;
 mod service_process;
 mod shape_cache;
+mod tunnel_process;
 
 pub use cik_rt::{Pacer, PacerError, Tick, monotonic_ns};
 pub use cik_schemas::{
-    GoalFrame, GoalKind, MAX_CHAINS, MAX_OBSTACLE_POSES, MAX_TERMS, ModeMsg, PoseMsg,
-    SCHEMA_VERSION, ServiceKind, ServiceName, ServiceNameError, Solution, SolutionFlags, Status,
+    DOMAIN_ENV, DomainError, GoalFrame, GoalKind, MAX_CHAINS, MAX_OBSTACLE_POSES, MAX_TERMS,
+    ModeMsg, PoseMsg, SCHEMA_VERSION, ServiceKind, ServiceName, ServiceNameError, Solution,
+    SolutionFlags, Status, process_domain,
 };
 pub use client::Client;
-pub use connection::SHAPE_SEND_TIMEOUT;
+pub use connection::{REMOTE_ENV, REMOTE_SILENCE, SHAPE_SEND_TIMEOUT};
 pub use error::{
     ConfigurationError, ConnectError, GoalError, ObstacleError, ServiceStartError,
-    ServiceStopError, TermNameError, WaitError,
+    ServiceStopError, TermNameError, TunnelProcessError, WaitError,
 };
 pub use goal::{ChainTarget, GoalBuildError, GoalBuilder, GoalOptions};
 pub use robot::RobotDescription;
 pub use service_process::{
     DEFAULT_START_TIMEOUT, SERVICE_BIN_ENV, ServiceProcess, ServiceProcessBuilder, service_binary,
 };
+pub use tunnel_process::{TUNNEL_BIN_ENV, TunnelProcess, free_loopback_port, tunnel_binary};

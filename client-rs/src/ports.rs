@@ -267,9 +267,11 @@ pub(crate) fn receive_until<T: Copy + Debug + ZeroCopySend>(
 /// A node of this client's kind: iceoryx2's own signal handling off (the application owns
 /// SIGINT and SIGTERM). Creating it removes what dead processes left behind, so that a
 /// crashed service is not mistaken for a live one.
-pub(crate) fn new_node() -> Result<Node<S>, ConnectError> {
+/// `config` is the domain's (see [`cik_schemas::domain_config`]).
+pub(crate) fn new_node(config: &Config) -> Result<Node<S>, ConnectError> {
     NodeBuilder::new()
         .signal_handling_mode(SignalHandlingMode::Disabled)
+        .config(config)
         .create::<S>()
         .map_err(|e| ConnectError::Port {
             service: "node".into(),

@@ -63,8 +63,7 @@ impl Client {
             return None;
         }
         // A dead service: reconnect and send again.
-        let delivered =
-            self.connection.process_alive() || (self.reconnect() && self.publish_goal(goal));
+        let delivered = self.connection.alive() || (self.reconnect() && self.publish_goal(goal));
         if !delivered {
             return None;
         }

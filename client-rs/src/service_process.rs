@@ -10,8 +10,8 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::{Duration, Instant};
 
-use cik_schemas::{ServiceKind, ServiceName, Status};
-use iceoryx2::prelude::{LogLevel, set_log_level};
+use cik_schemas::{DOMAIN_ENV, ServiceKind, ServiceName, Status, domain_config, process_config};
+use iceoryx2::prelude::{Config, LogLevel, set_log_level};
 
 use crate::child_output::{Output, Stream, read};
 use crate::client::Client;
@@ -58,6 +58,7 @@ pub struct ServiceProcessBuilder {
     instance: Option<String>,
     args: Vec<OsString>,
     timeout: Duration,
+    domain: Option<String>,
 }
 
 impl ServiceProcess {
@@ -70,6 +71,7 @@ impl ServiceProcess {
             instance: None,
             args: Vec::new(),
             timeout: DEFAULT_START_TIMEOUT,
+            domain: None,
         }
     }
 
@@ -155,9 +157,10 @@ impl ServiceProcess {
     fn wait_ready(
         &mut self,
         name: &ServiceName,
+        domain: &Config,
         timeout: Duration,
     ) -> Result<(), ServiceStartError> {
-        let node = new_node().map_err(|e| ServiceStartError::Port {
+        let node = new_node(domain).map_err(|e| ServiceStartError::Port {
             instance: self.instance.clone(),
             reason: e.to_string(),
         })?;
@@ -240,6 +243,16 @@ impl ServiceProcessBuilder {
         self
     }
 
+    /// Runs the service in iceoryx2 domain `domain` (its `$CIK_DOMAIN`; see
+    /// [`cik_schemas::domain_config`]) instead of this process's: nothing of it is then
+    /// reachable from here but through `cik-tunnel`, so [`ServiceProcess::connect`] does not
+    /// find it. The launcher still watches its status there to know when it is ready.
+    #[must_use]
+    pub fn domain(mut self, domain: impl Into<String>) -> Self {
+        self.domain = Some(domain.into());
+        self
+    }
+
     /// How long the service may take to publish its status.
     #[must_use]
     pub fn timeout(mut self, timeout: Duration) -> Self {
@@ -255,16 +268,25 @@ impl ServiceProcessBuilder {
     /// first (its exit status and last output, its error message among them, in the error)
     /// or publishes no status in time (then it is stopped).
     pub fn start(self) -> Result<ServiceProcess, ServiceStartError> {
+        set_log_level(LogLevel::Error);
         let exe = locate(self.exe)?;
         let instance = self.instance.unwrap_or_else(fresh_instance);
         let name = ServiceName::new(&instance)
             .map_err(|_| ServiceStartError::InvalidInstance(instance.clone()))?;
-        set_log_level(LogLevel::Error);
+        let domain = match &self.domain {
+            Some(d) => domain_config(Some(d)),
+            None => process_config().cloned(),
+        }
+        .map_err(ServiceStartError::Domain)?;
         let spawn_err = |e: std::io::Error| ServiceStartError::Spawn {
             exe: exe.clone(),
             reason: e.to_string(),
         };
-        let mut child = Command::new(&exe)
+        let mut command = Command::new(&exe);
+        if let Some(d) = &self.domain {
+            command.env(DOMAIN_ENV, d);
+        }
+        let mut child = command
             .arg("--instance")
             .arg(&instance)
             .args(&self.args)
@@ -294,7 +316,7 @@ impl ServiceProcessBuilder {
         for reader in readers.into_iter().flatten() {
             reader.map_err(spawn_err)?;
         }
-        process.wait_ready(&name, self.timeout)?;
+        process.wait_ready(&name, &domain, self.timeout)?;
         Ok(process)
     }
 }
@@ -312,7 +334,18 @@ pub fn service_binary() -> Result<PathBuf, ServiceStartError> {
 /// The binary: `explicit`, else `$CIK_SERVICE_BIN`, else beside the current executable or in
 /// its parent folder, else on `PATH`.
 fn locate(explicit: Option<PathBuf>) -> Result<PathBuf, ServiceStartError> {
-    let from_env = std::env::var_os(SERVICE_BIN_ENV).filter(|v| !v.is_empty());
+    locate_binary(explicit, SERVICE_BIN_ENV, SERVICE_BIN)
+        .map_err(|looked_in| ServiceStartError::NotFound { looked_in })
+}
+
+/// The binary `name`: `explicit`, else `$env`, else beside the running executable or one
+/// folder up, else on PATH; every place looked at if none is executable.
+pub(crate) fn locate_binary(
+    explicit: Option<PathBuf>,
+    env: &str,
+    name: &str,
+) -> Result<PathBuf, Vec<PathBuf>> {
+    let from_env = std::env::var_os(env).filter(|v| !v.is_empty());
     let candidates: Vec<PathBuf> = match explicit.or(from_env.map(PathBuf::from)) {
         Some(p) => vec![p],
         None => {
@@ -324,7 +357,7 @@ fn locate(explicit: Option<PathBuf>) -> Result<PathBuf, ServiceStartError> {
                 .chain(beside.and_then(Path::parent))
                 .map(Path::to_path_buf)
                 .chain(std::env::split_paths(&path))
-                .map(|dir| dir.join(SERVICE_BIN))
+                .map(|dir| dir.join(name))
                 .collect()
         }
     };
@@ -332,9 +365,7 @@ fn locate(explicit: Option<PathBuf>) -> Result<PathBuf, ServiceStartError> {
         .iter()
         .find(|p| is_executable(p))
         .cloned()
-        .ok_or(ServiceStartError::NotFound {
-            looked_in: candidates,
-        })
+        .ok_or(candidates)
 }
 
 fn is_executable(p: &Path) -> bool {

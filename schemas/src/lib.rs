@@ -10,10 +10,12 @@
 #![warn(missing_docs)]
 
 mod capacity;
+mod domain;
 mod goal;
 mod name;
 mod obstacle;
 mod pose;
+mod qos;
 mod service;
 mod solution;
 mod status;
@@ -22,10 +24,12 @@ pub use capacity::{
     HISTOGRAM_BUCKETS, MAX_CHAINS, MAX_CLOUD_POINTS, MAX_COORDINATE_M, MAX_DOF, MAX_OBSTACLE_POSES,
     MAX_TERMS, NAME_LEN, SCHEMA_VERSION,
 };
+pub use domain::{DOMAIN_ENV, DomainError, domain_config, process_config, process_domain};
 pub use goal::{ChainGoal, Goal, GoalFrame, GoalKind, ModeMsg, ModeNameError};
 pub use name::NameMsg;
 pub use obstacle::{ObstaclePose, ObstacleTransforms, PointMsg, ShapeCommand, ShapeKind, ShapeOp};
 pub use pose::{PoseError, PoseMsg};
+pub use qos::{EventQos, GOAL_BUFFER, MAX_CLIENTS, MAX_NODES, Qos, TopicQos};
 pub use service::{ServiceKind, ServiceName, ServiceNameError, wake};
 pub use solution::{Solution, SolutionFlags};
 pub use status::{ChainInfo, LoopStats, RobotInfo, SchemaVersionMsg, Status};

@@ -218,8 +218,9 @@ class RobotInfo:
 class Client:
     """A connection to a CollisionIK service instance (a context manager)."""
 
-    def __new__(cls, instance: str, timeout: float = 1.0) -> "Client":
-        """Connects to ``instance``, waiting up to ``timeout`` seconds."""
+    def __new__(cls, instance: str, timeout: float = 1.0, remote: bool = False) -> "Client":
+        """Connects to ``instance``, waiting up to ``timeout`` seconds; ``remote``: served by
+        ``cik-tunnel`` (liveness from its status heartbeat)."""
     def __enter__(self) -> "Client":
         """Returns the client."""
     def __exit__(self, *_args: Any) -> bool:

@@ -1,11 +1,12 @@
 //! `cik-bench ipc`: spawns the real service and measures end-to-end latency from publishing a
-//! goal through cik-client to receiving the solution that answers it, in this other process.
+//! goal through cik-client to receiving the solution that answers it, in this other process;
+//! with `--tunnel`, through two `cik-tunnel`s between two iceoryx2 domains.
 
 use std::io::Write as _;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
-use cik_client::{ChainTarget, ServiceProcess};
+use cik_client::{ChainTarget, Client, ServiceProcess, TunnelProcess, free_loopback_port};
 use cik_rt::{Pacer, monotonic_ns};
 use rand::{Rng, SeedableRng};
 use serde_json::json;
@@ -27,6 +28,9 @@ const ROUND_TRIP_WINDOW_US: f64 = 100.0;
 
 /// Length of the jitter measurement before the run (s).
 const JITTER_S: f64 = 2.0;
+
+/// How long the tunnel may take to carry the service's first status across.
+const TUNNEL_CONNECT: Duration = Duration::from_secs(30);
 
 /// Arguments of `cik-bench ipc`.
 #[derive(Debug, clap::Args)]
@@ -68,6 +72,13 @@ pub struct IpcArgs {
     /// PATH).
     #[arg(long)]
     service: Option<std::path::PathBuf>,
+    /// Through the network path instead of shared memory: the service runs in an iceoryx2
+    /// domain of its own (`$CIK_DOMAIN`) with a `cik-tunnel` listening on loopback, and this
+    /// client reaches it through a second `cik-tunnel` in this process's domain, so that
+    /// nothing crosses but the Zenoh link (`cik-tunnel` from `$CIK_TUNNEL_BIN`, else next to
+    /// this binary, else on PATH; build it with `--features tunnel`).
+    #[arg(long)]
+    tunnel: bool,
     /// Print JSON (the only format).
     #[arg(long)]
     json: bool,
@@ -123,8 +134,36 @@ pub fn run(args: &IpcArgs) -> anyhow::Result<()> {
     if let Some(exe) = &args.service {
         service = service.exe(exe);
     }
+    let far_domain = format!("bench-far-{}", std::process::id());
+    if args.tunnel {
+        service = service.domain(&far_domain);
+    }
     let service = service.start()?;
-    let mut out = measure(args, &service, busy, period_ns, offset_ns)?;
+    let (client, tunnels) = if args.tunnel {
+        let endpoint = format!("tcp/127.0.0.1:{}", free_loopback_port()?);
+        let near = TunnelProcess::client_side(service.instance(), None, &endpoint)?;
+        let far = TunnelProcess::service_side(service.instance(), Some(&far_domain), &endpoint)?;
+        let client = near
+            .connect(TUNNEL_CONNECT)
+            .context("connecting through the tunnel")?;
+        (client, Some((near, far)))
+    } else {
+        (service.connect()?, None)
+    };
+    let mut out = measure(args, client, busy, period_ns, offset_ns)?;
+    out["path"] = json!(if args.tunnel {
+        "tunnel"
+    } else {
+        "shared-memory"
+    });
+    if let Some((near, _)) = &tunnels {
+        out["tunnel"] = json!({
+            "link": "Zenoh over TCP on loopback, between two iceoryx2 domains",
+            "service_domain": far_domain,
+            "client_domain": cik_client::process_domain().unwrap_or_else(|| "default".into()),
+            "binary": near.exe().display().to_string(),
+        });
+    }
     out["machine_jitter"] = jitter;
     out["service_ready_line"] = json!(service.ready_line());
     if args.phase == Phase::Fixed {
@@ -135,6 +174,7 @@ pub fn run(args: &IpcArgs) -> anyhow::Result<()> {
             "quietest phase of the jitter measured before the run"
         });
     }
+    drop(tunnels);
     drop(service);
     println!("{}", serde_json::to_string_pretty(&out)?);
     Ok(())
@@ -142,12 +182,11 @@ pub fn run(args: &IpcArgs) -> anyhow::Result<()> {
 
 fn measure(
     args: &IpcArgs,
-    service: &ServiceProcess,
+    mut client: Client,
     busy: bool,
     period_ns: u64,
     offset_ns: u64,
 ) -> anyhow::Result<serde_json::Value> {
-    let mut client = service.connect()?;
     if busy {
         client.set_spin(Duration::from_secs(1));
     }
@@ -235,8 +274,16 @@ fn measure(
     if let Some(dir) = &args.plots {
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
         crate::chart::latency_histogram(
-            &dir.join(format!("ipc-{}-latency-histogram.svg", args.wait)),
-            &format!("cik-bench ipc, {} mode: latency", args.wait),
+            &dir.join(format!(
+                "ipc-{}{}-latency-histogram.svg",
+                if args.tunnel { "tunnel-" } else { "" },
+                args.wait
+            )),
+            &format!(
+                "cik-bench ipc{}, {} mode: latency",
+                if args.tunnel { " --tunnel" } else { "" },
+                args.wait
+            ),
             &[
                 ("goal to solution".to_string(), e2e_us.clone()),
                 ("solve".to_string(), solve_us.clone()),

@@ -55,7 +55,13 @@ fn parse_cpu_latency(s: &str) -> Result<CpuLatency, String> {
 
 /// The CollisionIK real-time solver process.
 #[derive(Debug, Parser)]
-#[command(name = "cik-service", version)]
+#[command(
+    name = "cik-service",
+    version,
+    after_help = "Environment: CIK_DOMAIN names the iceoryx2 domain the services are created \
+                  in (unset: the default one; clients must run in the same domain, or reach \
+                  it through cik-tunnel)."
+)]
 struct Args {
     /// Robot name (searched in ./robots and the source tree), a robot folder, or a URDF file.
     #[arg(long, default_value = "ur5")]
@@ -260,9 +266,12 @@ fn main() -> anyhow::Result<()> {
         return describe::print(&robot, &solver, args.json);
     }
 
+    // The domain ($CIK_DOMAIN) this service's iceoryx2 files and segments live in.
+    let config = cik_schemas::process_config()?;
     let cleaned = worker::clean_stale_resources();
     let node = NodeBuilder::new()
         .name(&format!("cik-service-{instance}").as_str().try_into()?)
+        .config(config)
         .create::<ipc::Service>()
         .context("creating the iceoryx2 node")?;
     let ports = ports::SolverPorts::create(&node, &name).with_context(|| {

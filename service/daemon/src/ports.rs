@@ -8,10 +8,7 @@ use cik_schemas::{
 };
 use iceoryx2::prelude::*;
 
-/// Most clients publishing goals, transforms or shapes at once.
-pub const MAX_CLIENTS: usize = 8;
-/// Goal samples buffered between two cycles (more are detected as sequence gaps).
-pub const GOAL_BUFFER: usize = 64;
+pub use cik_schemas::MAX_CLIENTS;
 
 type Pub<T> = iceoryx2::port::publisher::Publisher<ipc::Service, T, ()>;
 type Sub<T> = iceoryx2::port::subscriber::Subscriber<ipc::Service, T, ()>;
@@ -44,51 +41,20 @@ fn service_name(
         .with_context(|| format!("service name {topic}"))
 }
 
-/// Quality of service of one publish-subscribe service, fixed by the service (its creator);
-/// clients open it with whatever it says.
-#[derive(Debug, Clone, Copy)]
-struct Qos {
-    history: usize,
-    buffer: usize,
-    publishers: usize,
-    subscribers: usize,
-}
-
-/// Opens or creates the publish-subscribe service of `kind` with `qos`.
+/// Opens or creates the publish-subscribe service of `kind` with its settings
+/// ([`ServiceKind::qos`]).
 fn pubsub<T: std::fmt::Debug + ZeroCopySend>(
     node: &Node<ipc::Service>,
     name: &ServiceName,
     kind: ServiceKind,
-    qos: Qos,
 ) -> anyhow::Result<PubSubFactory<T>> {
-    node.service_builder(&service_name(name, kind)?)
-        .publish_subscribe::<T>()
-        .history_size(qos.history)
-        .subscriber_max_buffer_size(qos.buffer)
-        .max_publishers(qos.publishers)
-        .max_subscribers(qos.subscribers)
-        .max_nodes(4 * (MAX_CLIENTS + 4))
-        .open_or_create()
-        .with_context(|| format!("{} service", kind.suffix()))
+    kind.configure_topic(
+        node.service_builder(&service_name(name, kind)?)
+            .publish_subscribe::<T>(),
+    )
+    .open_or_create()
+    .with_context(|| format!("{} service", kind.suffix()))
 }
-
-/// Quality of service of the services the service publishes (one publisher, many readers).
-const fn outgoing(history: usize, buffer: usize) -> Qos {
-    Qos {
-        history,
-        buffer,
-        publishers: 1,
-        subscribers: 4 * (MAX_CLIENTS + 4),
-    }
-}
-
-/// Quality of service of the sample services clients publish into.
-const INCOMING: Qos = Qos {
-    history: 0,
-    buffer: GOAL_BUFFER,
-    publishers: MAX_CLIENTS,
-    subscribers: 2,
-};
 
 type PubSubFactory<T, H = ()> =
     iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, T, H>;
@@ -108,49 +74,38 @@ struct Services {
     shapes_ready: EventFactory,
 }
 
-/// Opens or creates the event service of `kind`.
+/// Opens or creates the event service of `kind` with its settings ([`ServiceKind::qos`]).
 fn event(
     node: &Node<ipc::Service>,
     name: &ServiceName,
     kind: ServiceKind,
-    notifiers: usize,
-    listeners: usize,
 ) -> anyhow::Result<EventFactory> {
-    node.service_builder(&service_name(name, kind)?)
-        .event()
-        .max_notifiers(notifiers)
-        .max_listeners(listeners)
-        .max_nodes(4 * (MAX_CLIENTS + 4))
+    kind.configure_event(node.service_builder(&service_name(name, kind)?).event())
         .open_or_create()
         .with_context(|| format!("{} event", kind.suffix()))
 }
 
 impl Services {
     fn open(node: &Node<ipc::Service>, name: &ServiceName) -> anyhow::Result<Self> {
-        let many = 4 * (MAX_CLIENTS + 4);
-        let shapes = node
-            .service_builder(&service_name(name, ServiceKind::ObstacleShapes)?)
-            .publish_subscribe::<[[f64; 3]]>()
-            .user_header::<ShapeCommand>()
-            // Shape commands are state: a full queue makes publishers wait (see cik-client),
-            // it never overwrites one.
-            .enable_safe_overflow(false)
-            .subscriber_max_buffer_size(16)
-            .max_publishers(MAX_CLIENTS)
-            .max_subscribers(2)
-            .max_nodes(many)
+        let shapes_kind = ServiceKind::ObstacleShapes;
+        let shapes = shapes_kind
+            .configure_topic(
+                node.service_builder(&service_name(name, shapes_kind)?)
+                    .publish_subscribe::<[[f64; 3]]>()
+                    .user_header::<ShapeCommand>(),
+            )
             .open_or_create()
             .context("obstacle-shapes service")?;
         Ok(Self {
-            version: pubsub(node, name, ServiceKind::Version, outgoing(1, 1))?,
-            goal: pubsub(node, name, ServiceKind::Goal, INCOMING)?,
-            transforms: pubsub(node, name, ServiceKind::ObstacleTransforms, INCOMING)?,
+            version: pubsub(node, name, ServiceKind::Version)?,
+            goal: pubsub(node, name, ServiceKind::Goal)?,
+            transforms: pubsub(node, name, ServiceKind::ObstacleTransforms)?,
             shapes,
-            solution: pubsub(node, name, ServiceKind::Solution, outgoing(1, 16))?,
-            status: pubsub(node, name, ServiceKind::Status, outgoing(1, 2))?,
-            wake: event(node, name, ServiceKind::Wake, many, 2)?,
-            solution_ready: event(node, name, ServiceKind::SolutionReady, 2, many)?,
-            shapes_ready: event(node, name, ServiceKind::ShapesReady, many, 2)?,
+            solution: pubsub(node, name, ServiceKind::Solution)?,
+            status: pubsub(node, name, ServiceKind::Status)?,
+            wake: event(node, name, ServiceKind::Wake)?,
+            solution_ready: event(node, name, ServiceKind::SolutionReady)?,
+            shapes_ready: event(node, name, ServiceKind::ShapesReady)?,
         })
     }
 

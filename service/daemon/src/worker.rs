@@ -23,7 +23,11 @@ const CLEANUP_PERIOD: Duration = Duration::from_secs(1);
 /// Reads iceoryx2's files: never on the solver thread.
 pub fn clean_stale_resources() -> usize {
     let mut cleaned = 0;
-    let _ = Node::<ipc::Service>::list(Config::global_config(), |state| {
+    // main() has refused a malformed $CIK_DOMAIN before any thread starts.
+    let Ok(config) = cik_schemas::process_config() else {
+        return 0;
+    };
+    let _ = Node::<ipc::Service>::list(config, |state| {
         if let NodeState::Dead(view) = state
             && view.try_remove_stale_resources().is_ok()
         {
@@ -73,6 +77,7 @@ pub fn run(
     }
     let node = NodeBuilder::new()
         .signal_handling_mode(SignalHandlingMode::Disabled)
+        .config(cik_schemas::process_config()?)
         .create::<ipc::Service>()?;
     let ports = WorkerPorts::create(&node, &name)?;
     let hull = HullSettings::default();
