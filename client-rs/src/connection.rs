@@ -53,7 +53,7 @@ pub(crate) struct Connection {
     reach: Reach,
     /// The newest status received, and when it was published, in this host's time.
     status: Status,
-    heard: Instant,
+    heard: Option<Instant>,
     /// The least (receipt time - publication time) seen, ns: the clocks' offset plus the
     /// quickest delivery. A status that waited in the queue shows its wait above it.
     least_offset_ns: i128,
@@ -80,7 +80,7 @@ impl Connection {
             timeout,
             reach,
             status,
-            heard: Instant::now(),
+            heard: None,
             least_offset_ns: i128::MAX,
             lapsed: false,
         };
@@ -90,8 +90,23 @@ impl Connection {
 
     /// Opens the instance afresh (a new node cleans what a dead service left) and, if that
     /// succeeds, replaces this connection; returns the new service's first status.
+    ///
+    /// A remote service must also be alive: a new subscriber is handed the last status as
+    /// history even when nothing has been heard since, so when it is the same service (same
+    /// process id) the clocks' offset measured so far dates that status, and a silent service
+    /// is not mistaken for a live one.
     pub(crate) fn reopen(&mut self) -> Option<Status> {
-        let (fresh, status) = Self::open(self.name.clone(), self.timeout, self.reach).ok()?;
+        let (mut fresh, status) = Self::open(self.name.clone(), self.timeout, self.reach).ok()?;
+        if self.reach == Reach::Remote {
+            if status.pid == self.status.pid {
+                fresh.least_offset_ns = fresh.least_offset_ns.min(self.least_offset_ns);
+                fresh.heard = None;
+                fresh.note_status(status);
+            }
+            if !fresh.alive() {
+                return None;
+            }
+        }
         *self = fresh;
         Some(status)
     }
@@ -113,10 +128,8 @@ impl Connection {
         let offset_ns = i128::from(cik_rt::monotonic_ns()) - i128::from(s.published_ns);
         self.least_offset_ns = self.least_offset_ns.min(offset_ns);
         let waited_ns = u64::try_from(offset_ns - self.least_offset_ns).unwrap_or(u64::MAX);
-        let published = now
-            .checked_sub(Duration::from_nanos(waited_ns))
-            .or_else(|| now.checked_sub(REMOTE_SILENCE))
-            .unwrap_or(now);
+        // Too old to express as an Instant: never heard.
+        let published = now.checked_sub(Duration::from_nanos(waited_ns));
         self.status = s;
         self.heard = self.heard.max(published);
     }
@@ -130,7 +143,8 @@ impl Connection {
             Reach::Local => self.process_alive(),
             Reach::Remote => {
                 self.status();
-                self.lapsed = self.lapsed || self.heard.elapsed() >= REMOTE_SILENCE;
+                let fresh = self.heard.is_some_and(|t| t.elapsed() < REMOTE_SILENCE);
+                self.lapsed = self.lapsed || !fresh;
                 !self.lapsed
             }
         }

@@ -78,7 +78,6 @@ fn zenoh_config(args: &Args) -> anyhow::Result<zenoh::Config> {
             .with_context(|| format!("reading {}", path.display()))?,
         None => zenoh::Config::default(),
     };
-    let endpoint = |e: &str| serde_json_list(e);
     let mut set = |key: &str, value: &str| {
         config
             .insert_json5(key, value)
@@ -90,14 +89,14 @@ fn zenoh_config(args: &Args) -> anyhow::Result<zenoh::Config> {
     set("scouting/gossip/enabled", "false")?;
     match (&args.listen, &args.connect) {
         (Some(listen), _) => {
-            set("listen/endpoints", &endpoint(listen))?;
+            set("listen/endpoints", &json5_list(listen))?;
             set("connect/endpoints", "[]")?;
         }
         (None, Some(connect)) => {
             set("listen/endpoints", "[]")?;
-            set("connect/endpoints", &endpoint(connect))?;
-            // Start without the far side and keep trying, quickly, whenever it is gone.
-            set("connect/timeout_ms", "0")?;
+            set("connect/endpoints", &json5_list(connect))?;
+            // Start without the far side and keep trying in the background (Zenoh's peer
+            // default: no connect timeout), quickly, whenever it is gone.
             set("connect/exit_on_failure", "false")?;
             set(
                 "connect/retry",
@@ -110,7 +109,7 @@ fn zenoh_config(args: &Args) -> anyhow::Result<zenoh::Config> {
 }
 
 /// `["endpoint"]` as JSON5, the endpoint's quotes and backslashes escaped.
-fn serde_json_list(endpoint: &str) -> String {
+fn json5_list(endpoint: &str) -> String {
     let escaped = endpoint.replace('\\', "\\\\").replace('"', "\\\"");
     format!("[\"{escaped}\"]")
 }
@@ -157,7 +156,8 @@ fn main() -> anyhow::Result<()> {
             .with_context(|| format!("declaring the publisher of {}", kind.suffix()))?;
         publishers.push((kind, p));
     }
-    let tunnel = Tunnel::start(side, &name, Arc::new(ZenohLink { publishers }))?;
+    let domain = cik_schemas::process_config()?;
+    let tunnel = Tunnel::start(side, &name, domain, Arc::new(ZenohLink { publishers }))?;
     let mut subscribers = Vec::new();
     for kind in side.receives() {
         let inbox = tunnel.inbox();

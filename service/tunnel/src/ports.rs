@@ -55,10 +55,10 @@ struct Opener {
 }
 
 impl Opener {
-    fn new(name: &ServiceName) -> Result<Self, PortsOpenError> {
+    fn new(name: &ServiceName, domain: &Config) -> Result<Self, PortsOpenError> {
         let node = NodeBuilder::new()
             .signal_handling_mode(SignalHandlingMode::Disabled)
-            .config(cik_schemas::process_config()?)
+            .config(domain)
             .create::<S>()
             .map_err(|e| PortsOpenError::Node(format!("{e:?}")))?;
         Ok(Self {
@@ -214,12 +214,13 @@ impl Debug for ServiceReader {
 }
 
 impl ServiceReader {
-    /// Opens (or creates, before the service has) the instance's services.
+    /// Opens (or creates, before the service has) the instance's services in `domain` (see
+    /// [`cik_schemas::domain_config`]).
     ///
     /// # Errors
     /// [`PortsOpenError`] if the domain, the node or a port is refused.
-    pub fn open(name: &ServiceName) -> Result<Self, PortsOpenError> {
-        let o = Opener::new(name)?;
+    pub fn open(name: &ServiceName, domain: &Config) -> Result<Self, PortsOpenError> {
+        let o = Opener::new(name, domain)?;
         Ok(Self {
             version: o.subscriber(ServiceKind::Version)?,
             status: o.subscriber(ServiceKind::Status)?,
@@ -281,8 +282,8 @@ impl ServiceWriter {
     ///
     /// # Errors
     /// [`PortsOpenError`] if the domain, the node or a port is refused.
-    pub fn open(name: &ServiceName) -> Result<Self, PortsOpenError> {
-        let o = Opener::new(name)?;
+    pub fn open(name: &ServiceName, domain: &Config) -> Result<Self, PortsOpenError> {
+        let o = Opener::new(name, domain)?;
         let shapes = o
             .shapes()?
             .publisher_builder()
@@ -396,8 +397,8 @@ impl ClientReader {
     ///
     /// # Errors
     /// [`PortsOpenError`] if the domain, the node or a port is refused.
-    pub fn open(name: &ServiceName) -> Result<Self, PortsOpenError> {
-        let o = Opener::new(name)?;
+    pub fn open(name: &ServiceName, domain: &Config) -> Result<Self, PortsOpenError> {
+        let o = Opener::new(name, domain)?;
         let shapes = o
             .shapes()?
             .subscriber_builder()
@@ -461,8 +462,8 @@ impl ClientWriter {
     /// # Errors
     /// [`PortsOpenError`] if the domain, the node or a port is refused (a service of the
     /// same instance runs in this domain, say).
-    pub fn open(name: &ServiceName) -> Result<Self, PortsOpenError> {
-        let o = Opener::new(name)?;
+    pub fn open(name: &ServiceName, domain: &Config) -> Result<Self, PortsOpenError> {
+        let o = Opener::new(name, domain)?;
         Ok(Self {
             version: o.publisher(ServiceKind::Version)?,
             status: o.publisher(ServiceKind::Status)?,

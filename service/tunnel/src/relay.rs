@@ -8,6 +8,7 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use cik_schemas::{ServiceKind, ServiceName};
+use iceoryx2::prelude::Config;
 
 use crate::error::{FrameError, PortsOpenError, TunnelStartError};
 use crate::ports::{ClientReader, ClientWriter, Reader, ServiceReader, ServiceWriter, Writer};
@@ -51,7 +52,8 @@ pub struct Tunnel {
 }
 
 impl Tunnel {
-    /// Opens this side's ports for instance `name` in this process's domain and starts
+    /// Opens this side's ports for instance `name` in `domain` (this process's:
+    /// [`cik_schemas::process_config`]) and starts
     /// relaying: what this side [sends](Side::sends) goes to `link`, what arrives in
     /// [`Tunnel::inbox`] is published here.
     ///
@@ -61,19 +63,25 @@ impl Tunnel {
     pub fn start(
         side: Side,
         name: &ServiceName,
+        domain: &Config,
         link: Arc<dyn Link>,
     ) -> Result<Self, TunnelStartError> {
         match side {
-            Side::Service => Self::start_with(name, link, ServiceReader::open, ServiceWriter::open),
-            Side::Client => Self::start_with(name, link, ClientReader::open, ClientWriter::open),
+            Side::Service => {
+                Self::start_with(name, domain, link, ServiceReader::open, ServiceWriter::open)
+            }
+            Side::Client => {
+                Self::start_with(name, domain, link, ClientReader::open, ClientWriter::open)
+            }
         }
     }
 
     fn start_with<R: Reader + 'static, W: Writer + 'static>(
         name: &ServiceName,
+        domain: &Config,
         link: Arc<dyn Link>,
-        open_reader: fn(&ServiceName) -> Result<R, PortsOpenError>,
-        open_writer: fn(&ServiceName) -> Result<W, PortsOpenError>,
+        open_reader: fn(&ServiceName, &Config) -> Result<R, PortsOpenError>,
+        open_writer: fn(&ServiceName, &Config) -> Result<W, PortsOpenError>,
     ) -> Result<Self, TunnelStartError> {
         let (inbox, frames) = sync_channel::<Frame>(INBOX);
         let mut tunnel = Self {
@@ -81,17 +89,17 @@ impl Tunnel {
             inbox,
             threads: Vec::new(),
         };
-        let (n, stop) = (name.clone(), Arc::clone(&tunnel.stop));
+        let (n, d, stop) = (name.clone(), domain.clone(), Arc::clone(&tunnel.stop));
         tunnel.threads.push(spawn(
             "reader",
-            move || open_reader(&n),
+            move || open_reader(&n, &d),
             move |mut r| read(&mut r, &*link, &stop),
         )?);
-        let (n, stop) = (name.clone(), Arc::clone(&tunnel.stop));
+        let (n, d, stop) = (name.clone(), domain.clone(), Arc::clone(&tunnel.stop));
         // On an error the reader started above is stopped as `tunnel` drops.
         tunnel.threads.push(spawn(
             "writer",
-            move || open_writer(&n),
+            move || open_writer(&n, &d),
             move |mut w| write(&mut w, &frames, &stop),
         )?);
         Ok(tunnel)

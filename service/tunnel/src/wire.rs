@@ -108,10 +108,14 @@ mod tests {
 
     #[test]
     fn messages_survive_their_bytes_and_other_lengths_are_refused() {
-        let mut s = Solution::default();
-        s.goal_seq = 41;
-        s.q[3] = -1.25;
-        s.min_distance_m = f64::INFINITY;
+        let mut q = [0.0; cik_schemas::MAX_DOF];
+        q[3] = -1.25;
+        let s = Solution {
+            goal_seq: 41,
+            q,
+            min_distance_m: f64::INFINITY,
+            ..Solution::default()
+        };
         let b = bytes_of(&s).to_vec();
         assert_eq!(b.len(), size_of::<Solution>());
         let back: Solution = from_bytes(&b).unwrap();
