@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
 # The network path (issue 20): builds cik-tunnel with its `tunnel` feature (Zenoh: minutes to
 # build, so the default build and tests/run.sh's first steps stay without it), lints it, runs
-# the end-to-end test between two iceoryx2 domains and a short `cik-bench ipc --tunnel`.
-# tests/run.sh calls it last; it also runs on its own.
+# the end-to-end tests between two iceoryx2 domains (Rust; Python when the venv has collisionik)
+# and a short `cik-bench ipc --tunnel`. tests/run.sh calls it last (with
+# CIK_TUNNEL_REQUIRE_PYTHON=1: the Python test must run); it also runs on its own.
 set -euo pipefail
 
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 target="${CARGO_TARGET_DIR:-$root/target}"
+venv="${CIK_VENV:-$root/.venv}"
 
 step() { printf '\n==> %s\n' "$*"; }
 
@@ -24,6 +26,15 @@ cargo clippy -p cik-tunnel --features tunnel --all-targets -- -D warnings
 
 step "cargo test: a client in another domain through the tunnel"
 cargo test -p cik-tests --features tunnel --test tunnel
+
+step "python: collisionik.Client(remote=True) and ViewStream through the tunnel"
+if [ -x "$venv/bin/python" ] && "$venv/bin/python" -c 'import collisionik' 2>/dev/null; then
+    "$venv/bin/python" tests/tunnel_client.py
+elif [ "${CIK_TUNNEL_REQUIRE_PYTHON:-0}" = 1 ]; then
+    echo "collisionik is not installed in $venv"; exit 1
+else
+    echo "skipped: collisionik is not installed in $venv (tests/run.sh installs it)"
+fi
 
 step "cik-bench ipc --tunnel, 5 s"
 mkdir -p target

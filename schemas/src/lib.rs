@@ -19,17 +19,23 @@ mod qos;
 mod service;
 mod solution;
 mod status;
+mod view;
 
 pub use capacity::{
-    HISTOGRAM_BUCKETS, MAX_CHAINS, MAX_CLOUD_POINTS, MAX_COORDINATE_M, MAX_DOF, MAX_OBSTACLE_POSES,
-    MAX_TERMS, NAME_LEN, SCHEMA_VERSION,
+    HISTOGRAM_BUCKETS, MAX_CHAINS, MAX_CLOUD_POINTS, MAX_COORDINATE_M, MAX_DOF, MAX_LINKS,
+    MAX_OBSTACLE_POSES, MAX_TERMS, MAX_VIEW_CAPSULES, MAX_VIEW_LINKS, MAX_VIEW_PARTS,
+    MAX_VIEW_VERTICES, MAX_VIEWERS, NAME_LEN, SCHEMA_VERSION, VIEW_FRAME_RATE_HZ,
 };
 pub use domain::{DOMAIN_ENV, DomainError, domain_config, process_config, process_domain};
 pub use goal::{ChainGoal, Goal, GoalFrame, GoalKind, ModeMsg, ModeNameError};
 pub use name::NameMsg;
-pub use obstacle::{ObstaclePose, ObstacleTransforms, PointMsg, ShapeCommand, ShapeKind, ShapeOp};
+pub use obstacle::{
+    ObstaclePose, ObstacleTransforms, PointMsg, ShapeCommand, ShapeFlags, ShapeKind, ShapeOp,
+    ShapeRefusal,
+};
 pub use pose::{PoseError, PoseMsg};
 pub use qos::{EventQos, GOAL_BUFFER, MAX_CLIENTS, MAX_NODES, Qos, TopicQos};
 pub use service::{ServiceKind, ServiceName, ServiceNameError, wake};
 pub use solution::{Solution, SolutionFlags};
 pub use status::{ChainInfo, LoopStats, RobotInfo, SchemaVersionMsg, Status};
+pub use view::{CapsuleView, PartView, RobotModelView, SceneView, ViewFrame};

@@ -8,6 +8,7 @@ use iceoryx2::prelude::{IceoryxSend, ZeroCopySend};
 use iceoryx2::service::Service;
 use iceoryx2::service::builder::{event, publish_subscribe};
 
+use crate::capacity::MAX_VIEWERS;
 use crate::service::ServiceKind;
 
 /// Most clients publishing goals, transforms or shapes into one instance at once.
@@ -92,6 +93,14 @@ impl ServiceKind {
             }),
             Self::Solution => outgoing(1, 16),
             Self::Status => outgoing(1, 2),
+            // For viewers: the newest only, a few readers (a scene may be large).
+            Self::RobotModel | Self::ViewFrame | Self::SceneView => Qos::Topic(TopicQos {
+                history: 1,
+                buffer: 1,
+                publishers: 1,
+                subscribers: MAX_VIEWERS,
+                safe_overflow: true,
+            }),
             // Clients (and the shape worker) wake the service; the service wakes clients.
             Self::Wake | Self::ShapesReady => Qos::Event(EventQos {
                 notifiers: MAX_NODES,
@@ -184,5 +193,6 @@ mod tests {
         }
         assert!(!ServiceKind::ObstacleShapes.topic_qos().safe_overflow);
         assert_eq!(ServiceKind::Goal.topic_qos().publishers, MAX_CLIENTS);
+        assert_eq!(ServiceKind::SceneView.topic_qos().subscribers, MAX_VIEWERS);
     }
 }

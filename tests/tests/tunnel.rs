@@ -7,8 +7,8 @@
 use std::time::{Duration, Instant};
 
 use cik_client::{
-    ChainTarget, Client, ConnectError, GoalError, ServiceProcess, Solution, TunnelProcess,
-    WaitError, free_loopback_port,
+    ChainTarget, Client, ConnectError, GoalError, RobotModelView, SceneView, ServiceProcess,
+    Solution, TunnelProcess, ViewFrame, ViewSubscriber, WaitError, free_loopback_port,
 };
 use cik_schemas::{ServiceKind, ShapeCommand, ShapeKind, domain_config};
 use cik_tests::{IDENTITY, at, check_solution, topic, wait_stats, with_timeout};
@@ -184,6 +184,8 @@ fn a_client_in_another_domain_works_through_the_tunnel_and_survives_its_restarts
             s.min_distance_m
         );
 
+        check_view(&tap, &instance, &mut c);
+
         // The client's tunnel dies: a typed error, then the answers resume once it is back,
         // the cloud still in the scene.
         near_tunnel.take().unwrap().kill().unwrap();
@@ -208,4 +210,109 @@ fn a_client_in_another_domain_works_through_the_tunnel_and_survives_its_restarts
         );
         drop((near_tunnel, far_tunnel));
     });
+}
+
+/// A subscriber of topic `kind` in the service's domain (`tap`'s).
+fn far_reader<T: std::fmt::Debug + ZeroCopySend>(
+    tap: &Node<ipc::Service>,
+    instance: &str,
+    kind: ServiceKind,
+) -> iceoryx2::port::subscriber::Subscriber<ipc::Service, T, ()> {
+    tap.service_builder(&topic(instance, kind))
+        .publish_subscribe::<T>()
+        .open()
+        .unwrap()
+        .subscriber_builder()
+        .create()
+        .unwrap()
+}
+
+/// A viewer on the client's side (this domain) sees what the service publishes for viewers
+/// in its own: the same robot model, frames of the service's cycles, and the scene with the
+/// cloud's hull, vertex for vertex, as a reader in the service's domain (`tap`) gets them.
+fn check_view(tap: &Node<ipc::Service>, instance: &str, c: &mut Client) {
+    let mut near = ViewSubscriber::connect(instance).expect("the view topics through the tunnel");
+    let model = *near
+        .robot_model(PATIENCE)
+        .expect("the robot model through the tunnel");
+    let far_model = far_reader::<RobotModelView>(tap, instance, ServiceKind::RobotModel);
+    let deadline = Instant::now() + PATIENCE;
+    let reference = loop {
+        if let Ok(Some(m)) = far_model.receive() {
+            break *m;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "no robot model in the service's domain"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    assert!(model.link_count > 0 && model.capsule_count > 0);
+    assert_eq!(model, reference, "the tunnel changed the robot model");
+
+    // Frames: the far reader keeps every frame it gets; the newest the viewer sees is one
+    // of them, unchanged.
+    let far_frames = far_reader::<ViewFrame>(tap, instance, ServiceKind::ViewFrame);
+    let mut seen: Vec<ViewFrame> = Vec::new();
+    let deadline = Instant::now() + PATIENCE;
+    let frame = loop {
+        let _ = round_trip(c, 0.01);
+        while let Ok(Some(f)) = far_frames.receive() {
+            seen.push(*f);
+        }
+        if let Some(f) = near.latest_frame()
+            && seen.iter().any(|s| s.cycle == f.cycle)
+        {
+            break f;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "no view frame through the tunnel"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    assert_eq!(frame.link_count, model.link_count);
+    assert_eq!(
+        seen.iter().find(|s| s.cycle == frame.cycle),
+        Some(&frame),
+        "the tunnel changed a view frame"
+    );
+
+    // The scene: the cloud as the solver models it, the same sample (version and stamp; the
+    // service sends its scene again every second) from both readers.
+    let far_scene = tap
+        .service_builder(&topic(instance, ServiceKind::SceneView))
+        .publish_subscribe::<[[f64; 3]]>()
+        .user_header::<SceneView>()
+        .open()
+        .unwrap()
+        .subscriber_builder()
+        .create()
+        .unwrap();
+    let mut far_seen: Vec<(SceneView, Vec<[f64; 3]>)> = Vec::new();
+    let deadline = Instant::now() + PATIENCE;
+    loop {
+        while let Ok(Some(s)) = far_scene.receive() {
+            far_seen.push((*s.user_header(), s.payload().to_vec()));
+        }
+        if let Some(scene) = near.latest_scene()
+            && scene.header.obstacle_count == 1
+            && let Some((h, v)) = far_seen.iter().find(|(h, _)| {
+                (h.version, h.stamp_ns) == (scene.header.version, scene.header.stamp_ns)
+            })
+        {
+            assert!(scene.header.part_count >= 1 && !scene.vertices.is_empty());
+            assert_eq!(&scene.header, h, "the tunnel changed the scene's header");
+            assert!(
+                &scene.vertices == v,
+                "the tunnel changed the hull's vertices"
+            );
+            return;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "no scene with the cloud through the tunnel"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
 }

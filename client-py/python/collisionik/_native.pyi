@@ -18,6 +18,7 @@ __all__ = [
     "Pacer",
     "Tick",
     "ServiceProcess",
+    "ViewStream",
     "CikError",
     "ConnectError",
     "ServiceAbsentError",
@@ -202,6 +203,9 @@ class RobotInfo:
     def default_weights(self) -> npt.NDArray[np.float64]:
         """The weights the service started with, in the order of ``term_names``."""
     @property
+    def link_names(self) -> list[str]:
+        """The robot's links (its first 64), the names ``Client.allow_touch`` takes."""
+    @property
     def lower(self) -> npt.NDArray[np.float64]:
         """Lower joint limits (rad or m)."""
     @property
@@ -283,6 +287,45 @@ class Client:
         self, id: int, points: npt.ArrayLike, position: Sequence[float] = ..., quaternion: Sequence[float] = ...
     ) -> int:
         """Adds (or replaces) a point-cloud obstacle from an (N, 3) array."""
+    def add_mesh(
+        self,
+        id: int,
+        vertices: npt.ArrayLike,
+        triangles: npt.ArrayLike,
+        position: Sequence[float] = ...,
+        quaternion: Sequence[float] = ...,
+        decompose: bool = ...,
+    ) -> int:
+        """Adds (or replaces) a triangle mesh: ``vertices`` an (N, 3) float64 array (obstacle
+        frame, m), ``triangles`` an (M, 3) integer array of vertex indices. The service builds
+        one conservative convex hull, or convex parts by decomposition with ``decompose``.
+        Raises ObstacleError for an empty mesh, a vertex that is not finite, an index out of
+        range or a triangle of zero area."""
+    def allow_touch(self, id: int, links: Sequence[str]) -> Optional[int]:
+        """Allows these links (``robot_info().link_names``), e.g. the gripper's, to touch
+        obstacle ``id`` (the object to grasp): they keep no clearance from it, every other
+        link keeps the full clearance. Held like the padding; returns the number of the
+        command sent again, or None if ``id`` was not added yet. Raises ObstacleError for an
+        unknown link."""
+    def add_scene_cloud(
+        self,
+        id: int,
+        points: npt.ArrayLike,
+        position: Sequence[float] = ...,
+        quaternion: Sequence[float] = ...,
+        voxel: float = ...,
+        cluster_tolerance: float = ...,
+        plane_tolerance: float = ...,
+        max_parts: int = ...,
+    ) -> int:
+        """Adds (or replaces) a scene cloud, a depth camera's whole cloud, from an (N, 3)
+        float64 array (obstacle frame, m; position and quaternion the camera's pose): the
+        service segments it into convex parts (a slab for the table top, a hull per cluster)
+        holding every point; a new cloud with the same id replaces it whole. Settings 0 take
+        the service's defaults (voxel 0.01 m, cluster_tolerance the voxel, plane_tolerance
+        0.01 m, max_parts 32). Raises ObstacleError for no point, a non-finite point or a
+        negative setting; clouds the service refuses are counted in
+        ``stats()["shapes_refused"]``."""
     def set_padding(self, id: int, padding: float) -> Optional[int]:
         """Sets the clearance (m, >= 0) kept from obstacle ``id`` beyond its surface, as
         MoveIt's padding does: the service treats it as grown by ``padding`` and reports
@@ -340,3 +383,15 @@ class ServiceProcess:
     @property
     def ready_line(self) -> Optional[str]:
         """The service's ``cik-service: ready ...`` line, or None."""
+
+@final
+class ViewStream:
+    """Subscriptions to a service instance's view topics (what the service models), read-only."""
+
+    def __new__(cls, instance: str) -> "ViewStream": ...
+    def robot_model(self, timeout: float = 1.0) -> dict[str, Any]:
+        """The robot's collision capsules in their link frames."""
+    def frame(self) -> Optional[dict[str, Any]]:
+        """The newest link poses, clearances, tip and goal poses, or None."""
+    def scene(self) -> Optional[dict[str, Any]]:
+        """The newest obstacles as modelled, or None."""

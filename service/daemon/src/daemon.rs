@@ -9,15 +9,17 @@ use std::time::Duration;
 use cik_engine::{EeGoal, Obstacle, Robot, Solver, Termination};
 use cik_rt::monotonic_ns;
 use cik_schemas::{
-    Goal, GoalKind, MAX_DOF, SCHEMA_VERSION, SchemaVersionMsg, Solution, SolutionFlags, Status,
+    Goal, GoalKind, MAX_DOF, SCHEMA_VERSION, SchemaVersionMsg, ShapeRefusal, Solution,
+    SolutionFlags, Status,
 };
 use iceoryx2::identifiers::UniquePublisherId;
 use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 
 use crate::convert::{read_goal, read_pose, robot_info};
-use crate::ports::{MAX_CLIENTS, SolverPorts};
+use crate::ports::{MAX_CLIENTS, SolverPorts, ViewPorts};
 use crate::stats::Stats;
+use crate::view::{Shown, ViewPublisher};
 use crate::worker::{SceneChange, ShapeResult};
 
 /// A link within this distance of an obstacle sets the near-collision flag (m).
@@ -32,6 +34,7 @@ const SETTLED_SPEED: f64 = 1e-3;
 pub struct Daemon {
     pub solver: Solver,
     ports: SolverPorts,
+    view: ViewPublisher,
     results: Receiver<ShapeResult>,
     garbage: SyncSender<Obstacle>,
     pub(crate) goals: Vec<EeGoal>,
@@ -84,6 +87,7 @@ impl Daemon {
         robot: &Robot,
         solver: Solver,
         ports: SolverPorts,
+        view: ViewPorts,
         results: Receiver<ShapeResult>,
         garbage: SyncSender<Obstacle>,
         period: Option<Duration>,
@@ -106,7 +110,9 @@ impl Daemon {
         let mut stats = Stats::default();
         stats.wire.realtime = u32::from(realtime);
         stats.wire.period_ns = period.map_or(0, |p| p.as_nanos() as u64);
+        let view = ViewPublisher::new(view, &solver);
         let mut daemon = Self {
+            view,
             holding: true,
             q: solver.current().to_vec(),
             q_prev: solver.current().to_vec(),
@@ -145,7 +151,9 @@ impl Daemon {
             crate::alloc_count::set_counting(false);
             let w = &mut self.stats.wire;
             w.last_shape_build_ns = result.build_ns;
+            w.last_hull_excess_m = result.excess_m;
             let scene = self.solver.scene_mut();
+            let mut reason = ShapeRefusal::Scene;
             let ok = match result.change {
                 Ok(SceneChange::Add(o)) => scene.add(o).is_ok(),
                 Ok(SceneChange::Replace(o)) => {
@@ -161,7 +169,10 @@ impl Daemon {
                     }
                     Err(_) => false,
                 },
-                Err(_) => false,
+                Err(e) => {
+                    reason = e.wire();
+                    false
+                }
             };
             crate::alloc_count::set_counting(true);
             if ok {
@@ -169,6 +180,7 @@ impl Daemon {
             } else {
                 w.shapes_refused += 1;
                 w.last_refused_shape_seq = result.seq;
+                w.last_refused_shape_reason = reason as u32;
             }
         }
     }
@@ -454,6 +466,17 @@ impl Daemon {
         let _ = self.ports.version.update_connections();
         let _ = self.ports.status.update_connections();
         let _ = self.ports.solution.update_connections();
+        self.view.refresh_connections();
+    }
+
+    /// Publishes what the service models for viewers, when due (see `view.rs`).
+    pub fn maybe_publish_view(&mut self) {
+        let shown = Shown {
+            q: &self.q,
+            goals: &self.goals,
+            cycle: self.cycle,
+        };
+        self.view.maybe_publish(&self.solver, shown, monotonic_ns());
     }
 
     /// Drains the wake listener without blocking.

@@ -11,6 +11,7 @@ mod histogram;
 mod hold;
 mod ports;
 mod stats;
+mod view;
 mod worker;
 
 use std::sync::Arc;
@@ -278,14 +279,17 @@ fn main() -> anyhow::Result<()> {
         format!("creating the services of instance `{instance}` (is another cik-service running with it?)")
     })?;
 
+    let view_ports =
+        ports::ViewPorts::create(&node, &name).context("creating the view services")?;
     let (results_tx, results_rx) = std::sync::mpsc::sync_channel(256);
     let (garbage_tx, garbage_rx) = std::sync::mpsc::sync_channel(256);
     let stop = Arc::new(AtomicBool::new(false));
     let worker = {
         let (name, stop, cpu) = (name.clone(), stop.clone(), args.cpu);
+        let link_count = robot.model.links().len();
         std::thread::Builder::new()
             .name("cik-shapes".into())
-            .spawn(move || worker::run(name, results_tx, garbage_rx, stop, cpu))?
+            .spawn(move || worker::run(name, results_tx, garbage_rx, stop, cpu, link_count))?
     };
 
     // The solver thread (this one) as asked, running on without what the OS refuses.
@@ -307,6 +311,7 @@ fn main() -> anyhow::Result<()> {
         &robot,
         solver,
         ports,
+        view_ports,
         results_rx,
         garbage_tx,
         period,
@@ -374,6 +379,7 @@ fn main() -> anyhow::Result<()> {
                 daemon.refresh_connections();
                 daemon.cycle(true);
                 daemon.maybe_publish_status(false);
+                daemon.maybe_publish_view();
             }
         }
         (None, WaitKind::Event) => loop {
@@ -394,6 +400,7 @@ fn main() -> anyhow::Result<()> {
             // goals keep coming.
             while daemon.cycle(false) {}
             daemon.maybe_publish_status(false);
+            daemon.maybe_publish_view();
         },
         (None, WaitKind::BusyPoll) => {
             // `node.wait` sleeps (even for zero time), which gives the core away whenever
@@ -412,6 +419,7 @@ fn main() -> anyhow::Result<()> {
                     daemon.drain_wake();
                     daemon.refresh_connections();
                     daemon.maybe_publish_status(false);
+                    daemon.maybe_publish_view();
                 }
                 std::hint::spin_loop();
             }

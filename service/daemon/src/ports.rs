@@ -3,8 +3,8 @@
 
 use anyhow::Context;
 use cik_schemas::{
-    Goal, ObstacleTransforms, SchemaVersionMsg, ServiceKind, ServiceName, ShapeCommand, Solution,
-    Status,
+    Goal, MAX_VIEW_VERTICES, ObstacleTransforms, RobotModelView, SceneView, SchemaVersionMsg,
+    ServiceKind, ServiceName, ShapeCommand, Solution, Status, ViewFrame,
 };
 use iceoryx2::prelude::*;
 
@@ -12,6 +12,44 @@ pub use cik_schemas::MAX_CLIENTS;
 
 type Pub<T> = iceoryx2::port::publisher::Publisher<ipc::Service, T, ()>;
 type Sub<T> = iceoryx2::port::subscriber::Subscriber<ipc::Service, T, ()>;
+
+/// The solver thread's publishers for viewers (see `view.rs`).
+pub struct ViewPorts {
+    pub model: Pub<RobotModelView>,
+    pub frame: Pub<ViewFrame>,
+    pub scene: iceoryx2::port::publisher::Publisher<ipc::Service, [[f64; 3]], SceneView>,
+}
+
+impl ViewPorts {
+    /// The solver thread's view publishers in the instance's services.
+    pub fn create(node: &Node<ipc::Service>, name: &ServiceName) -> anyhow::Result<Self> {
+        let services = Services::open(node, name)?;
+        Ok(Self {
+            model: services
+                .model
+                .publisher_builder()
+                .create()
+                .context("robot-model publisher")?,
+            frame: services
+                .frame
+                .publisher_builder()
+                .create()
+                .context("view-frame publisher")?,
+            scene: services
+                .scene
+                .publisher_builder()
+                .initial_max_slice_len(MAX_VIEW_VERTICES)
+                .create()
+                .context("scene-view publisher")?,
+        })
+    }
+}
+
+impl std::fmt::Debug for ViewPorts {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("ViewPorts")
+    }
+}
 
 /// Ports of the solver thread.
 pub struct SolverPorts {
@@ -69,6 +107,9 @@ struct Services {
     shapes: PubSubFactory<[[f64; 3]], ShapeCommand>,
     solution: PubSubFactory<Solution>,
     status: PubSubFactory<Status>,
+    model: PubSubFactory<RobotModelView>,
+    frame: PubSubFactory<ViewFrame>,
+    scene: PubSubFactory<[[f64; 3]], SceneView>,
     wake: EventFactory,
     solution_ready: EventFactory,
     shapes_ready: EventFactory,
@@ -96,6 +137,15 @@ impl Services {
             )
             .open_or_create()
             .context("obstacle-shapes service")?;
+        let scene_kind = ServiceKind::SceneView;
+        let scene = scene_kind
+            .configure_topic(
+                node.service_builder(&service_name(name, scene_kind)?)
+                    .publish_subscribe::<[[f64; 3]]>()
+                    .user_header::<SceneView>(),
+            )
+            .open_or_create()
+            .context("scene-view service")?;
         Ok(Self {
             version: pubsub(node, name, ServiceKind::Version)?,
             goal: pubsub(node, name, ServiceKind::Goal)?,
@@ -103,6 +153,9 @@ impl Services {
             shapes,
             solution: pubsub(node, name, ServiceKind::Solution)?,
             status: pubsub(node, name, ServiceKind::Status)?,
+            model: pubsub(node, name, ServiceKind::RobotModel)?,
+            frame: pubsub(node, name, ServiceKind::ViewFrame)?,
+            scene,
             wake: event(node, name, ServiceKind::Wake)?,
             solution_ready: event(node, name, ServiceKind::SolutionReady)?,
             shapes_ready: event(node, name, ServiceKind::ShapesReady)?,
@@ -140,6 +193,9 @@ impl Services {
         pubsub_owners(&self.shapes, &mut owner);
         pubsub_owners(&self.solution, &mut owner);
         pubsub_owners(&self.status, &mut owner);
+        pubsub_owners(&self.model, &mut owner);
+        pubsub_owners(&self.frame, &mut owner);
+        pubsub_owners(&self.scene, &mut owner);
         for factory in [&self.wake, &self.solution_ready, &self.shapes_ready] {
             let config = factory.dynamic_config();
             config.list_notifiers(|n| {

@@ -23,9 +23,10 @@ const DEFAULT_LISTEN: &str = "tcp/127.0.0.1:7447";
 /// [tcp/127.0.0.1:7447]`. On a client's host: `cik-tunnel --instance NAME --connect
 /// tcp/HOST:PORT`; clients there then connect to NAME as to a local service (with
 /// `CIK_REMOTE=1`, or `Client::connect_remote`, so that they judge its liveness by its status
-/// heartbeat). The version, status and solutions cross from the service to the clients; goals,
-/// obstacle transforms and shape commands (with their points) from the clients to the
-/// service; the events stay local, each side raises them itself.
+/// heartbeat). The version, status, solutions and view topics (robot model, view frames, scene
+/// view) cross from the service to the clients; goals, obstacle transforms and shape commands
+/// (with their points) from the clients to the service; the events stay local, each side
+/// raises them itself.
 #[derive(Debug, Parser)]
 #[command(
     name = "cik-tunnel",
@@ -115,11 +116,16 @@ fn json5_list(endpoint: &str) -> String {
 }
 
 /// How each topic goes on the bus: what a client waits for first, not batched; shape
-/// commands and the status never dropped under congestion.
+/// commands and the status never dropped under congestion; the view topics last, dropped
+/// under congestion (a viewer misses a frame, the next one or the next second's resend
+/// replaces it).
 fn qos(kind: ServiceKind) -> (Priority, CongestionControl) {
     match kind {
         ServiceKind::Goal | ServiceKind::Solution | ServiceKind::ObstacleTransforms => {
             (Priority::InteractiveHigh, CongestionControl::Block)
+        }
+        ServiceKind::RobotModel | ServiceKind::ViewFrame | ServiceKind::SceneView => {
+            (Priority::DataLow, CongestionControl::Drop)
         }
         _ => (Priority::Data, CongestionControl::Block),
     }
@@ -144,7 +150,7 @@ fn main() -> anyhow::Result<()> {
         .map_err(|e| anyhow::anyhow!("{e}"))
         .context("opening the Zenoh session")?;
     let mut publishers = Vec::new();
-    for kind in side.sends() {
+    for &kind in side.sends() {
         let (priority, congestion) = qos(kind);
         let p = session
             .declare_publisher(key(&name, kind))
@@ -159,7 +165,7 @@ fn main() -> anyhow::Result<()> {
     let domain = cik_schemas::process_config()?;
     let tunnel = Tunnel::start(side, &name, domain, Arc::new(ZenohLink { publishers }))?;
     let mut subscribers = Vec::new();
-    for kind in side.receives() {
+    for &kind in side.receives() {
         let inbox = tunnel.inbox();
         let s = session
             .declare_subscriber(key(&name, kind))

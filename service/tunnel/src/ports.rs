@@ -6,8 +6,8 @@ use std::fmt::Debug;
 use std::time::{Duration, Instant};
 
 use cik_schemas::{
-    Goal, ObstacleTransforms, SchemaVersionMsg, ServiceKind, ServiceName, ShapeCommand, Solution,
-    Status, wake,
+    Goal, MAX_VIEW_VERTICES, ObstacleTransforms, RobotModelView, SceneView, SchemaVersionMsg,
+    ServiceKind, ServiceName, ShapeCommand, Solution, Status, ViewFrame, wake,
 };
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
@@ -18,7 +18,7 @@ use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::{event, publish_subscribe};
 
 use crate::error::{FrameError, PortsOpenError};
-use crate::wire::{Plain, bytes_of, from_bytes, parse_shape_frame, shape_frame, type_tag};
+use crate::wire::{Plain, bytes_of, from_bytes, parse_slice_frame, slice_frame, type_tag};
 
 type S = ipc::Service;
 type Points = [[f64; 3]];
@@ -88,14 +88,15 @@ impl Opener {
             .map_err(debug_err(kind))
     }
 
-    fn shapes(
+    /// A topic of points with header `H` (the shape commands, the scene view).
+    fn points<H: Debug + ZeroCopySend>(
         &self,
-    ) -> Result<publish_subscribe::PortFactory<S, Points, ShapeCommand>, PortsOpenError> {
-        let kind = ServiceKind::ObstacleShapes;
+        kind: ServiceKind,
+    ) -> Result<publish_subscribe::PortFactory<S, Points, H>, PortsOpenError> {
         kind.configure_topic(
             self.builder(kind)?
                 .publish_subscribe::<Points>()
-                .user_header::<ShapeCommand>(),
+                .user_header::<H>(),
         )
         .open_or_create()
         .map_err(debug_err(kind))
@@ -153,16 +154,22 @@ fn debug_err<E: Debug>(kind: ServiceKind) -> impl FnOnce(E) -> PortsOpenError {
     move |e| err(kind)(format!("{e:?}"))
 }
 
+/// [`FrameError::Type`] unless `tag` is `T`'s type name.
+fn check_tag<T: Plain>(kind: ServiceKind, tag: &str) -> Result<(), FrameError> {
+    let expected = type_tag::<T>();
+    if tag == expected {
+        return Ok(());
+    }
+    Err(FrameError::Type {
+        topic: kind.suffix(),
+        expected,
+        found: tag.chars().take(64).collect(),
+    })
+}
+
 /// Decodes a frame of `kind` as a `T`.
 fn decode<T: Plain>(kind: ServiceKind, tag: &str, bytes: &[u8]) -> Result<T, FrameError> {
-    let expected = type_tag::<T>();
-    if tag != expected {
-        return Err(FrameError::Type {
-            topic: kind.suffix(),
-            expected,
-            found: tag.chars().take(64).collect(),
-        });
-    }
+    check_tag::<T>(kind, tag)?;
     from_bytes(bytes).ok_or(FrameError::Length {
         topic: kind.suffix(),
         expected: size_of::<T>(),
@@ -195,16 +202,25 @@ fn publish<T: Plain>(
         })
 }
 
-/// The service's side reads the service's version, status and solutions.
+/// The service's side reads the service's version, status and solutions, and what it
+/// publishes for viewers (it is one of the service's
+/// [`MAX_VIEWERS`](cik_schemas::MAX_VIEWERS)).
 pub struct ServiceReader {
     _opener: Opener,
     version: Subscriber<S, SchemaVersionMsg, ()>,
     status: Subscriber<S, Status, ()>,
     solution: Subscriber<S, Solution, ()>,
+    model: Subscriber<S, RobotModelView, ()>,
+    frame: Subscriber<S, ViewFrame, ()>,
+    scene: Subscriber<S, Points, SceneView>,
     solution_ready: Listener<S>,
-    /// The newest version, sent again before every status: a client side that connects later
-    /// learns it within a status period.
+    /// The newest version, robot model and view frame, sent again before every status: a
+    /// client side that connects later learns them within a status period (the service
+    /// publishes the first two once, a frame only after a solution; it sends its scene again
+    /// every second itself).
     last_version: Option<SchemaVersionMsg>,
+    last_model: Option<Box<RobotModelView>>,
+    last_frame: Option<Box<ViewFrame>>,
 }
 
 impl Debug for ServiceReader {
@@ -225,8 +241,17 @@ impl ServiceReader {
             version: o.subscriber(ServiceKind::Version)?,
             status: o.subscriber(ServiceKind::Status)?,
             solution: o.subscriber(ServiceKind::Solution)?,
+            model: o.subscriber(ServiceKind::RobotModel)?,
+            frame: o.subscriber(ServiceKind::ViewFrame)?,
+            scene: o
+                .points::<SceneView>(ServiceKind::SceneView)?
+                .subscriber_builder()
+                .create()
+                .map_err(debug_err(ServiceKind::SceneView))?,
             solution_ready: o.listener(ServiceKind::SolutionReady)?,
             last_version: None,
+            last_model: None,
+            last_frame: None,
             _opener: o,
         })
     }
@@ -243,12 +268,52 @@ impl Reader for ServiceReader {
         while let Ok(Some(v)) = self.version.receive() {
             self.last_version = Some(*v);
         }
+        while let Ok(Some(m)) = self.model.receive() {
+            let model = self.last_model.get_or_insert_with(Box::default);
+            **model = *m;
+            send(
+                ServiceKind::RobotModel,
+                type_tag::<RobotModelView>(),
+                bytes_of(&**model),
+            );
+        }
+        let mut newest = None;
+        while let Ok(Some(f)) = self.frame.receive() {
+            newest = Some(f);
+        }
+        if let Some(f) = newest {
+            let frame = self.last_frame.get_or_insert_with(Box::default);
+            **frame = *f;
+            send(
+                ServiceKind::ViewFrame,
+                type_tag::<ViewFrame>(),
+                bytes_of(&**frame),
+            );
+        }
+        while let Ok(Some(scene)) = self.scene.receive() {
+            let frame = slice_frame(scene.user_header(), scene.payload());
+            send(ServiceKind::SceneView, type_tag::<SceneView>(), &frame);
+        }
         while let Ok(Some(status)) = self.status.receive() {
             if let Some(v) = &self.last_version {
                 send(
                     ServiceKind::Version,
                     type_tag::<SchemaVersionMsg>(),
                     bytes_of(v),
+                );
+            }
+            if let Some(m) = &self.last_model {
+                send(
+                    ServiceKind::RobotModel,
+                    type_tag::<RobotModelView>(),
+                    bytes_of(&**m),
+                );
+            }
+            if let Some(f) = &self.last_frame {
+                send(
+                    ServiceKind::ViewFrame,
+                    type_tag::<ViewFrame>(),
+                    bytes_of(&**f),
                 );
             }
             send(
@@ -285,7 +350,7 @@ impl ServiceWriter {
     pub fn open(name: &ServiceName, domain: &Config) -> Result<Self, PortsOpenError> {
         let o = Opener::new(name, domain)?;
         let shapes = o
-            .shapes()?
+            .points::<ShapeCommand>(ServiceKind::ObstacleShapes)?
             .publisher_builder()
             .initial_max_slice_len(4096)
             .allocation_strategy(AllocationStrategy::PowerOfTwo)
@@ -348,15 +413,8 @@ impl Writer for ServiceWriter {
                 wake::TRANSFORMS
             }
             ServiceKind::ObstacleShapes => {
-                let expected = type_tag::<ShapeCommand>();
-                if tag != expected {
-                    return Err(FrameError::Type {
-                        topic: kind.suffix(),
-                        expected,
-                        found: tag.chars().take(64).collect(),
-                    });
-                }
-                let (header, points) = parse_shape_frame(bytes).ok_or(FrameError::Length {
+                check_tag::<ShapeCommand>(kind, tag)?;
+                let (header, points) = parse_slice_frame(bytes).ok_or(FrameError::Length {
                     topic: kind.suffix(),
                     expected: size_of::<ShapeCommand>(),
                     found: bytes.len(),
@@ -400,7 +458,7 @@ impl ClientReader {
     pub fn open(name: &ServiceName, domain: &Config) -> Result<Self, PortsOpenError> {
         let o = Opener::new(name, domain)?;
         let shapes = o
-            .shapes()?
+            .points::<ShapeCommand>(ServiceKind::ObstacleShapes)?
             .subscriber_builder()
             .create()
             .map_err(debug_err(ServiceKind::ObstacleShapes))?;
@@ -426,7 +484,7 @@ impl Reader for ClientReader {
         drain_topic(&self.goal, ServiceKind::Goal, send);
         drain_topic(&self.transforms, ServiceKind::ObstacleTransforms, send);
         while let Ok(Some(sample)) = self.shapes.receive() {
-            let frame = shape_frame(sample.user_header(), sample.payload());
+            let frame = slice_frame(sample.user_header(), sample.payload());
             send(
                 ServiceKind::ObstacleShapes,
                 type_tag::<ShapeCommand>(),
@@ -436,17 +494,22 @@ impl Reader for ClientReader {
     }
 }
 
-/// A client's side publishes the service's version, status and solutions, standing in for
-/// the service there.
+/// A client's side publishes the service's version, status, solutions and view topics,
+/// standing in for the service there.
 pub struct ClientWriter {
     _opener: Opener,
     version: Publisher<S, SchemaVersionMsg, ()>,
     status: Publisher<S, Status, ()>,
     solution: Publisher<S, Solution, ()>,
+    model: Publisher<S, RobotModelView, ()>,
+    frame: Publisher<S, ViewFrame, ()>,
+    scene: Publisher<S, Points, SceneView>,
     solution_ready: Notifier<S>,
-    /// The version published last: the same one (sent again with every status) is not
-    /// published again.
+    /// The version, robot model and view frame published last: the same one (sent again
+    /// with every status) is not published again.
     last_version: Option<SchemaVersionMsg>,
+    last_model: Option<Box<RobotModelView>>,
+    last_frame: Option<Box<ViewFrame>>,
 }
 
 impl Debug for ClientWriter {
@@ -468,8 +531,18 @@ impl ClientWriter {
             version: o.publisher(ServiceKind::Version)?,
             status: o.publisher(ServiceKind::Status)?,
             solution: o.publisher(ServiceKind::Solution)?,
+            model: o.publisher(ServiceKind::RobotModel)?,
+            frame: o.publisher(ServiceKind::ViewFrame)?,
+            scene: o
+                .points::<SceneView>(ServiceKind::SceneView)?
+                .publisher_builder()
+                .initial_max_slice_len(MAX_VIEW_VERTICES)
+                .create()
+                .map_err(debug_err(ServiceKind::SceneView))?,
             solution_ready: o.notifier(ServiceKind::SolutionReady)?,
             last_version: None,
+            last_model: None,
+            last_frame: None,
             _opener: o,
         })
     }
@@ -492,6 +565,13 @@ impl Writer for ClientWriter {
                 publish(&self.solution, kind, decode::<Solution>(kind, tag, bytes)?)?;
                 let _ = self.solution_ready.notify();
             }
+            ServiceKind::RobotModel => {
+                publish_changed(&self.model, &mut self.last_model, kind, tag, bytes)?;
+            }
+            ServiceKind::ViewFrame => {
+                publish_changed(&self.frame, &mut self.last_frame, kind, tag, bytes)?;
+            }
+            ServiceKind::SceneView => self.write_scene(tag, bytes)?,
             other => {
                 return Err(FrameError::WrongWay {
                     topic: other.suffix(),
@@ -507,5 +587,53 @@ impl Writer for ClientWriter {
         let _ = self.version.update_connections();
         let _ = self.status.update_connections();
         let _ = self.solution.update_connections();
+        let _ = self.model.update_connections();
+        let _ = self.frame.update_connections();
+        let _ = self.scene.update_connections();
     }
+}
+
+impl ClientWriter {
+    /// Publishes a scene view (header and vertices); a scene with more vertices than the
+    /// service's own publisher takes is refused.
+    fn write_scene(&mut self, tag: &str, bytes: &[u8]) -> Result<(), FrameError> {
+        let kind = ServiceKind::SceneView;
+        check_tag::<SceneView>(kind, tag)?;
+        let (header, points) = parse_slice_frame::<SceneView>(bytes).ok_or(FrameError::Length {
+            topic: kind.suffix(),
+            expected: size_of::<SceneView>(),
+            found: bytes.len(),
+        })?;
+        let refused = || FrameError::Refused {
+            topic: kind.suffix(),
+        };
+        if points.len() > MAX_VIEW_VERTICES {
+            return Err(refused());
+        }
+        let sample = self
+            .scene
+            .loan_slice_uninit(points.len())
+            .map_err(|_| refused())?;
+        let mut sample = sample.write_from_slice(&points);
+        *sample.user_header_mut() = header;
+        sample.send().map(|_| ()).map_err(|_| refused())
+    }
+}
+
+/// Publishes a message that is sent again periodically only when it differs from the one
+/// published last (kept in `last`).
+fn publish_changed<T: Plain + PartialEq + Default>(
+    publisher: &Publisher<S, T, ()>,
+    last: &mut Option<Box<T>>,
+    kind: ServiceKind,
+    tag: &str,
+    bytes: &[u8],
+) -> Result<(), FrameError> {
+    let value = decode::<T>(kind, tag, bytes)?;
+    if last.as_deref() == Some(&value) {
+        return Ok(());
+    }
+    publish(publisher, kind, value)?;
+    **last.get_or_insert_with(Box::default) = value;
+    Ok(())
 }

@@ -15,15 +15,19 @@ pub enum Side {
 }
 
 /// The topics the service publishes: they cross from the service's side to every client
-/// side.
-pub const FROM_SERVICE: [ServiceKind; 3] = [
+/// side. With them the view topics, so that a viewer on a client's side (`cik-view`,
+/// `ViewSubscriber`) watches the arm from there.
+pub const FROM_SERVICE: &[ServiceKind] = &[
     ServiceKind::Version,
     ServiceKind::Status,
     ServiceKind::Solution,
+    ServiceKind::RobotModel,
+    ServiceKind::ViewFrame,
+    ServiceKind::SceneView,
 ];
 
 /// The topics clients publish: they cross from a client side to the service's side.
-pub const TO_SERVICE: [ServiceKind; 3] = [
+pub const TO_SERVICE: &[ServiceKind] = &[
     ServiceKind::Goal,
     ServiceKind::ObstacleTransforms,
     ServiceKind::ObstacleShapes,
@@ -33,7 +37,7 @@ pub const TO_SERVICE: [ServiceKind; 3] = [
 /// (the wake ids after a goal or transforms, shapes-ready after a shape command,
 /// solution-ready after a solution), so that the far side's processes wake as they would
 /// next to each other.
-pub const LOCAL_EVENTS: [ServiceKind; 3] = [
+pub const LOCAL_EVENTS: &[ServiceKind] = &[
     ServiceKind::Wake,
     ServiceKind::ShapesReady,
     ServiceKind::SolutionReady,
@@ -42,7 +46,7 @@ pub const LOCAL_EVENTS: [ServiceKind; 3] = [
 impl Side {
     /// The topics this side reads locally and sends over the link.
     #[must_use]
-    pub const fn sends(self) -> [ServiceKind; 3] {
+    pub const fn sends(self) -> &'static [ServiceKind] {
         match self {
             Self::Service => FROM_SERVICE,
             Self::Client => TO_SERVICE,
@@ -51,7 +55,7 @@ impl Side {
 
     /// The topics this side receives from the link and publishes locally.
     #[must_use]
-    pub const fn receives(self) -> [ServiceKind; 3] {
+    pub const fn receives(self) -> &'static [ServiceKind] {
         match self {
             Self::Service => TO_SERVICE,
             Self::Client => FROM_SERVICE,

@@ -1,11 +1,15 @@
 //! The bytes that cross the link: a message is sent as its `#[repr(C)]` layout, a shape
-//! command as its header's layout followed by its points, each tagged with the message's
+//! command or a scene view as its header's layout followed by its points, each tagged with the message's
 //! versioned type name so that the far end refuses another layout instead of misreading it.
 //! Both ends must share a byte order and alignment rules (every 64-bit little-endian host
 //! does: x86_64, aarch64).
 #![allow(unsafe_code)]
 
-use cik_schemas::{Goal, ObstacleTransforms, SchemaVersionMsg, ShapeCommand, Solution, Status};
+use cik_schemas::{
+    CapsuleView, Goal, MAX_CHAINS, MAX_VIEW_CAPSULES, MAX_VIEW_LINKS, MAX_VIEW_PARTS, NameMsg,
+    ObstacleTransforms, PartView, PoseMsg, RobotModelView, SceneView, SchemaVersionMsg,
+    ShapeCommand, Solution, Status, ViewFrame,
+};
 use iceoryx2::prelude::ZeroCopySend;
 
 /// A message whose bytes are its value: `#[repr(C)]`, `Copy`, made only of integers and
@@ -39,6 +43,36 @@ const _: () = assert!(
         == 24 + size_of::<cik_schemas::RobotInfo>() + size_of::<cik_schemas::LoopStats>()
 );
 
+// SAFETY: as above (u32, f64 and byte-array fields); the sizes are pinned below.
+unsafe impl Plain for RobotModelView {}
+// SAFETY: as above.
+unsafe impl Plain for ViewFrame {}
+// SAFETY: as above.
+unsafe impl Plain for SceneView {}
+
+/// The view messages are their fields, packed: four u32 and the names and capsules (a
+/// capsule: two u32 and seven f64); two u64, two u32, an f64 and the pose, clearance, tip and
+/// goal arrays; two u64, four u32 and the parts (a part: six u32, five f64 and a pose).
+const _: () = {
+    assert!(size_of::<NameMsg>() == cik_schemas::NAME_LEN);
+    assert!(size_of::<CapsuleView>() == 8 + 7 * 8);
+    assert!(
+        size_of::<RobotModelView>()
+            == 16
+                + MAX_VIEW_LINKS * size_of::<NameMsg>()
+                + MAX_VIEW_CAPSULES * size_of::<CapsuleView>()
+    );
+    assert!(size_of::<PoseMsg>() == 7 * 8);
+    assert!(
+        size_of::<ViewFrame>()
+            == 32
+                + MAX_VIEW_LINKS * (size_of::<PoseMsg>() + 8)
+                + 2 * MAX_CHAINS * size_of::<PoseMsg>()
+    );
+    assert!(size_of::<PartView>() == 24 + 5 * 8 + size_of::<PoseMsg>());
+    assert!(size_of::<SceneView>() == 32 + MAX_VIEW_PARTS * size_of::<PartView>());
+};
+
 /// The versioned type name of `T` (`cik.Goal.v4`, ...), which tags its frames.
 #[must_use]
 pub fn type_tag<T: Plain>() -> &'static str {
@@ -68,10 +102,11 @@ pub fn from_bytes<T: Plain>(bytes: &[u8]) -> Option<T> {
 /// Bytes of one point: three f64.
 const POINT_BYTES: usize = 24;
 
-/// A shape command's frame: the header's bytes, then every point's three coordinates.
+/// The frame of a message of points (a shape command, a scene view): the header's bytes, then
+/// every point's three coordinates.
 #[must_use]
-pub fn shape_frame(header: &ShapeCommand, points: &[[f64; 3]]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(size_of::<ShapeCommand>() + points.len() * POINT_BYTES);
+pub fn slice_frame<H: Plain>(header: &H, points: &[[f64; 3]]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(size_of::<H>() + points.len() * POINT_BYTES);
     out.extend_from_slice(bytes_of(header));
     for c in points.iter().flatten() {
         out.extend_from_slice(&c.to_ne_bytes());
@@ -79,11 +114,11 @@ pub fn shape_frame(header: &ShapeCommand, points: &[[f64; 3]]) -> Vec<u8> {
     out
 }
 
-/// The header and points of a shape command's frame; `None` if it is shorter than a header
-/// or its tail is not whole points.
+/// The header and points of a [`slice_frame`]; `None` if it is shorter than a header or its
+/// tail is not whole points.
 #[must_use]
-pub fn parse_shape_frame(bytes: &[u8]) -> Option<(ShapeCommand, Vec<[f64; 3]>)> {
-    let (head, tail) = bytes.split_at_checked(size_of::<ShapeCommand>())?;
+pub fn parse_slice_frame<H: Plain>(bytes: &[u8]) -> Option<(H, Vec<[f64; 3]>)> {
+    let (head, tail) = bytes.split_at_checked(size_of::<H>())?;
     if !tail.len().is_multiple_of(POINT_BYTES) {
         return None;
     }
@@ -144,15 +179,17 @@ mod tests {
             ..ShapeCommand::default()
         };
         let points = [[0.1, -2.0, 3.5], [f64::MAX, 0.0, -0.0]];
-        let frame = shape_frame(&header, &points);
+        let frame = slice_frame(&header, &points);
         assert_eq!(frame.len(), size_of::<ShapeCommand>() + 48);
-        let (h, p) = parse_shape_frame(&frame).unwrap();
+        let (h, p) = parse_slice_frame::<ShapeCommand>(&frame).unwrap();
         assert_eq!((h.id, h.seq, h.kind), (7, 3, header.kind));
         assert_eq!(p, points);
-        assert!(parse_shape_frame(&frame[..frame.len() - 1]).is_none());
-        assert!(parse_shape_frame(&frame[..10]).is_none());
+        assert!(parse_slice_frame::<ShapeCommand>(&frame[..frame.len() - 1]).is_none());
+        assert!(parse_slice_frame::<ShapeCommand>(&frame[..10]).is_none());
+        // A scene view's frame is not a shape command's.
+        assert!(parse_slice_frame::<SceneView>(&frame).is_none());
         assert_eq!(
-            parse_shape_frame(&frame[..size_of::<ShapeCommand>()])
+            parse_slice_frame::<ShapeCommand>(&frame[..size_of::<ShapeCommand>()])
                 .unwrap()
                 .1
                 .len(),
