@@ -106,3 +106,6 @@ step "pytest: forward kinematics against pinocchio"
 
 step "pytest: the Python client and the live view (headless Chromium) against the real service"
 "$venv/bin/python" -m pytest -q client-py/tests
+
+step "the network path: cik-tunnel over Zenoh between two iceoryx2 domains (tests/tunnel.sh)"
+CIK_VENV="$venv" CIK_TUNNEL_REQUIRE_PYTHON=1 tests/tunnel.sh

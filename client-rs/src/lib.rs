@@ -27,20 +27,21 @@ mod robot;
 mod round_trip;
 mod service_process;
 mod shape_cache;
+mod tunnel_process;
 mod view;
 
 pub use cik_rt::{Pacer, PacerError, Tick, monotonic_ns};
 pub use cik_schemas::{
-    CapsuleView, GoalFrame, GoalKind, MAX_CHAINS, MAX_LINKS, MAX_OBSTACLE_POSES, MAX_TERMS,
-    MAX_VIEWERS, ModeMsg, PartView, PoseMsg, RobotModelView, SCHEMA_VERSION, SceneView,
-    ServiceKind, ServiceName, ServiceNameError, ShapeKind, ShapeRefusal, Solution, SolutionFlags,
-    Status, ViewFrame,
+    CapsuleView, DOMAIN_ENV, DomainError, GoalFrame, GoalKind, MAX_CHAINS, MAX_LINKS,
+    MAX_OBSTACLE_POSES, MAX_TERMS, MAX_VIEWERS, ModeMsg, PartView, PoseMsg, RobotModelView,
+    SCHEMA_VERSION, SceneView, ServiceKind, ServiceName, ServiceNameError, ShapeKind, ShapeRefusal,
+    Solution, SolutionFlags, Status, ViewFrame, process_domain,
 };
 pub use client::Client;
-pub use connection::SHAPE_SEND_TIMEOUT;
+pub use connection::{REMOTE_ENV, REMOTE_SILENCE, SHAPE_SEND_TIMEOUT};
 pub use error::{
     ConfigurationError, ConnectError, GoalError, LinkNameError, ObstacleError, ServiceStartError,
-    ServiceStopError, TermNameError, WaitError,
+    ServiceStopError, TermNameError, TunnelProcessError, WaitError,
 };
 pub use goal::{ChainTarget, GoalBuildError, GoalBuilder, GoalOptions};
 pub use obstacle::SceneCloudOptions;
@@ -48,4 +49,5 @@ pub use robot::RobotDescription;
 pub use service_process::{
     DEFAULT_START_TIMEOUT, SERVICE_BIN_ENV, ServiceProcess, ServiceProcessBuilder, service_binary,
 };
+pub use tunnel_process::{TUNNEL_BIN_ENV, TunnelProcess, free_loopback_port, tunnel_binary};
 pub use view::{SceneSnapshot, ViewSubscriber};

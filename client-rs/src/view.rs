@@ -5,7 +5,7 @@
 
 use std::time::{Duration, Instant};
 
-use cik_schemas::{RobotModelView, SceneView, ServiceKind, ServiceName, ViewFrame};
+use cik_schemas::{RobotModelView, SceneView, ServiceKind, ServiceName, ViewFrame, process_config};
 use iceoryx2::port::subscriber::Subscriber;
 use iceoryx2::prelude::*;
 
@@ -37,7 +37,8 @@ impl std::fmt::Debug for ViewSubscriber {
 }
 
 impl ViewSubscriber {
-    /// Subscribes to the view topics of instance `instance`.
+    /// Subscribes to the view topics of instance `instance` in this process's domain
+    /// (`$CIK_DOMAIN`): a service there, or one elsewhere whose `cik-tunnel` serves them here.
     ///
     /// # Errors
     /// [`ConnectError`]: invalid name, no such service, or a port iceoryx2 refuses (the
@@ -45,7 +46,7 @@ impl ViewSubscriber {
     pub fn connect(instance: &str) -> Result<Self, ConnectError> {
         let name = ServiceName::new(instance)
             .map_err(|_| ConnectError::InvalidInstance(instance.to_string()))?;
-        let node = new_node()?;
+        let node = new_node(process_config().map_err(ConnectError::Domain)?)?;
         let open = Opener {
             node: &node,
             name: &name,

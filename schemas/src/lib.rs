@@ -10,10 +10,12 @@
 #![warn(missing_docs)]
 
 mod capacity;
+mod domain;
 mod goal;
 mod name;
 mod obstacle;
 mod pose;
+mod qos;
 mod service;
 mod solution;
 mod status;
@@ -24,6 +26,7 @@ pub use capacity::{
     MAX_OBSTACLE_POSES, MAX_TERMS, MAX_VIEW_CAPSULES, MAX_VIEW_LINKS, MAX_VIEW_PARTS,
     MAX_VIEW_VERTICES, MAX_VIEWERS, NAME_LEN, SCHEMA_VERSION, VIEW_FRAME_RATE_HZ,
 };
+pub use domain::{DOMAIN_ENV, DomainError, domain_config, process_config, process_domain};
 pub use goal::{ChainGoal, Goal, GoalFrame, GoalKind, ModeMsg, ModeNameError};
 pub use name::NameMsg;
 pub use obstacle::{
@@ -31,6 +34,7 @@ pub use obstacle::{
     ShapeRefusal,
 };
 pub use pose::{PoseError, PoseMsg};
+pub use qos::{EventQos, GOAL_BUFFER, MAX_CLIENTS, MAX_NODES, Qos, TopicQos};
 pub use service::{ServiceKind, ServiceName, ServiceNameError, wake};
 pub use solution::{Solution, SolutionFlags};
 pub use status::{ChainInfo, LoopStats, RobotInfo, SchemaVersionMsg, Status};

@@ -109,12 +109,15 @@ def _hull_faces(vertices: npt.NDArray[np.float64]) -> npt.NDArray[np.uint32]:
 class Viewer:
     """The live view of one service instance, served by viser on ``host:port``."""
 
-    def __init__(self, instance: str, host: str = "127.0.0.1", port: int = 8080, rate_hz: float = 30.0):
+    def __init__(
+        self, instance: str, host: str = "127.0.0.1", port: int = 8080, rate_hz: float = 30.0, remote: bool = False
+    ):
         import viser  # the view extra's dependency
 
         self.instance = instance
         self.period_s = 1.0 / rate_hz
-        self.client = collisionik.Client(instance, timeout=5.0)
+        # remote: the service is served here by cik-tunnel (its liveness is its heartbeat).
+        self.client = collisionik.Client(instance, timeout=5.0, remote=remote)
         self.stream = collisionik.ViewStream(instance)
         self.server = viser.ViserServer(host=host, port=port, label=f"CollisionIK: {instance}", verbose=False)
         self.server.scene.set_up_direction("+z")
@@ -331,9 +334,12 @@ def main(argv: Optional[list[str]] = None) -> int:
     ap.add_argument("--port", type=int, default=8080, help="port to serve on (default 8080)")
     ap.add_argument("--rate-hz", type=float, default=30.0, help="frames drawn per second (default 30)")
     ap.add_argument("--seconds", type=float, default=None, help="stop after this long")
+    ap.add_argument(
+        "--remote", action="store_true", help="the service is on another host, served here by cik-tunnel"
+    )
     args = ap.parse_args(argv)
     try:
-        viewer = Viewer(args.instance, args.host, args.port, args.rate_hz)
+        viewer = Viewer(args.instance, args.host, args.port, args.rate_hz, args.remote)
     except collisionik.CikError as e:
         print(f"cik-view: {e}", file=sys.stderr)
         return 1
