@@ -22,6 +22,7 @@
 #![warn(missing_docs)]
 
 mod config;
+mod escape;
 mod groove;
 mod objective;
 mod optimizer;
@@ -33,6 +34,11 @@ pub use config::{
     CONFIG_FILE, CapsuleOverride, ChainConfig, CollisionConfig, DisabledPair, EndEffector,
     GroupState, Robot, RobotConfig, RobotLoadError, RobotSearchPath, SceneConfig,
     SelfCollisionConfig, SphereConfig, Srdf, SrdfLoadError, WeightsConfig,
+};
+pub use escape::{
+    DeadEndDetector, Escape, EscapeCounts, EscapePhase, EscapePlanError, EscapeRequest,
+    EscapeSettings, EscapeSettingsError, JointPath, Planner, PlanningWorld, RrtSettings,
+    collision_free_ik, rrt_connect, shortcut_and_smooth,
 };
 pub use glam;
 pub use groove::Groove;

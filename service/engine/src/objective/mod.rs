@@ -22,6 +22,7 @@ mod total;
 mod ee_orientation;
 mod ee_position;
 mod env_collision;
+mod joint_attraction;
 mod joint_limits;
 mod min_acceleration;
 mod min_jerk;

@@ -29,6 +29,8 @@ declare_terms! {
     SelfCollision,    self_collision,   "self-collision",     50.0,   false;
     /// Environment collision.
     EnvCollision,     env_collision,    "env-collision",      0.001,  false;
+    /// Joint-space attraction toward a sub-goal of an escape path (0 unless one is followed).
+    JointAttraction,  joint_attraction, "joint-attraction",   0.0,    false;
 }
 
 impl Term {

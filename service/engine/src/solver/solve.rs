@@ -4,6 +4,7 @@ use std::time::{Duration, Instant};
 
 use glam::{DMat3, DQuat, DVec3};
 
+mod attraction;
 mod build;
 mod cholesky;
 mod flags;
@@ -64,6 +65,9 @@ pub struct Solver<O = ProjectedLbfgs> {
     jjt: Vec<f64>,
     jd: Vec<f64>,
     smooth_step: Vec<f64>,
+    /// Weight of the joint attraction while an escape path is followed, else 0 (it overrides
+    /// the base weights' entry: the term is the follower's, not the user's).
+    attraction_weight: f64,
 }
 
 impl<O: BoxOptimizer> Solver<O> {
@@ -149,6 +153,13 @@ impl<O: BoxOptimizer> Solver<O> {
         // A difference over the padded history would penalise a motion that never happened
         // (the history of a reset is the same configuration three times, a robot at rest for
         // ever): the acceleration term needs two solutions since the reset, the jerk term three.
+        w.set(Term::JointAttraction, self.attraction_weight);
+        if self.attraction_weight > 0.0 {
+            // A followed joint path is well posed at a singular configuration (the joint
+            // attraction fixes every joint), and a path that crosses one, as a wrist flip
+            // does, would be blocked by the singularity term's barrier.
+            w.set(Term::Singularity, 0.0);
+        }
         if self.solves_since_reset < 1 {
             w.set(Term::MinAcceleration, 0.0);
         }

@@ -159,6 +159,7 @@ impl<O: BoxOptimizer> Solver<O> {
             jjt: vec![0.0; 36 * start_poses.len() * start_poses.len()],
             jd: vec![0.0; 6 * start_poses.len()],
             smooth_step: vec![0.0; n],
+            attraction_weight: 0.0,
             settings,
         })
     }

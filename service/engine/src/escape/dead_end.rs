@@ -1,0 +1,116 @@
+//! `DeadEndDetector`: the tip's error to its goal has stopped decreasing for a window of
+//! solves while a collision term holds it back.
+
+use super::EscapeSettings;
+
+/// Watches one solve after another for a dead end.
+///
+/// Definition: a window opens at a solve whose tip error `e0` (the largest over the chains,
+/// to the goals as given) is above `min_error_m`. The window closes `window_s` of solve time
+/// steps later; it is a dead end if, over the whole window,
+/// - every solve's error stayed above `min_error_m` (the tip never reached the goal),
+/// - no solve was `lagging` (a step cut by the velocity bound is the arm moving as fast as
+///   it may, which is progress, not a dead end),
+/// - a collision term was active in at least `active_fraction` of the solves (the solve was
+///   `blocked`, or a link was within `active_distance_m` of an obstacle), and
+/// - the error at the close is above `(1 - min_progress) e0`: it fell by less than that
+///   fraction.
+///
+/// Any other close starts a new window at that solve. In free space no collision term is
+/// active, so it never fires; an arm that tracks a moving goal keeps its error below
+/// `min_error_m` or lags (and when it follows a goal past an obstacle, its error does not
+/// stay put for a whole window), so it does not fire either. Allocation-free.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DeadEndDetector {
+    settings: EscapeSettings,
+    /// Error at the window's opening (m), or `None` while no window is open.
+    start_error_m: Option<f64>,
+    elapsed_s: f64,
+    solves: u32,
+    active: u32,
+}
+
+impl DeadEndDetector {
+    /// A detector with no window open.
+    #[must_use]
+    pub fn new(settings: EscapeSettings) -> Self {
+        Self {
+            settings,
+            start_error_m: None,
+            elapsed_s: 0.0,
+            solves: 0,
+            active: 0,
+        }
+    }
+
+    /// Forgets the open window (after a goal change the caller cares about, or an escape).
+    pub fn reset(&mut self) {
+        self.start_error_m = None;
+        self.elapsed_s = 0.0;
+        self.solves = 0;
+        self.active = 0;
+    }
+
+    /// Takes one solve: its time step `dt_s`, its tip error (m), whether it lagged, and
+    /// whether a collision term was active. Returns `true` when a window closes as a dead end.
+    pub fn observe(&mut self, dt_s: f64, error_m: f64, lagging: bool, collision: bool) -> bool {
+        let s = &self.settings;
+        if error_m.is_nan() || error_m <= s.min_error_m || lagging || !dt_s.is_finite() {
+            self.reset();
+            return false;
+        }
+        let Some(e0) = self.start_error_m else {
+            self.start_error_m = Some(error_m);
+            self.solves = 1;
+            self.active = u32::from(collision);
+            return false;
+        };
+        self.elapsed_s += dt_s.max(0.0);
+        self.solves += 1;
+        self.active += u32::from(collision);
+        if self.elapsed_s < s.window_s {
+            return false;
+        }
+        let active = f64::from(self.active) >= s.active_fraction * f64::from(self.solves);
+        let stuck = error_m > (1.0 - s.min_progress) * e0;
+        // The next window opens here.
+        self.start_error_m = Some(error_m);
+        self.elapsed_s = 0.0;
+        self.solves = 1;
+        self.active = u32::from(collision);
+        active && stuck
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn detector() -> DeadEndDetector {
+        DeadEndDetector::new(EscapeSettings::default())
+    }
+
+    #[test]
+    fn fires_on_a_held_error_with_a_collision_term_active() {
+        let mut d = detector();
+        let fired = (0..400)
+            .map(|_| d.observe(0.001, 0.2, false, true))
+            .filter(|f| *f);
+        // One per window of 0.25 s.
+        assert_eq!(fired.count(), 1);
+    }
+
+    #[test]
+    fn never_fires_without_a_collision_term_or_with_progress_or_lag() {
+        let mut d = detector();
+        assert!((0..2000).all(|_| !d.observe(0.001, 0.2, false, false)));
+        // The error falls 20 % a window: progress.
+        let mut d = detector();
+        assert!((0..2000).all(|k| !d.observe(0.001, 0.2 * 0.999_f64.powi(k), false, true)));
+        let mut d = detector();
+        assert!((0..2000).all(|_| !d.observe(0.001, 0.2, true, true)));
+        // At the goal.
+        let mut d = detector();
+        assert!((0..2000).all(|_| !d.observe(0.001, 0.005, false, true)));
+    }
+}

@@ -1,0 +1,465 @@
+//! `Escape`: the solver side of the escape mechanism. It watches each solve for a dead end,
+//! asks for a plan, and follows a planned joint path through the solver's joint attraction
+//! and tip sub-goals until the plain goal can take over. Allocation-free after `new`.
+
+use glam::{DMat3, DQuat, DVec3};
+
+use super::{DeadEndDetector, EscapeSettings, EscapeSettingsError};
+use crate::optimizer::BoxOptimizer;
+use crate::robot::Kinematics;
+use crate::solver::{EeGoal, SolveStatus, Solver};
+
+/// Where the escape mechanism stands.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum EscapePhase {
+    /// Switched off: the plain per-instant solver.
+    Off,
+    /// Watching for a dead end.
+    #[default]
+    Idle,
+    /// A dead end was found; a plan is being computed (the plain solver runs meanwhile).
+    Planning,
+    /// A planned path is being followed.
+    Following,
+    /// The path's end is reached: the plain goals are solved for, with the joint attraction
+    /// to the path's last configuration kept (it reaches the goals, so the two agree) until a
+    /// goal moves more than `hand_back_m` from where it was planned for.
+    Arrived,
+    /// The last plan failed; detection resumes after `retry_after_s`.
+    Failed,
+}
+
+/// What the caller should do after a solve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EscapeRequest {
+    /// Nothing.
+    None,
+    /// Plan a way out from the current configuration to the goals ([`Escape::goals`]); call
+    /// [`Escape::planning_started`] once the request is on its way.
+    Plan,
+    /// Check the rest of the followed path against the live obstacles (from the current
+    /// configuration to waypoint [`Escape::next_waypoint`]), and replan if it is blocked.
+    Check,
+}
+
+/// Counts since creation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct EscapeCounts {
+    /// Dead ends detected.
+    pub dead_ends: u64,
+    /// Paths accepted for following (replans included).
+    pub plans: u64,
+    /// Plans that found no way out.
+    pub failures: u64,
+    /// Paths replaced while followed (stalled, or blocked by a moved obstacle).
+    pub replans: u64,
+    /// Paths followed to their end and handed back to the plain goal.
+    pub completed: u64,
+}
+
+/// The escape state machine. See the module docs of `escape` for the protocol.
+#[derive(Debug, Clone)]
+pub struct Escape {
+    settings: EscapeSettings,
+    enabled: bool,
+    phase: EscapePhase,
+    detector: DeadEndDetector,
+    /// Goals of the last `prepare`, resolved to the base frame.
+    goals: Vec<(DVec3, DMat3)>,
+    /// Goals the followed path was planned for.
+    planned_for: Vec<(DVec3, DMat3)>,
+    dof: usize,
+    /// Waypoints, flat, and the arc length (rad) at each.
+    path: Vec<f64>,
+    arc: Vec<f64>,
+    waypoints: usize,
+    /// Progress of the sub-goal along the path (rad of arc length).
+    s: f64,
+    s_observed: f64,
+    stalled_s: f64,
+    since_check_s: f64,
+    since_failed_s: f64,
+    /// A plan (or replan) is on its way.
+    awaiting: bool,
+    sub: Vec<f64>,
+    kin: Kinematics,
+    counts: EscapeCounts,
+    /// Largest tip error to the caller's goals at the last observed solve (m).
+    goal_error_m: f64,
+}
+
+impl Escape {
+    /// The escape mechanism for `solver`'s robot, on.
+    ///
+    /// # Errors
+    /// [`EscapeSettingsError`] naming a setting out of range.
+    pub fn new<O: BoxOptimizer>(
+        solver: &Solver<O>,
+        settings: EscapeSettings,
+    ) -> Result<Self, EscapeSettingsError> {
+        settings.validate()?;
+        let dof = solver.model().dof();
+        let chains = solver.model().chains().len();
+        let none = (DVec3::ZERO, DMat3::IDENTITY);
+        Ok(Self {
+            settings,
+            enabled: true,
+            phase: EscapePhase::Idle,
+            detector: DeadEndDetector::new(settings),
+            goals: vec![none; chains],
+            planned_for: vec![none; chains],
+            dof,
+            path: vec![0.0; settings.max_waypoints * dof],
+            arc: vec![0.0; settings.max_waypoints],
+            waypoints: 0,
+            s: 0.0,
+            s_observed: 0.0,
+            stalled_s: 0.0,
+            since_check_s: 0.0,
+            since_failed_s: 0.0,
+            awaiting: false,
+            sub: solver.current().to_vec(),
+            kin: Kinematics::new(solver.model()),
+            counts: EscapeCounts::default(),
+            goal_error_m: f64::INFINITY,
+        })
+    }
+
+    /// The settings in use.
+    #[must_use]
+    pub fn settings(&self) -> &EscapeSettings {
+        &self.settings
+    }
+
+    /// Switches the mechanism on or off; off ends any escape at once (the next `prepare`
+    /// hands the plain goals to the solver).
+    pub fn set_enabled(&mut self, on: bool) {
+        if on == self.enabled {
+            return;
+        }
+        self.enabled = on;
+        self.end(if on {
+            EscapePhase::Idle
+        } else {
+            EscapePhase::Off
+        });
+    }
+
+    /// Whether the mechanism is on.
+    #[must_use]
+    pub fn enabled(&self) -> bool {
+        self.enabled
+    }
+
+    /// Where it stands.
+    #[must_use]
+    pub fn phase(&self) -> EscapePhase {
+        self.phase
+    }
+
+    /// Largest tip position error (m) to the caller's goals at the last observed solve (the
+    /// solve's own status measures it to the goals it was given, sub-goals while following).
+    #[must_use]
+    pub fn goal_error_m(&self) -> f64 {
+        self.goal_error_m
+    }
+
+    /// Counts since creation.
+    #[must_use]
+    pub fn counts(&self) -> EscapeCounts {
+        self.counts
+    }
+
+    /// The goals (base frame) of the last [`Escape::prepare`]: what a plan should reach.
+    #[must_use]
+    pub fn goals(&self) -> &[(DVec3, DMat3)] {
+        &self.goals
+    }
+
+    /// Index of the first waypoint of the followed path still ahead of the sub-goal.
+    #[must_use]
+    pub fn next_waypoint(&self) -> usize {
+        let n = self.waypoints.max(1);
+        self.arc[..n]
+            .iter()
+            .position(|a| *a > self.s)
+            .unwrap_or(n - 1)
+    }
+
+    /// Forgets any escape (after a configuration was set, say): back to watching.
+    pub fn reset(&mut self) {
+        self.end(if self.enabled {
+            EscapePhase::Idle
+        } else {
+            EscapePhase::Off
+        });
+    }
+
+    fn end(&mut self, phase: EscapePhase) {
+        self.phase = phase;
+        self.waypoints = 0;
+        self.awaiting = false;
+        self.detector.reset();
+        self.stalled_s = 0.0;
+    }
+
+    fn waypoint(&self, i: usize) -> &[f64] {
+        &self.path[i * self.dof..(i + 1) * self.dof]
+    }
+
+    /// Writes the point at arc length `s` into `self.sub`.
+    fn point_at(&mut self, s: f64) {
+        let last = self.waypoints - 1;
+        let i = self.arc[..=last]
+            .iter()
+            .rposition(|a| *a <= s)
+            .unwrap_or(0)
+            .min(last.saturating_sub(1));
+        let (a0, a1) = (self.arc[i], self.arc[(i + 1).min(last)]);
+        let f = if a1 > a0 {
+            ((s - a0) / (a1 - a0)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        let (lo, hi) = (i * self.dof, (i + 1).min(last) * self.dof);
+        for k in 0..self.dof {
+            let (x, y) = (self.path[lo + k], self.path[hi + k]);
+            self.sub[k] = x + (y - x) * f;
+        }
+    }
+
+    fn distance_to_sub(&self, q: &[f64]) -> f64 {
+        q.iter()
+            .zip(&self.sub)
+            .map(|(a, b)| (a - b).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    }
+
+    /// Before a solve: takes the caller's `goals` and writes the goals the solver should
+    /// solve for into `out` (the same goals, or the tip sub-goals of the followed path), and
+    /// sets or clears the solver's joint attraction. `goals` and `out` have one entry per
+    /// chain.
+    pub fn prepare<O: BoxOptimizer>(
+        &mut self,
+        solver: &mut Solver<O>,
+        goals: &[EeGoal],
+        out: &mut [EeGoal],
+    ) {
+        for (c, g) in goals.iter().enumerate().take(self.goals.len()) {
+            self.goals[c] = solver.resolve_goal(c, g);
+        }
+        let tolerance_m = match self.phase {
+            EscapePhase::Following => self.settings.goal_moved_m,
+            EscapePhase::Arrived => self.settings.hand_back_m,
+            _ => f64::INFINITY,
+        };
+        let moved = self
+            .goals
+            .iter()
+            .zip(&self.planned_for)
+            .any(|((p, _), (q, _))| (*p - *q).length() > tolerance_m);
+        if moved {
+            self.end(EscapePhase::Idle);
+        }
+        if self.phase == EscapePhase::Arrived {
+            out.copy_from_slice(goals);
+            let last = self.waypoints - 1;
+            self.sub
+                .copy_from_slice(&self.path[last * self.dof..(last + 1) * self.dof]);
+            let _ = solver.set_joint_attraction(&self.sub, self.settings.attraction_weight);
+            return;
+        }
+        if self.phase != EscapePhase::Following || self.waypoints < 2 {
+            out.copy_from_slice(goals);
+            solver.clear_joint_attraction();
+            return;
+        }
+        // The sub-goal runs ahead of the arm by up to the look-ahead.
+        let end = self.arc[self.waypoints - 1];
+        let step = 0.25 * self.settings.lookahead_rad;
+        self.point_at(self.s);
+        for _ in 0..64 {
+            if self.s >= end
+                || self.distance_to_sub(solver.current()) >= self.settings.lookahead_rad
+            {
+                break;
+            }
+            self.s = (self.s + step).min(end);
+            self.point_at(self.s);
+        }
+        let _ = solver.set_joint_attraction(&self.sub, self.settings.attraction_weight);
+        let _ = self.kin.update(solver.model(), &self.sub);
+        for (o, chain) in out.iter_mut().zip(solver.model().chains()) {
+            let pose = self.kin.link_pose(chain.tip);
+            *o = EeGoal::absolute(pose.translation, DQuat::from_mat3(&pose.rotation));
+        }
+        if self.s >= end {
+            // At the path's end the sub-goal is the planned goal configuration; the plain
+            // goals take over from it (the same pose within the IK's tolerance).
+            out.copy_from_slice(goals);
+        }
+    }
+
+    /// After a solve with time step `dt_s` and status `status`: updates the detector and the
+    /// follower, and says what the caller should do.
+    pub fn observe<O: BoxOptimizer>(
+        &mut self,
+        solver: &Solver<O>,
+        status: &SolveStatus,
+        dt_s: f64,
+    ) -> EscapeRequest {
+        // Error to the caller's goals (the status measures it to the sub-goals).
+        let kin = solver.objective().kinematics();
+        let error_m = solver
+            .model()
+            .chains()
+            .iter()
+            .zip(&self.goals)
+            .map(|(chain, (p, _))| (kin.link_pose(chain.tip).translation - *p).length())
+            .fold(0.0, f64::max);
+        self.goal_error_m = error_m;
+        if !self.enabled {
+            return EscapeRequest::None;
+        }
+        let dt = if dt_s.is_finite() { dt_s.max(0.0) } else { 0.0 };
+        match self.phase {
+            EscapePhase::Off | EscapePhase::Planning | EscapePhase::Arrived => EscapeRequest::None,
+            EscapePhase::Idle => {
+                let collision =
+                    status.blocked || status.min_distance_m < self.settings.active_distance_m;
+                if self
+                    .detector
+                    .observe(dt, error_m, status.lagging, collision)
+                {
+                    self.counts.dead_ends += 1;
+                    EscapeRequest::Plan
+                } else {
+                    EscapeRequest::None
+                }
+            }
+            EscapePhase::Failed => {
+                self.since_failed_s += dt;
+                if self.since_failed_s >= self.settings.retry_after_s {
+                    self.end(EscapePhase::Idle);
+                }
+                EscapeRequest::None
+            }
+            EscapePhase::Following => {
+                let end = self.arc[self.waypoints.max(1) - 1];
+                if self.s > self.s_observed {
+                    self.s_observed = self.s;
+                    self.stalled_s = 0.0;
+                } else {
+                    self.stalled_s += dt;
+                }
+                if self.s >= end && error_m < self.settings.hand_back_m {
+                    self.counts.completed += 1;
+                    self.phase = EscapePhase::Arrived;
+                    self.awaiting = false;
+                    return EscapeRequest::None;
+                }
+                if self.stalled_s >= self.settings.stall_s {
+                    self.stalled_s = 0.0;
+                    if self.s >= end {
+                        // At the end but held off the goal: the plain goal takes over and the
+                        // detector watches again.
+                        self.end(EscapePhase::Idle);
+                        return EscapeRequest::None;
+                    }
+                    if !self.awaiting {
+                        return EscapeRequest::Plan;
+                    }
+                }
+                self.since_check_s += dt;
+                if !self.awaiting && self.since_check_s >= self.settings.check_period_s {
+                    self.since_check_s = 0.0;
+                    return EscapeRequest::Check;
+                }
+                EscapeRequest::None
+            }
+        }
+    }
+
+    /// The caller has sent the plan request [`Escape::observe`] asked for.
+    pub fn planning_started(&mut self) {
+        self.awaiting = true;
+        if self.phase == EscapePhase::Idle {
+            self.phase = EscapePhase::Planning;
+            self.planned_for.copy_from_slice(&self.goals);
+        }
+    }
+
+    /// A check or replan is on its way (it may come back with a new path).
+    pub fn check_started(&mut self) {
+        self.awaiting = true;
+    }
+
+    /// A check found the rest of the path still free.
+    pub fn check_passed(&mut self) {
+        self.awaiting = false;
+    }
+
+    /// The planner's path (`flat`: waypoints of one value per dof, the first the
+    /// configuration planned from) for the goals of the request: follows it from its start.
+    /// Returns `false` (and counts a failure) if it has fewer than two or more than
+    /// `max_waypoints` waypoints, or a value that is not finite.
+    pub fn accept_path(&mut self, flat: &[f64]) -> bool {
+        let n = flat.len() / self.dof.max(1);
+        if self.phase == EscapePhase::Off {
+            return false;
+        }
+        if n < 2
+            || n > self.settings.max_waypoints
+            || flat.len() != n * self.dof
+            || flat.iter().any(|v| !v.is_finite())
+        {
+            self.plan_failed();
+            return false;
+        }
+        let moved = self
+            .goals
+            .iter()
+            .zip(&self.planned_for)
+            .any(|((p, _), (q, _))| (*p - *q).length() > self.settings.goal_moved_m);
+        if moved {
+            // Planned for a goal that is gone: watch again.
+            self.end(EscapePhase::Idle);
+            return false;
+        }
+        if self.phase == EscapePhase::Following {
+            self.counts.replans += 1;
+        }
+        self.path[..flat.len()].copy_from_slice(flat);
+        self.waypoints = n;
+        self.arc[0] = 0.0;
+        for i in 1..n {
+            let d = self
+                .waypoint(i)
+                .iter()
+                .zip(self.waypoint(i - 1))
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            self.arc[i] = self.arc[i - 1] + d;
+        }
+        self.s = 0.0;
+        self.s_observed = 0.0;
+        self.stalled_s = 0.0;
+        self.since_check_s = 0.0;
+        self.awaiting = false;
+        self.phase = EscapePhase::Following;
+        self.counts.plans += 1;
+        true
+    }
+
+    /// The planner found no way out (or the replan of a blocked path failed).
+    pub fn plan_failed(&mut self) {
+        if self.phase == EscapePhase::Off {
+            return;
+        }
+        self.counts.failures += 1;
+        self.end(EscapePhase::Failed);
+        self.since_failed_s = 0.0;
+    }
+}

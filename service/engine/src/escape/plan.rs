@@ -1,0 +1,218 @@
+//! `Planner`: a way out of a dead end. Collision-free IK of the goal, then RRT-Connect from
+//! the current configuration to it, shortcut and smoothed; allocates freely (it runs off the
+//! solver thread).
+
+use std::time::{Duration, Instant};
+
+use glam::{DMat3, DVec3};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::shortcut_and_smooth;
+use super::{EscapeSettings, PlanningWorld, RrtSettings, collision_free_ik, rrt_connect};
+
+/// Why no way out was found. A status of the planner, `Copy`, no text.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+pub enum EscapePlanError {
+    /// The start or the goal list does not match the robot (dofs, chains, finiteness).
+    #[error("the start or the goals do not match the robot")]
+    BadRequest,
+    /// The arm already overlaps an obstacle or itself: no free path can leave from there.
+    #[error("the start configuration is in collision")]
+    StartInCollision,
+    /// No configuration reaching the goal is free of collision (within the IK's attempts).
+    #[error("no collision-free configuration reaches the goal")]
+    NoGoalConfiguration,
+    /// RRT-Connect ran out of nodes or time.
+    #[error("no collision-free path found within the planner's bounds")]
+    NoPath,
+    /// The path found has more waypoints than a follower takes.
+    #[error("the path has more waypoints than a follower takes")]
+    TooManyWaypoints,
+}
+
+/// A joint path: waypoints of `dof` values each, stored flat, the first the start.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointPath {
+    dof: usize,
+    points: Vec<f64>,
+    /// The margin (m) the planner kept at the start, where it was relaxed.
+    start_margin_m: f64,
+}
+
+impl JointPath {
+    /// A path of the given waypoints (each of `dof` values).
+    #[must_use]
+    pub fn new(dof: usize, waypoints: &[Vec<f64>]) -> Self {
+        Self {
+            dof,
+            points: waypoints.iter().flatten().copied().collect(),
+            start_margin_m: 0.0,
+        }
+    }
+
+    /// Joints per waypoint.
+    #[must_use]
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+
+    /// Number of waypoints.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.points.len().checked_div(self.dof).unwrap_or(0)
+    }
+
+    /// Whether the path has no waypoint.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Waypoint `i`.
+    ///
+    /// # Panics
+    /// If `i >= len()`.
+    #[must_use]
+    pub fn waypoint(&self, i: usize) -> &[f64] {
+        &self.points[i * self.dof..(i + 1) * self.dof]
+    }
+
+    /// Every waypoint's values, one after the other.
+    #[must_use]
+    pub fn as_flat(&self) -> &[f64] {
+        &self.points
+    }
+}
+
+/// Plans ways out against a [`PlanningWorld`]; seeded, bounded by the settings.
+#[derive(Debug, Clone)]
+pub struct Planner {
+    world: PlanningWorld,
+    settings: EscapeSettings,
+    rng: ChaCha8Rng,
+}
+
+impl Planner {
+    /// A planner over `world` (whose margin is replaced by `settings.margin_m`), its random
+    /// source seeded with `seed`.
+    #[must_use]
+    pub fn new(mut world: PlanningWorld, settings: EscapeSettings, seed: u64) -> Self {
+        world.set_margin_m(settings.margin_m);
+        Self {
+            world,
+            settings,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+        }
+    }
+
+    /// The world planned in (to replace its obstacles with a snapshot of the live scene).
+    pub fn world_mut(&mut self) -> &mut PlanningWorld {
+        &mut self.world
+    }
+
+    fn rrt_settings(&self, deadline: Instant) -> RrtSettings {
+        RrtSettings {
+            step_rad: self.settings.rrt_step_rad,
+            edge_step_rad: self.settings.edge_step_rad,
+            max_nodes: self.settings.max_nodes,
+            max_time: deadline.saturating_duration_since(Instant::now()),
+            shortcuts: 100,
+        }
+    }
+
+    /// A collision-free path from `start` to a configuration whose tips are at `goals`
+    /// (base frame, one per chain).
+    ///
+    /// An arm held against an obstacle may sit inside the margin: the margin is then relaxed
+    /// near the start (to half the start's clearance there, growing back with the distance
+    /// from it, see [`PlanningWorld::relax_near`]), so that the path can leave it.
+    ///
+    /// # Errors
+    /// [`EscapePlanError`] saying which step found nothing.
+    pub fn plan(
+        &mut self,
+        start: &[f64],
+        goals: &[(DVec3, DMat3)],
+    ) -> Result<JointPath, EscapePlanError> {
+        let started = Instant::now();
+        let deadline = started + Duration::from_secs_f64(self.settings.max_plan_time_s);
+        let model = self.world.model();
+        if start.len() != model.dof()
+            || goals.len() != model.chains().len()
+            || start.iter().any(|v| !v.is_finite())
+            || goals.iter().any(|(p, r)| !(p.is_finite() && r.is_finite()))
+        {
+            return Err(EscapePlanError::BadRequest);
+        }
+        let clearance = self.world.obstacle_clearance_m(start);
+        let base = self.settings.margin_m.min(0.5 * clearance).max(0.0);
+        self.world.relax_near(start, base);
+        let result = self.plan_with_margin(start, goals, deadline);
+        self.world.relax_near(&[], 0.0);
+        result.map(|mut p| {
+            p.start_margin_m = base;
+            p
+        })
+    }
+
+    fn plan_with_margin(
+        &mut self,
+        start: &[f64],
+        goals: &[(DVec3, DMat3)],
+        deadline: Instant,
+    ) -> Result<JointPath, EscapePlanError> {
+        if !self.world.is_free(start) {
+            return Err(EscapePlanError::StartInCollision);
+        }
+        let settings = self.settings;
+        // RRT-Connect either joins its trees quickly or wanders for long (a goal
+        // configuration in a pocket); so each try gets a slice of the time, and the next try
+        // a new goal configuration.
+        let slice = Duration::from_secs_f64(settings.max_plan_time_s / 8.0);
+        let mut found_goal = false;
+        let path = loop {
+            let Some(q_goal) =
+                collision_free_ik(&mut self.world, start, goals, &settings, &mut self.rng)
+            else {
+                if Instant::now() >= deadline || !found_goal {
+                    return Err(EscapePlanError::NoGoalConfiguration);
+                }
+                continue;
+            };
+            found_goal = true;
+            let mut rrt = self.rrt_settings(deadline);
+            rrt.max_time = rrt.max_time.min(slice);
+            if let Some(path) = rrt_connect(&mut self.world, start, &q_goal, &rrt, &mut self.rng) {
+                break path;
+            }
+            if Instant::now() >= deadline {
+                return Err(EscapePlanError::NoPath);
+            }
+        };
+        let rrt = self.rrt_settings(deadline);
+        let path = shortcut_and_smooth(&mut self.world, path, &rrt, &mut self.rng);
+        if path.len() > self.settings.max_waypoints {
+            return Err(EscapePlanError::TooManyWaypoints);
+        }
+        Ok(JointPath::new(start.len(), &path))
+    }
+
+    /// Whether the rest of `path` is still free in the world as it is now: every segment
+    /// from waypoint `next - 1` on, with the margin relaxed near the path's start as when it
+    /// was planned. The arm's way back onto the path is the per-instant solver's, not checked.
+    pub fn path_still_free(&mut self, path: &JointPath, next: usize) -> bool {
+        if path.len() < 2 {
+            return true;
+        }
+        let step = self.settings.edge_step_rad;
+        let from = next.clamp(1, path.len() - 1) - 1;
+        self.world.relax_near(path.waypoint(0), path.start_margin_m);
+        let free = (from..path.len() - 1).all(|i| {
+            self.world
+                .segment_free(path.waypoint(i), path.waypoint(i + 1), step)
+        });
+        self.world.relax_near(&[], 0.0);
+        free
+    }
+}

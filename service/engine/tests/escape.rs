@@ -1,0 +1,265 @@
+//! Escape: the dead-end detector fires behind an obstacle and never in free space or while
+//! tracking the lissajous path; the planner's path is free in the solver's own collision
+//! model; the solver, following it through the joint attraction and tip sub-goals, reaches a
+//! goal under a plate that the plain solver cannot reach, with no collision on the way
+//! (checked with parry's exact distances, not the solver's own).
+
+mod common;
+
+use cik_engine::glam::{DMat3, DQuat, DVec3};
+use cik_engine::{
+    EeGoal, Escape, EscapePhase, EscapeRequest, EscapeSettings, JointPath, Kinematics, Obstacle,
+    ObstacleShape, Planner, PlanningWorld, Pose, Solver, SolverSettings,
+};
+use common::robot;
+use parry3d_f64::math::Pose as PPose;
+use parry3d_f64::shape::{Capsule, Cuboid};
+
+const DT_S: f64 = 0.005;
+
+fn solver(name: &str, dt_s: f64) -> Solver {
+    Solver::for_robot(
+        &robot(name),
+        SolverSettings {
+            dt_s,
+            ..SolverSettings::default()
+        },
+    )
+    .unwrap()
+}
+
+fn tip(solver: &Solver, q: &[f64]) -> Pose {
+    let model = solver.model();
+    let mut kin = Kinematics::new(model);
+    kin.update(model, q).unwrap();
+    *kin.link_pose(model.chains()[0].tip)
+}
+
+/// A plate 2 cm thick, 20 x 24 cm, 11.5 cm below UR5's starting tip, and a goal 10 cm under
+/// it (same orientation).
+fn plate_scene(s: &mut Solver) -> (Obstacle, EeGoal) {
+    let p0 = tip(s, s.current());
+    let plate = Obstacle {
+        id: 1,
+        shape: ObstacleShape::Box {
+            half_extents_m: DVec3::new(0.10, 0.12, 0.01),
+        },
+        pose: Pose::new(
+            DMat3::IDENTITY,
+            p0.translation - DVec3::new(0.0, 0.0, 0.115),
+        ),
+        padding_m: 0.0,
+    };
+    s.scene_mut().add(plate.clone()).unwrap();
+    let goal = EeGoal::absolute(
+        p0.translation - DVec3::new(0.0, 0.0, 0.215),
+        DQuat::from_mat3(&p0.rotation),
+    );
+    (plate, goal)
+}
+
+/// Smallest exact distance (parry) from a link capsule to the box obstacle at `q`.
+fn exact_box_distance_m(s: &Solver, q: &[f64], obstacle: &Obstacle) -> f64 {
+    let ObstacleShape::Box { half_extents_m } = obstacle.shape else {
+        unreachable!()
+    };
+    let cuboid = Cuboid::new(half_extents_m);
+    let box_pose = PPose::from_parts(
+        obstacle.pose.translation,
+        DQuat::from_mat3(&obstacle.pose.rotation),
+    );
+    let model = s.model();
+    let mut kin = Kinematics::new(model);
+    kin.update(model, q).unwrap();
+    s.scene()
+        .capsules()
+        .iter()
+        .map(|c| {
+            let (a, b) = c.world_segment(kin.link_pose(c.link));
+            let cap = Capsule::new(a, b, c.radius_m);
+            parry3d_f64::query::distance(&PPose::IDENTITY, &cap, &box_pose, &cuboid)
+                .unwrap()
+                .distance
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Runs `solves` instants of the solver with the escape driven synchronously (the planner
+/// answers at once); returns the final tip error (m), the smallest exact distance to the
+/// plate on the way, and the escape.
+fn run(
+    s: &mut Solver,
+    goal: EeGoal,
+    plate: &Obstacle,
+    on: bool,
+    solves: usize,
+) -> (f64, f64, Escape) {
+    let mut escape = Escape::new(s, EscapeSettings::default()).unwrap();
+    escape.set_enabled(on);
+    let mut planner = Planner::new(
+        PlanningWorld::from_solver(s, 0.0),
+        EscapeSettings::default(),
+        7,
+    );
+    let mut path = None::<JointPath>;
+    let mut sub = [goal];
+    let mut q = vec![0.0; s.model().dof()];
+    let mut closest = f64::INFINITY;
+    for _ in 0..solves {
+        escape.prepare(s, &[goal], &mut sub);
+        let status = s.solve(&sub, &mut q).unwrap();
+        closest = closest.min(exact_box_distance_m(s, &q, plate));
+        match escape.observe(s, &status, DT_S) {
+            EscapeRequest::None => {}
+            EscapeRequest::Plan => {
+                escape.planning_started();
+                planner.world_mut().set_obstacles(s.scene().obstacles());
+                match planner.plan(s.current(), escape.goals()) {
+                    Ok(p) => {
+                        assert!(escape.accept_path(p.as_flat()));
+                        path = Some(p);
+                    }
+                    Err(_) => escape.plan_failed(),
+                }
+            }
+            EscapeRequest::Check => {
+                escape.check_started();
+                let p = path.as_ref().unwrap();
+                let free = planner.path_still_free(p, escape.next_waypoint());
+                assert!(free, "nothing moved, yet the path is blocked");
+                escape.check_passed();
+            }
+        }
+    }
+    let (p_goal, _) = s.resolve_goal(0, &goal);
+    ((tip(s, &q).translation - p_goal).length(), closest, escape)
+}
+
+#[test]
+fn the_plain_solver_stays_above_the_plate_and_the_detector_fires() {
+    let mut s = solver("ur5", DT_S);
+    let (plate, goal) = plate_scene(&mut s);
+    let mut escape = Escape::new(&s, EscapeSettings::default()).unwrap();
+    let mut q = vec![0.0; 6];
+    let mut fired = 0;
+    for _ in 0..800 {
+        let mut sub = [goal];
+        escape.prepare(&mut s, &[goal], &mut sub);
+        let status = s.solve(&sub, &mut q).unwrap();
+        if escape.observe(&s, &status, DT_S) == EscapeRequest::Plan {
+            fired += 1;
+        }
+    }
+    let (p_goal, _) = s.resolve_goal(0, &goal);
+    let error = (tip(&s, &q).translation - p_goal).length();
+    assert!(
+        error > 0.05,
+        "the plain solver got past the plate ({error} m)"
+    );
+    assert!(exact_box_distance_m(&s, &q, &plate) > 0.0);
+    assert!(fired >= 1, "stuck {error} m from the goal, yet no dead end");
+    assert_eq!(escape.counts().dead_ends, fired);
+}
+
+#[test]
+fn the_escape_reaches_the_goal_under_the_plate_without_touching_it() {
+    let mut s = solver("ur5", DT_S);
+    let (plate, goal) = plate_scene(&mut s);
+    let (error, closest, escape) = run(&mut s, goal, &plate, true, 3000);
+    assert!(
+        error < 0.01,
+        "{error} m from the goal; {:?}",
+        escape.counts()
+    );
+    assert!(closest > 0.0, "touched the plate ({closest} m)");
+    assert!(escape.counts().plans >= 1 && escape.counts().completed >= 1);
+    assert_eq!(escape.phase(), EscapePhase::Arrived);
+    // Off: the same scene stays a dead end.
+    let mut s = solver("ur5", DT_S);
+    let (plate, goal) = plate_scene(&mut s);
+    let (error, closest, escape) = run(&mut s, goal, &plate, false, 1500);
+    assert!(error > 0.05 && closest > 0.0, "{error} {closest}");
+    assert_eq!(escape.counts().dead_ends, 0);
+}
+
+#[test]
+fn the_planned_path_is_free_in_the_collision_model() {
+    let mut s = solver("ur5", DT_S);
+    let (plate, goal) = plate_scene(&mut s);
+    let settings = EscapeSettings::default();
+    let mut planner = Planner::new(PlanningWorld::from_solver(&s, 0.0), settings, 3);
+    let goals = [s.resolve_goal(0, &goal)];
+    let path = planner.plan(s.current(), &goals).unwrap();
+    assert!(path.len() >= 2);
+    assert_eq!(path.waypoint(0), s.current());
+    let end = path.waypoint(path.len() - 1);
+    assert!((tip(&s, end).translation - goals[0].0).length() < settings.ik_tolerance_m);
+    // Every segment, finely sampled, clears the plate by parry's exact distance.
+    for i in 0..path.len() - 1 {
+        let (a, b) = (path.waypoint(i), path.waypoint(i + 1));
+        for k in 0..=50 {
+            let f = f64::from(k) / 50.0;
+            let q: Vec<f64> = a.iter().zip(b).map(|(x, y)| x + (y - x) * f).collect();
+            let d = exact_box_distance_m(&s, &q, &plate);
+            assert!(d > 0.0, "segment {i} at {f}: {d} m");
+        }
+    }
+    // A box moved onto the path's goal end blocks it.
+    let mut blocker = plate.clone();
+    blocker.id = 2;
+    blocker.pose.translation = tip(&s, end).translation;
+    s.scene_mut().add(blocker).unwrap();
+    planner.world_mut().set_obstacles(s.scene().obstacles());
+    assert!(!planner.path_still_free(&path, 1));
+}
+
+/// BENCH.md's lissajous goal at solve `k`.
+fn lissajous(k: usize, period: f64) -> EeGoal {
+    let w = std::f64::consts::TAU / period;
+    let t = k as f64 * w;
+    EeGoal::relative(
+        DVec3::new(
+            0.10 * t.sin(),
+            0.20 * (1.0 - t.cos()),
+            0.10 * (2.0 * t).sin(),
+        ),
+        DQuat::from_rotation_z(0.3 * t.sin()),
+    )
+}
+
+#[test]
+fn the_detector_never_fires_in_free_space_or_tracking_the_lissajous_path() {
+    for name in ["ur5", "sawyer"] {
+        for period in [400.0, 4000.0] {
+            for with_sphere in [false, true] {
+                let mut s = solver(name, 0.001);
+                if with_sphere {
+                    // Beside the path (which runs toward +y), 7 cm off the start pose's tip.
+                    let p0 = tip(&s, s.current()).translation;
+                    s.scene_mut()
+                        .add(Obstacle {
+                            id: 1,
+                            shape: ObstacleShape::Sphere { radius_m: 0.05 },
+                            pose: Pose::new(DMat3::IDENTITY, p0 - DVec3::new(0.0, 0.12, 0.0)),
+                            padding_m: 0.0,
+                        })
+                        .unwrap();
+                }
+                let mut escape = Escape::new(&s, EscapeSettings::default()).unwrap();
+                let mut q = vec![0.0; s.model().dof()];
+                for k in 0..8000 {
+                    let goal = [lissajous(k, period)];
+                    let mut sub = goal;
+                    escape.prepare(&mut s, &goal, &mut sub);
+                    let status = s.solve(&sub, &mut q).unwrap();
+                    let r = escape.observe(&s, &status, 0.001);
+                    assert_eq!(
+                        r,
+                        EscapeRequest::None,
+                        "{name} period {period} sphere {with_sphere}: fired at solve {k}: {status:?}"
+                    );
+                }
+            }
+        }
+    }
+}
