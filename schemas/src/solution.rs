@@ -46,6 +46,14 @@ impl SolutionFlags {
     /// The configuration was held, not solved: no pose goal since the start or the last
     /// configuration set, and no obstacle within the environment term's reach.
     pub const HELD: u32 = 1 << 11;
+    /// The arm is in a dead end (its error to the goal stopped falling while a collision term
+    /// held it back) and a way out is being planned; the plain solve goes on meanwhile.
+    pub const ESCAPE_PLANNING: u32 = 1 << 12;
+    /// A planned way out is being followed: the solve is for sub-goals along it (still
+    /// within every limit and clear of the live obstacles).
+    pub const ESCAPE_FOLLOWING: u32 = 1 << 13;
+    /// The last plan found no way out; detection resumes after a pause.
+    pub const ESCAPE_FAILED: u32 = 1 << 14;
 
     /// Whether every bit of `mask` is set.
     #[must_use]

@@ -16,6 +16,7 @@ use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 
 use crate::convert::{read_goal, read_pose, robot_info};
+use crate::escape::EscapeLink;
 use crate::ports::{MAX_CLIENTS, SolverPorts, ViewPorts};
 use crate::stats::Stats;
 use crate::view::{Shown, ViewPublisher};
@@ -67,6 +68,8 @@ pub struct Daemon {
     next_pursuit_ns: u64,
     /// Scene version the last solve saw.
     solved_scene: u64,
+    /// The escape from dead ends (state machine and planner thread).
+    pub(crate) escape: EscapeLink,
 }
 
 impl std::fmt::Debug for Daemon {
@@ -92,6 +95,7 @@ impl Daemon {
         period: Option<Duration>,
         pursuit_period: Duration,
         realtime: bool,
+        escape: EscapeLink,
     ) -> anyhow::Result<Self> {
         let chains = solver.model().chains().len();
         let dof = solver.model().dof();
@@ -119,6 +123,7 @@ impl Daemon {
             pursuit_period_ns: u64::try_from(pursuit_period.as_nanos()).unwrap_or(u64::MAX),
             next_pursuit_ns: 0,
             solved_scene: solver.scene().version(),
+            escape,
             solver,
             ports,
             results,
@@ -264,6 +269,7 @@ impl Daemon {
     /// solution was published.
     pub fn cycle(&mut self, solve_without_goal: bool) -> bool {
         self.apply_scene_changes();
+        self.escape.poll();
         self.apply_transforms();
         let (configuration, new_goal) = self.take_goals();
         let scene_changed = self.solver.scene().version() != self.solved_scene;
@@ -281,6 +287,7 @@ impl Daemon {
         if let Some(c) = &configuration {
             let ok = self.resync(c);
             if ok {
+                self.escape.reset();
                 flags |= SolutionFlags::RESYNCED;
             }
             if new_goal.is_none() {
@@ -337,10 +344,14 @@ impl Daemon {
         let _ = self.solver.set_dt(dt);
         self.q_prev.copy_from_slice(&self.q);
         let started = monotonic_ns();
-        let result = self.solver.solve(&self.goals, &mut self.q);
+        let goals = self.escape.prepare(&mut self.solver, &self.goals);
+        let result = self.solver.solve(goals, &mut self.q);
         let solve_ns = monotonic_ns() - started;
+        if let Ok(status) = &result {
+            self.escape.observe(&self.solver, status, dt);
+        }
         self.solved_scene = self.solver.scene().version();
-        self.pursuing = result.is_ok() && self.still_moving(dt);
+        self.pursuing = result.is_ok() && (self.still_moving(dt) || self.escape.active());
         let periods = if new_goal.is_some() { 2 } else { 1 };
         self.next_pursuit_ns = now.saturating_add(periods * self.pursuit_period_ns);
         self.stats.record_solve(solve_ns);
@@ -375,7 +386,7 @@ impl Daemon {
                     }
                 }
                 solution.min_distance_m = status.min_distance_m;
-                solution.position_error_m = status.position_error_m;
+                solution.position_error_m = self.escape.position_error_m(&status);
                 solution.rotation_error_rad = status.rotation_error_rad;
                 solution.iterations = status.iterations as u32;
             }
@@ -386,6 +397,7 @@ impl Daemon {
                 flags |= SolutionFlags::FELL_BACK;
             }
         }
+        flags |= self.escape.flags();
         solution.flags = SolutionFlags(flags);
         self.publish(solution);
         true

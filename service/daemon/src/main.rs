@@ -5,6 +5,7 @@ mod alloc_count;
 mod convert;
 mod daemon;
 mod describe;
+mod escape;
 #[cfg(test)]
 mod fuzz;
 mod histogram;
@@ -52,6 +53,13 @@ fn parse_cpu_latency(s: &str) -> Result<CpuLatency, String> {
             "expected microseconds from 0 to 1000000, or `off`, not `{s}`"
         )),
     }
+}
+
+/// On or off.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum Switch {
+    On,
+    Off,
 }
 
 /// The CollisionIK real-time solver process.
@@ -123,6 +131,10 @@ struct Args {
     /// capsules and the self-collision pairs the solver checks), then exit.
     #[arg(long)]
     describe: bool,
+    /// Escape from dead ends (a goal held out of reach by an obstacle): plan a way out on a
+    /// thread of its own and follow it through the solver. A goal may switch it for itself.
+    #[arg(long, value_enum, default_value_t = Switch::On)]
+    escape: Switch,
     /// With `--describe`: print it as one JSON object.
     #[arg(long, requires = "describe")]
     json: bool,
@@ -297,6 +309,8 @@ fn main() -> anyhow::Result<()> {
         let fallback = "idle cores may sleep, adding their wake-up to every event";
         granted(cik_rt::hold_cpu_latency(us), what, fallback)
     });
+    let (escape, planner) =
+        escape::EscapeLink::start(&solver, args.escape == Switch::On, stop.clone(), args.cpu)?;
     let mut daemon = daemon::Daemon::new(
         &robot,
         solver,
@@ -307,6 +321,7 @@ fn main() -> anyhow::Result<()> {
         period,
         pursuit_period,
         fifo,
+        escape,
     )?;
     // Locked once everything the loop uses exists (see `cik_rt::lock_memory`).
     let locked = !args.no_mlock
@@ -419,6 +434,7 @@ fn main() -> anyhow::Result<()> {
     daemon.maybe_publish_status(true);
     stop.store(true, Ordering::Relaxed);
     let _ = worker.join();
+    let _ = planner.join();
     println!(
         "cik-service: stopped after {} cycles",
         daemon.stats.wire.cycles
