@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use cik_client::{ChainTarget, Client, Solution, SolutionFlags};
 use cik_engine::glam::{DQuat, DVec3};
 use cik_engine::{Kinematics, Robot, Solver, SolverSettings, closest_on_segment};
-use cik_tests::{IDENTITY, at, check, robots_dir, start_service, wait_stats, with_timeout};
+use cik_tests::{at, check, robots_dir, start_service, wait_stats, with_timeout};
 use parry3d_f64::math::Pose as PPose;
 use parry3d_f64::shape::{Capsule, Cuboid};
 
@@ -138,7 +138,7 @@ fn without_escape_the_goal_under_the_plate_stays_out_of_reach() {
         let mut c = service.connect().unwrap();
         let mut reference = Reference::ur5();
         let scene = add_plate(&mut c);
-        c.set_goal(scene.goal).unwrap();
+        let seq = c.set_goal(scene.goal).unwrap();
         let escape = SolutionFlags::ESCAPE_PLANNING | SolutionFlags::ESCAPE_FOLLOWING;
         let mut closest = f64::INFINITY;
         let r = follow(
@@ -148,7 +148,7 @@ fn without_escape_the_goal_under_the_plate_stays_out_of_reach() {
                 assert_eq!(s.flags.0 & escape, 0, "escaping while off: {s:?}");
                 closest = closest.min(reference.plate_distance_m(s.q(), scene.plate_m));
             },
-            |s| s.position_error_m < 0.05,
+            |s| s.goal_seq >= seq && s.position_error_m < 0.05,
         );
         let last = r
             .expect_err("the plain solver got under the plate")
@@ -169,7 +169,7 @@ fn the_escape_reaches_the_goal_under_the_plate_and_avoids_a_sphere_moved_onto_it
         c.add_sphere(2, SPHERE_RADIUS_M, at([3.0, 3.0, 3.0]))
             .unwrap();
         wait_stats(&mut c, Duration::from_secs(10), |s| s.shapes_applied >= 2);
-        c.set_goal(scene.goal).unwrap();
+        let seq = c.set_goal(scene.goal).unwrap();
 
         let mut closest_plate = f64::INFINITY;
         let mut closest_sphere = f64::INFINITY;
@@ -200,7 +200,8 @@ fn the_escape_reaches_the_goal_under_the_plate_and_avoids_a_sphere_moved_onto_it
                 tip_before = Some(tip);
             },
             |s| {
-                s.position_error_m < 0.01
+                s.goal_seq >= seq
+                    && s.position_error_m < 0.01
                     && !s.flags.contains(SolutionFlags::ESCAPE_FOLLOWING)
                     && !s.flags.contains(SolutionFlags::ESCAPE_PLANNING)
             },

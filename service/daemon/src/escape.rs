@@ -150,12 +150,9 @@ impl EscapeLink {
     }
 
     /// Whether the solver should keep solving although the arm may have settled: a plan is
-    /// being computed or a path followed.
+    /// being computed or a path followed, or a dead end may be closing.
     pub fn active(&self) -> bool {
-        matches!(
-            self.escape.phase(),
-            EscapePhase::Planning | EscapePhase::Following
-        )
+        self.escape.needs_solves()
     }
 
     /// The solution flags of the escape's phase.

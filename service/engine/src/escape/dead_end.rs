@@ -43,6 +43,13 @@ impl DeadEndDetector {
         }
     }
 
+    /// Whether a window is open: the last solve could be part of a dead end, so its closing
+    /// needs more solves (an event-driven caller keeps solving while it is open).
+    #[must_use]
+    pub fn is_open(&self) -> bool {
+        self.start_error_m.is_some()
+    }
+
     /// Forgets the open window (after a goal change the caller cares about, or an escape).
     pub fn reset(&mut self) {
         self.start_error_m = None;

@@ -164,6 +164,18 @@ impl Escape {
         self.goal_error_m
     }
 
+    /// Whether the caller should keep solving although the arm may have settled: a plan is
+    /// computed or followed, or the detector's window is open (a settled arm held back by
+    /// an obstacle is exactly what it must see to its end).
+    #[must_use]
+    pub fn needs_solves(&self) -> bool {
+        match self.phase {
+            EscapePhase::Planning | EscapePhase::Following => true,
+            EscapePhase::Idle => self.enabled && self.detector.is_open(),
+            _ => false,
+        }
+    }
+
     /// Counts since creation.
     #[must_use]
     pub fn counts(&self) -> EscapeCounts {
