@@ -31,17 +31,19 @@ mod view;
 
 pub use cik_rt::{Pacer, PacerError, Tick, monotonic_ns};
 pub use cik_schemas::{
-    CapsuleView, GoalFrame, GoalKind, MAX_CHAINS, MAX_OBSTACLE_POSES, MAX_TERMS, MAX_VIEWERS,
-    ModeMsg, PartView, PoseMsg, RobotModelView, SCHEMA_VERSION, SceneView, ServiceKind,
-    ServiceName, ServiceNameError, ShapeKind, Solution, SolutionFlags, Status, ViewFrame,
+    CapsuleView, GoalFrame, GoalKind, MAX_CHAINS, MAX_LINKS, MAX_OBSTACLE_POSES, MAX_TERMS,
+    MAX_VIEWERS, ModeMsg, PartView, PoseMsg, RobotModelView, SCHEMA_VERSION, SceneView,
+    ServiceKind, ServiceName, ServiceNameError, ShapeKind, ShapeRefusal, Solution, SolutionFlags,
+    Status, ViewFrame,
 };
 pub use client::Client;
 pub use connection::SHAPE_SEND_TIMEOUT;
 pub use error::{
-    ConfigurationError, ConnectError, GoalError, ObstacleError, ServiceStartError,
+    ConfigurationError, ConnectError, GoalError, LinkNameError, ObstacleError, ServiceStartError,
     ServiceStopError, TermNameError, WaitError,
 };
 pub use goal::{ChainTarget, GoalBuildError, GoalBuilder, GoalOptions};
+pub use obstacle::SceneCloudOptions;
 pub use robot::RobotDescription;
 pub use service_process::{
     DEFAULT_START_TIMEOUT, SERVICE_BIN_ENV, ServiceProcess, ServiceProcessBuilder, service_binary,

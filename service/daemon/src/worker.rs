@@ -1,14 +1,14 @@
-//! The shape worker: receives obstacle shape commands, builds hulls off the solver thread, and
-//! hands finished scene changes to it through a bounded channel.
+//! The shape worker: receives obstacle shape commands, builds hulls and scene-cloud parts off
+//! the solver thread, and hands finished scene changes to it through a bounded channel.
 
 use std::sync::mpsc::{Receiver, SyncSender};
 use std::time::Duration;
 
-use cik_engine::{HullSettings, Obstacle, ObstacleId};
+use cik_engine::{Obstacle, ObstacleId};
 use cik_schemas::{ServiceName, ShapeOp, wake};
 use iceoryx2::prelude::*;
 
-use crate::convert::{ShapeReject, build_obstacle};
+use crate::convert::{ShapeBuilder, ShapeReject, build_obstacle};
 use crate::ports::WorkerPorts;
 
 /// Longest the worker sleeps without a shape command: it then frees the obstacles the solver
@@ -54,6 +54,8 @@ pub struct ShapeResult {
     pub change: Result<SceneChange, ShapeReject>,
     /// Time spent building (ns).
     pub build_ns: u64,
+    /// The built hull's excess over the exact hull (m, largest over parts; 0 if none).
+    pub excess_m: f64,
 }
 
 /// Runs the worker until `stop` is set or the solver side hangs up. `garbage` receives
@@ -65,6 +67,7 @@ pub fn run(
     garbage: Receiver<Obstacle>,
     stop: std::sync::Arc<std::sync::atomic::AtomicBool>,
     solver_cpu: Option<usize>,
+    link_count: usize,
 ) -> anyhow::Result<()> {
     if let Some(cpu) = solver_cpu
         && let Err(e) = cik_rt::avoid_cpu(cpu)
@@ -75,7 +78,7 @@ pub fn run(
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<ipc::Service>()?;
     let ports = WorkerPorts::create(&node, &name)?;
-    let hull = HullSettings::default();
+    let mut builder = ShapeBuilder::default();
     let mut last_cleanup = std::time::Instant::now();
     while !stop.load(std::sync::atomic::Ordering::Relaxed) {
         // Woken by the clients' shapes-ready event, never by their goals: a wake-up takes the
@@ -110,20 +113,27 @@ pub fn run(
             let change = match ShapeOp::from_wire(cmd.op) {
                 Some(ShapeOp::Remove) => Ok(SceneChange::Remove(cmd.id)),
                 Some(ShapeOp::Add) => {
-                    build_obstacle(&cmd, sample.payload(), &hull).map(SceneChange::Add)
+                    build_obstacle(&cmd, sample.payload(), &mut builder, link_count)
+                        .map(SceneChange::Add)
                 }
                 Some(ShapeOp::Replace) => {
-                    build_obstacle(&cmd, sample.payload(), &hull).map(SceneChange::Replace)
+                    build_obstacle(&cmd, sample.payload(), &mut builder, link_count)
+                        .map(SceneChange::Replace)
                 }
                 None => Err(ShapeReject::Kind),
             };
             drop(sample);
+            let excess_m = match &change {
+                Ok(SceneChange::Add(o) | SceneChange::Replace(o)) => o.shape.hull_excess_m(),
+                _ => 0.0,
+            };
             let build_ns = u64::try_from(started.elapsed().as_nanos()).unwrap_or(u64::MAX);
             if results
                 .send(ShapeResult {
                     seq: cmd.seq,
                     change,
                     build_ns,
+                    excess_m,
                 })
                 .is_err()
             {
