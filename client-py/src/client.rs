@@ -139,8 +139,10 @@ impl Client {
     /// pose. ``mode`` ("cik", "cik3", "cika", "rik") optionally switches the service's mode;
     /// ``weights`` replaces its objective's weights: one per term in the order of
     /// ``RobotInfo.term_names``, or a dict {term name: weight} laid over
-    /// ``RobotInfo.default_weights``. Returns the goal's sequence number.
-    #[pyo3(signature = (position, quaternion = vec![0.0, 0.0, 0.0, 1.0], relative = false, mode = None, weights = None))]
+    /// ``RobotInfo.default_weights``; ``escape`` (True or False) switches the escape from dead
+    /// ends on or off for this goal (None: the service's default, ``--escape``). Returns the
+    /// goal's sequence number.
+    #[pyo3(signature = (position, quaternion = vec![0.0, 0.0, 0.0, 1.0], relative = false, mode = None, weights = None, escape = None))]
     fn set_goal(
         &mut self,
         position: Vec<f64>,
@@ -148,19 +150,27 @@ impl Client {
         relative: bool,
         mode: Option<&str>,
         weights: Option<&Bound<'_, PyAny>>,
+        escape: Option<bool>,
     ) -> PyResult<u64> {
-        self.set_goals(vec![(position, quaternion)], relative, mode, weights)
+        self.set_goals(
+            vec![(position, quaternion)],
+            relative,
+            mode,
+            weights,
+            escape,
+        )
     }
 
-    /// Sends one goal per chain: a list of (position, quaternion) pairs; ``mode`` and
-    /// ``weights`` as for ``set_goal``. Returns the sequence number.
-    #[pyo3(signature = (targets, relative = false, mode = None, weights = None))]
+    /// Sends one goal per chain: a list of (position, quaternion) pairs; ``mode``,
+    /// ``weights`` and ``escape`` as for ``set_goal``. Returns the sequence number.
+    #[pyo3(signature = (targets, relative = false, mode = None, weights = None, escape = None))]
     fn set_goals(
         &mut self,
         targets: Vec<(Vec<f64>, Vec<f64>)>,
         relative: bool,
         mode: Option<&str>,
         weights: Option<&Bound<'_, PyAny>>,
+        escape: Option<bool>,
     ) -> PyResult<u64> {
         let mut t = Vec::with_capacity(targets.len());
         for (p, q) in &targets {
@@ -173,10 +183,14 @@ impl Client {
             });
         }
         let client = self.get()?;
-        let options = GoalOptions {
+        let mut options = GoalOptions {
             mode: self::mode(mode)?,
             weights: self::weights(client.robot_info(), weights)?,
+            ..GoalOptions::default()
         };
+        if let Some(on) = escape {
+            options = options.with_escape(on);
+        }
         client.set_goals(&t, options).map_err(py_err)
     }
 
@@ -428,6 +442,11 @@ impl Client {
         d.set_item("floored_self_pairs", s.floored_self_pairs)?;
         d.set_item("obstacles", s.obstacles)?;
         d.set_item("realtime", s.realtime != 0)?;
+        d.set_item("escape_dead_ends", s.escape_dead_ends)?;
+        d.set_item("escape_planned", s.escape_planned)?;
+        d.set_item("escape_succeeded", s.escape_succeeded)?;
+        d.set_item("escape_failed", s.escape_failed)?;
+        d.set_item("escape_replans", s.escape_replans)?;
         Ok(d)
     }
 

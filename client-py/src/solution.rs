@@ -63,6 +63,15 @@ pub(crate) struct Solution {
     /// Held, not solved: no goal since the start or the last configuration set.
     #[pyo3(get)]
     held: bool,
+    /// A dead end was found: a way out is being planned (the solver keeps solving).
+    #[pyo3(get)]
+    escape_planning: bool,
+    /// A planned way out is being followed; ``position_error_m`` is to the goal.
+    #[pyo3(get)]
+    escape_following: bool,
+    /// No way out was found for the goal: the plain solver holds it.
+    #[pyo3(get)]
+    escape_failed: bool,
 }
 
 impl Solution {
@@ -87,6 +96,9 @@ impl Solution {
             blocked: has(SolutionFlags::BLOCKED),
             lagging: has(SolutionFlags::LAGGING),
             held: has(SolutionFlags::HELD),
+            escape_planning: has(SolutionFlags::ESCAPE_PLANNING),
+            escape_following: has(SolutionFlags::ESCAPE_FOLLOWING),
+            escape_failed: has(SolutionFlags::ESCAPE_FAILED),
         }
     }
 }

@@ -1,7 +1,9 @@
 //! A goal's parts as the client takes them (a target per chain, options) and the goal
 //! message built from them, with every value checked before it is sent.
 
-use cik_schemas::{ChainGoal, Goal, GoalFrame, MAX_CHAINS, MAX_TERMS, ModeMsg, PoseError, PoseMsg};
+use cik_schemas::{
+    ChainGoal, Goal, GoalEscape, GoalFrame, MAX_CHAINS, MAX_TERMS, ModeMsg, PoseError, PoseMsg,
+};
 
 /// A chain goal: tip position (m) and quaternion `[x, y, z, w]`, in a frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,6 +48,18 @@ pub struct GoalOptions {
     /// [`RobotDescription::weights_with`](crate::RobotDescription::weights_with) sets them by
     /// name. Entries past the service's term count are ignored.
     pub weights: Option<[f64; MAX_TERMS]>,
+    /// Whether the service may escape a dead end toward this goal through a planned way
+    /// out: its default (`cik-service --escape`, on unless switched off), on, or off.
+    pub escape: GoalEscape,
+}
+
+impl GoalOptions {
+    /// These options with the escape switched on (`true`) or off for the goal.
+    #[must_use]
+    pub fn with_escape(mut self, on: bool) -> Self {
+        self.escape = if on { GoalEscape::On } else { GoalEscape::Off };
+        self
+    }
 }
 
 /// Why a goal could not be built.
@@ -111,6 +125,14 @@ impl GoalBuilder {
         Ok(self)
     }
 
+    /// Switches the escape from dead ends on (`true`) or off for this goal; unset, the
+    /// service's default holds.
+    #[must_use]
+    pub fn escape(mut self, on: bool) -> Self {
+        self.goal.escape = if on { GoalEscape::On } else { GoalEscape::Off } as u32;
+        self
+    }
+
     /// The goal with its sequence number and sample time (ns, `CLOCK_MONOTONIC`).
     #[must_use]
     pub fn build(mut self, seq: u64, stamp_ns: u64) -> Goal {
@@ -133,6 +155,11 @@ mod tests {
         assert_eq!(g.chains().len(), 1);
         assert_eq!(g.chains()[0].pose.quaternion_xyzw, [0.0, 0.0, 0.0, 1.0]);
         assert_eq!(g.seq, 7);
+        assert_eq!(g.escape, GoalEscape::ServiceDefault as u32);
+        let off = GoalBuilder::new().escape(false).build(8, 0);
+        assert_eq!(GoalEscape::from_wire(off.escape), Some(GoalEscape::Off));
+        let on = GoalBuilder::new().escape(true).build(9, 0);
+        assert_eq!(GoalEscape::from_wire(on.escape), Some(GoalEscape::On));
         let nan = GoalBuilder::new().chain_pose(
             0,
             [f64::NAN, 0.0, 0.0],

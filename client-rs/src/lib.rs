@@ -31,8 +31,8 @@ mod view;
 
 pub use cik_rt::{Pacer, PacerError, Tick, monotonic_ns};
 pub use cik_schemas::{
-    CapsuleView, GoalFrame, GoalKind, MAX_CHAINS, MAX_LINKS, MAX_OBSTACLE_POSES, MAX_TERMS,
-    MAX_VIEWERS, ModeMsg, PartView, PoseMsg, RobotModelView, SCHEMA_VERSION, SceneView,
+    CapsuleView, GoalEscape, GoalFrame, GoalKind, MAX_CHAINS, MAX_LINKS, MAX_OBSTACLE_POSES,
+    MAX_TERMS, MAX_VIEWERS, ModeMsg, PartView, PoseMsg, RobotModelView, SCHEMA_VERSION, SceneView,
     ServiceKind, ServiceName, ServiceNameError, ShapeKind, ShapeRefusal, Solution, SolutionFlags,
     Status, ViewFrame,
 };

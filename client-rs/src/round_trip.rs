@@ -35,6 +35,7 @@ impl Client {
         }
         let mut goal = b.build(0, 0);
         goal.mode = options.mode as u32;
+        goal.escape = options.escape as u32;
         if let Some(w) = options.weights {
             if let Some(index) = w.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
                 return Err(GoalError::Weight { index });

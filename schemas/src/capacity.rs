@@ -3,7 +3,7 @@
 /// Version of this set of message layouts and services. Bumped on any change of a message's
 /// layout or meaning or of the services of an instance; a client refuses a service whose
 /// version differs, naming both.
-pub const SCHEMA_VERSION: u32 = 7;
+pub const SCHEMA_VERSION: u32 = 8;
 
 /// Most degrees of freedom a robot may have.
 pub const MAX_DOF: usize = 16;

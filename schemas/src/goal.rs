@@ -130,6 +130,32 @@ impl core::str::FromStr for ModeMsg {
     }
 }
 
+/// Whether a goal may be escaped to through a planned way out (`Goal::escape` on the wire).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[repr(u32)]
+pub enum GoalEscape {
+    /// The service's default (`cik-service --escape on|off`, on unless switched off).
+    #[default]
+    ServiceDefault = 0,
+    /// Escape dead ends for this goal.
+    On = 1,
+    /// Do not escape: the per-instant solver alone, as CollisionIK.
+    Off = 2,
+}
+
+impl GoalEscape {
+    /// Reads the wire value; `None` for an unknown value.
+    #[must_use]
+    pub const fn from_wire(v: u32) -> Option<Self> {
+        match v {
+            0 => Some(Self::ServiceDefault),
+            1 => Some(Self::On),
+            2 => Some(Self::Off),
+            _ => None,
+        }
+    }
+}
+
 /// The goal of one chain.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
 #[type_name("cik.ChainGoal.v1")]
@@ -145,7 +171,7 @@ pub struct ChainGoal {
 
 /// A goal for every chain, or the robot's measured configuration, sampled at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("cik.Goal.v4")]
+#[type_name("cik.Goal.v5")]
 #[repr(C)]
 pub struct Goal {
     /// Sequence number chosen by the client, increasing; the solution answering it repeats it.
@@ -172,8 +198,9 @@ pub struct Goal {
     pub chains: [ChainGoal; MAX_CHAINS],
     /// [`GoalKind::Configuration`]: valid entries of `q`; must equal the robot's dof.
     pub dof: u32,
-    /// Padding, always zero.
-    pub reserved: u32,
+    /// [`GoalKind::Pose`]: whether dead ends toward this goal are escaped, a [`GoalEscape`]
+    /// as `u32` (0, the service's default, unless set).
+    pub escape: u32,
     /// [`GoalKind::Configuration`]: joint positions (rad or m) in the robot's joint order;
     /// only the first `dof` are read.
     pub q: [f64; MAX_DOF],
@@ -223,6 +250,9 @@ mod tests {
         assert_eq!(GoalKind::from_wire(2), None);
         assert_eq!(ModeMsg::from_wire(9), None);
         assert_eq!(GoalFrame::from_wire(1), Some(GoalFrame::RelativeToStart));
+        assert_eq!(GoalEscape::from_wire(0), Some(GoalEscape::ServiceDefault));
+        assert_eq!(GoalEscape::from_wire(2), Some(GoalEscape::Off));
+        assert_eq!(GoalEscape::from_wire(3), None);
     }
 
     #[test]
@@ -243,6 +273,6 @@ mod tests {
         // SAFETY: `type_name` is unsafe only for implementors, who promise a unique name;
         // calling it has no precondition.
         let name = unsafe { <Goal as ZeroCopySend>::type_name() };
-        assert_eq!(name, "cik.Goal.v4");
+        assert_eq!(name, "cik.Goal.v5");
     }
 }

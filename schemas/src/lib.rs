@@ -24,7 +24,7 @@ pub use capacity::{
     MAX_OBSTACLE_POSES, MAX_TERMS, MAX_VIEW_CAPSULES, MAX_VIEW_LINKS, MAX_VIEW_PARTS,
     MAX_VIEW_VERTICES, MAX_VIEWERS, NAME_LEN, SCHEMA_VERSION, VIEW_FRAME_RATE_HZ,
 };
-pub use goal::{ChainGoal, Goal, GoalFrame, GoalKind, ModeMsg, ModeNameError};
+pub use goal::{ChainGoal, Goal, GoalEscape, GoalFrame, GoalKind, ModeMsg, ModeNameError};
 pub use name::NameMsg;
 pub use obstacle::{
     ObstaclePose, ObstacleTransforms, PointMsg, ShapeCommand, ShapeFlags, ShapeKind, ShapeOp,

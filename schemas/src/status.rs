@@ -103,7 +103,7 @@ impl Default for RobotInfo {
 
 /// Loop statistics since the service started.
 #[derive(Debug, Clone, Copy, PartialEq, ZeroCopySend)]
-#[type_name("cik.LoopStats.v4")]
+#[type_name("cik.LoopStats.v5")]
 #[repr(C)]
 pub struct LoopStats {
     /// Cycles that solved (a wake-up with nothing to solve is none).
@@ -172,6 +172,17 @@ pub struct LoopStats {
     /// the exact hull of its points or mesh (m): the simplification's achieved error; 0 for
     /// primitives and exact hulls.
     pub last_hull_excess_m: f64,
+    /// Escapes: dead ends detected (the error to a held goal stopped falling near an
+    /// obstacle), each one a plan requested.
+    pub escape_dead_ends: u64,
+    /// Escapes: ways out planned and followed (replans included).
+    pub escape_planned: u64,
+    /// Escapes: ways out followed to their end, handed back to the plain goal.
+    pub escape_succeeded: u64,
+    /// Escapes: plans that found no way out (or a path refused).
+    pub escape_failed: u64,
+    /// Escapes: followed ways out replaced (stalled, or an obstacle moved onto them).
+    pub escape_replans: u64,
 }
 
 impl Default for LoopStats {
@@ -204,13 +215,18 @@ impl Default for LoopStats {
             last_refused_shape_reason: 0,
             reserved: 0,
             last_hull_excess_m: 0.0,
+            escape_dead_ends: 0,
+            escape_planned: 0,
+            escape_succeeded: 0,
+            escape_failed: 0,
+            escape_replans: 0,
         }
     }
 }
 
 /// Robot description plus loop statistics.
 #[derive(Debug, Clone, Copy, PartialEq, Default, ZeroCopySend)]
-#[type_name("cik.Status.v4")]
+#[type_name("cik.Status.v5")]
 #[repr(C)]
 pub struct Status {
     /// [`SCHEMA_VERSION`](crate::SCHEMA_VERSION) of the service.

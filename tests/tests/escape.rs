@@ -1,12 +1,13 @@
 //! Escape through the real service: a goal under a plate, which the per-instant solver alone
-//! cannot reach (it stays above the plate, `--escape off`), is reached with the escape on,
-//! without touching the plate (parry's exact capsule-box distance at every solution seen,
+//! cannot reach (it stays above the plate, `--escape off`, or a goal that switches it off), is
+//! reached with the escape on (the service's default, or a goal that switches it on against
+//! `--escape off`), without touching the plate (parry's exact capsule-box distance at every solution seen,
 //! with the engine's own kinematics and capsules); and while the arm follows its way out, a
 //! sphere moved onto its path ahead of the tip is avoided and the goal still reached.
 
 use std::time::{Duration, Instant};
 
-use cik_client::{ChainTarget, Client, Solution, SolutionFlags};
+use cik_client::{ChainTarget, Client, GoalOptions, Solution, SolutionFlags};
 use cik_engine::glam::{DQuat, DVec3};
 use cik_engine::{Kinematics, Robot, Solver, SolverSettings, closest_on_segment};
 use cik_tests::{at, check, robots_dir, start_service, wait_stats, with_timeout};
@@ -106,13 +107,13 @@ fn add_plate(c: &mut Client) -> Scene {
 }
 
 /// Every distinct solution published from now until `done` holds of one (checked against
-/// the robot's limits by `check`), or the timeout.
+/// the robot's limits by `check`), or the timeout (then the last solution seen, if any).
 fn follow(
     c: &mut Client,
     timeout: Duration,
     mut each: impl FnMut(&mut Client, &Solution),
     done: impl Fn(&Solution) -> bool,
-) -> Result<Solution, Option<Solution>> {
+) -> Result<Solution, Box<Option<Solution>>> {
     let deadline = Instant::now() + timeout;
     let mut last: Option<Solution> = None;
     while Instant::now() < deadline {
@@ -128,33 +129,114 @@ fn follow(
         }
         std::thread::sleep(Duration::from_millis(1));
     }
-    Err(last)
+    Err(Box::new(last))
+}
+
+/// Sends `goal` with `options` and asserts that for `window` the arm stays clear of the plate,
+/// never escapes and never gets within 5 cm of the goal; returns the last solution.
+fn stays_out_of_reach(
+    c: &mut Client,
+    reference: &mut Reference,
+    scene: &Scene,
+    options: GoalOptions,
+    window: Duration,
+) -> Solution {
+    let seq = c.set_goals(&[scene.goal], options).unwrap();
+    let escape = SolutionFlags::ESCAPE_PLANNING | SolutionFlags::ESCAPE_FOLLOWING;
+    let mut closest = f64::INFINITY;
+    let r = follow(
+        c,
+        window,
+        |_, s| {
+            if s.goal_seq >= seq {
+                assert_eq!(s.flags.0 & escape, 0, "escaping while off: {s:?}");
+            }
+            closest = closest.min(reference.plate_distance_m(s.q(), scene.plate_m));
+        },
+        |s| s.goal_seq >= seq && s.position_error_m < 0.05,
+    );
+    let last = r
+        .expect_err("the plain solver got under the plate")
+        .expect("solutions were published");
+    assert!(closest > 0.0, "touched the plate: {closest} m");
+    assert!(last.flags.contains(SolutionFlags::BLOCKED), "{last:?}");
+    last
+}
+
+/// Sends `goal` with `options` and follows the arm until it reaches the goal under the plate
+/// with no escape under way (`each` sees every solution on the way); asserts it planned and
+/// never touched the plate.
+fn escapes_to_goal(
+    c: &mut Client,
+    reference: &mut Reference,
+    scene: &Scene,
+    options: GoalOptions,
+    mut each: impl FnMut(&mut Client, &Solution, &mut Reference),
+) -> Solution {
+    let seq = c.set_goals(&[scene.goal], options).unwrap();
+    let mut closest = f64::INFINITY;
+    let mut planned = false;
+    let reached = follow(
+        c,
+        ESCAPE_TIMEOUT,
+        |c, s| {
+            closest = closest.min(reference.plate_distance_m(s.q(), scene.plate_m));
+            planned |= s.goal_seq >= seq && s.flags.contains(SolutionFlags::ESCAPE_PLANNING);
+            each(c, s, reference);
+        },
+        |s| {
+            s.goal_seq >= seq
+                && s.position_error_m < 0.01
+                && !s.flags.contains(SolutionFlags::ESCAPE_FOLLOWING)
+                && !s.flags.contains(SolutionFlags::ESCAPE_PLANNING)
+        },
+    )
+    .unwrap_or_else(|last| panic!("not reached within {ESCAPE_TIMEOUT:?}: {last:?}"));
+    let tip = reference.tip_m(reached.q());
+    assert!((tip - scene.goal_m).length() < 0.01, "tip at {tip}");
+    assert!(planned, "reached without a plan: the scene is no dead end");
+    assert!(closest > 0.0, "touched the plate: {closest} m");
+    reached
 }
 
 #[test]
-fn without_escape_the_goal_under_the_plate_stays_out_of_reach() {
-    with_timeout(Duration::from_secs(60), || {
+fn with_the_service_switched_off_a_goal_that_switches_escape_on_is_reached() {
+    with_timeout(Duration::from_secs(90), || {
         let service = start_service("escape-off", &["--robot", "ur5", "--escape", "off"]);
         let mut c = service.connect().unwrap();
         let mut reference = Reference::ur5();
         let scene = add_plate(&mut c);
-        let seq = c.set_goal(scene.goal).unwrap();
-        let escape = SolutionFlags::ESCAPE_PLANNING | SolutionFlags::ESCAPE_FOLLOWING;
-        let mut closest = f64::INFINITY;
-        let r = follow(
+        let window = Duration::from_secs(4);
+        stays_out_of_reach(
             &mut c,
-            Duration::from_secs(4),
-            |_, s| {
-                assert_eq!(s.flags.0 & escape, 0, "escaping while off: {s:?}");
-                closest = closest.min(reference.plate_distance_m(s.q(), scene.plate_m));
-            },
-            |s| s.goal_seq >= seq && s.position_error_m < 0.05,
+            &mut reference,
+            &scene,
+            GoalOptions::default(),
+            window,
         );
-        let last = r
-            .expect_err("the plain solver got under the plate")
-            .unwrap();
-        assert!(closest > 0.0, "touched the plate: {closest} m");
-        assert!(last.flags.contains(SolutionFlags::BLOCKED), "{last:?}");
+        let stats = c.stats().expect("a status").stats;
+        assert_eq!(stats.escape_dead_ends, 0, "{stats:?}");
+        assert_eq!(stats.escape_planned, 0, "{stats:?}");
+        // The same goal with its own switch on.
+        let on = GoalOptions::default().with_escape(true);
+        escapes_to_goal(&mut c, &mut reference, &scene, on, |_, _, _| {});
+        let stats = wait_stats(&mut c, Duration::from_secs(5), |s| s.escape_succeeded >= 1);
+        assert!(stats.escape_dead_ends >= 1, "{stats:?}");
+        assert!(stats.escape_planned >= 1, "{stats:?}");
+    });
+}
+
+#[test]
+fn a_goal_that_switches_escape_off_stays_out_of_reach_under_a_service_on() {
+    with_timeout(Duration::from_secs(60), || {
+        let service = start_service("escape-goal-off", &["--robot", "ur5"]);
+        let mut c = service.connect().unwrap();
+        let mut reference = Reference::ur5();
+        let scene = add_plate(&mut c);
+        let off = GoalOptions::default().with_escape(false);
+        stays_out_of_reach(&mut c, &mut reference, &scene, off, Duration::from_secs(4));
+        let stats = c.stats().expect("a status").stats;
+        assert_eq!(stats.escape_planned, 0, "{stats:?}");
     });
 }
 
@@ -169,20 +251,17 @@ fn the_escape_reaches_the_goal_under_the_plate_and_avoids_a_sphere_moved_onto_it
         c.add_sphere(2, SPHERE_RADIUS_M, at([3.0, 3.0, 3.0]))
             .unwrap();
         wait_stats(&mut c, Duration::from_secs(10), |s| s.shapes_applied >= 2);
-        let seq = c.set_goal(scene.goal).unwrap();
-
-        let mut closest_plate = f64::INFINITY;
         let mut closest_sphere = f64::INFINITY;
-        let mut planned = false;
         let mut sphere: Option<DVec3> = None;
         let mut tip_before: Option<DVec3> = None;
-        let reached = follow(
+        let options = GoalOptions::default();
+        escapes_to_goal(
             &mut c,
-            ESCAPE_TIMEOUT,
-            |c, s| {
+            &mut reference,
+            &scene,
+            options,
+            |c, s, reference| {
                 let q = s.q();
-                closest_plate = closest_plate.min(reference.plate_distance_m(q, scene.plate_m));
-                planned |= s.flags.contains(SolutionFlags::ESCAPE_PLANNING);
                 let tip = reference.tip_m(q);
                 if let Some(centre) = sphere {
                     closest_sphere = closest_sphere.min(reference.sphere_distance_m(q, centre));
@@ -199,25 +278,15 @@ fn the_escape_reaches_the_goal_under_the_plate_and_avoids_a_sphere_moved_onto_it
                 }
                 tip_before = Some(tip);
             },
-            |s| {
-                s.goal_seq >= seq
-                    && s.position_error_m < 0.01
-                    && !s.flags.contains(SolutionFlags::ESCAPE_FOLLOWING)
-                    && !s.flags.contains(SolutionFlags::ESCAPE_PLANNING)
-            },
-        )
-        .unwrap_or_else(|last| panic!("not reached within {ESCAPE_TIMEOUT:?}: {last:?}"));
-        let tip = reference.tip_m(reached.q());
-        assert!((tip - scene.goal_m).length() < 0.01, "tip at {tip}");
-        assert!(planned, "reached without a plan: the scene is no dead end");
+        );
         assert!(sphere.is_some(), "the sphere was never moved onto the path");
-        assert!(closest_plate > 0.0, "touched the plate: {closest_plate} m");
         assert!(
             closest_sphere > 0.0,
             "touched the sphere: {closest_sphere} m"
         );
-        eprintln!(
-            "escape: reached; closest to the plate {closest_plate:.4} m, to the sphere {closest_sphere:.4} m"
-        );
+        let stats = wait_stats(&mut c, Duration::from_secs(5), |s| s.escape_succeeded >= 1);
+        assert!(stats.escape_dead_ends >= 1, "{stats:?}");
+        assert!(stats.escape_planned >= 1, "{stats:?}");
+        eprintln!("escape: reached; closest to the sphere {closest_sphere:.4} m");
     });
 }

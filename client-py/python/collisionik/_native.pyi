@@ -175,6 +175,15 @@ class Solution:
     @property
     def held(self) -> bool:
         """Held, not solved: no goal since the start or the last configuration set."""
+    @property
+    def escape_planning(self) -> bool:
+        """A dead end was found: a way out is being planned (the solver keeps solving)."""
+    @property
+    def escape_following(self) -> bool:
+        """A planned way out is being followed; ``position_error_m`` is to the goal."""
+    @property
+    def escape_failed(self) -> bool:
+        """No way out was found for the goal: the plain solver holds it."""
 
 @final
 class RobotInfo:
@@ -242,11 +251,14 @@ class Client:
         relative: bool = False,
         mode: Optional[str] = None,
         weights: Optional[_Weights] = None,
+        escape: Optional[bool] = None,
     ) -> int:
         """Sends the goal of a single-chain robot; returns its sequence number.
 
         ``weights``: one value per term of ``RobotInfo.term_names``, in that order, or a
-        dict {term name: weight} laid over ``RobotInfo.default_weights``.
+        dict {term name: weight} laid over ``RobotInfo.default_weights``. ``escape``: True or
+        False switches the escape from dead ends on or off for this goal; None keeps the
+        service's default (``cik-service --escape``).
         """
     def set_goals(
         self,
@@ -254,6 +266,7 @@ class Client:
         relative: bool = False,
         mode: Optional[str] = None,
         weights: Optional[_Weights] = None,
+        escape: Optional[bool] = None,
     ) -> int:
         """Sends one goal per chain; returns the sequence number."""
     def set_configuration(self, q: Sequence[float]) -> int:

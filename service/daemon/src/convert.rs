@@ -10,8 +10,8 @@ use cik_engine::{
     TouchLinks, TriangleMesh, Weights,
 };
 use cik_schemas::{
-    ChainInfo, Goal, GoalFrame as WireFrame, GoalKind, MAX_CHAINS, MAX_COORDINATE_M, MAX_DOF,
-    MAX_LINKS, MAX_TERMS, ModeMsg, NameMsg, PoseMsg, RobotInfo, ShapeCommand, ShapeFlags,
+    ChainInfo, Goal, GoalEscape, GoalFrame as WireFrame, GoalKind, MAX_CHAINS, MAX_COORDINATE_M,
+    MAX_DOF, MAX_LINKS, MAX_TERMS, ModeMsg, NameMsg, PoseMsg, RobotInfo, ShapeCommand, ShapeFlags,
     ShapeKind, ShapeRefusal,
 };
 
@@ -37,6 +37,8 @@ pub enum GoalReject {
     Pose,
     /// A weight is negative or not finite.
     Weights,
+    /// The escape value is unknown.
+    Escape,
 }
 
 /// A goal read from the wire.
@@ -46,6 +48,8 @@ pub struct GoalRequest {
     pub mode: Option<Mode>,
     /// Weights to switch to, if any.
     pub weights: Option<Weights>,
+    /// Whether to escape dead ends toward this goal; `None`: the service's default.
+    pub escape: Option<bool>,
 }
 
 /// Reads `goal` into `out` (one entry per robot chain). On error `out` may be partly written;
@@ -85,7 +89,17 @@ pub fn read_goal(goal: &Goal, out: &mut [EeGoal]) -> Result<GoalRequest, GoalRej
     } else {
         None
     };
-    Ok(GoalRequest { mode, weights })
+    let escape = match GoalEscape::from_wire(goal.escape) {
+        Some(GoalEscape::ServiceDefault) => None,
+        Some(GoalEscape::On) => Some(true),
+        Some(GoalEscape::Off) => Some(false),
+        None => return Err(GoalReject::Escape),
+    };
+    Ok(GoalRequest {
+        mode,
+        weights,
+        escape,
+    })
 }
 
 /// A wire pose as an engine pose; `None` if not finite, farther than
@@ -460,5 +474,12 @@ mod tests {
         let mut g = goal([0.0; 3], [0.0, 0.0, 0.0, 1.0]);
         g.kind = 9;
         assert_eq!(read_goal(&g, &mut out).unwrap_err(), GoalReject::Kind);
+        let mut g = goal([0.0; 3], [0.0, 0.0, 0.0, 1.0]);
+        g.escape = 3;
+        assert_eq!(read_goal(&g, &mut out).unwrap_err(), GoalReject::Escape);
+        for (wire, expected) in [(0, None), (1, Some(true)), (2, Some(false))] {
+            g.escape = wire;
+            assert_eq!(read_goal(&g, &mut out).map(|r| r.escape), Ok(expected));
+        }
     }
 }

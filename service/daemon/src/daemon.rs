@@ -322,6 +322,7 @@ impl Daemon {
                     if let Some(w) = req.weights {
                         let _ = self.solver.set_weights(w);
                     }
+                    self.escape.set_for_goal(req.escape);
                 }
                 Err(_) => {
                     flags |= SolutionFlags::GOAL_REJECTED;
@@ -467,6 +468,7 @@ impl Daemon {
         self.status.stats.obstacles = self.solver.scene().len() as u32;
         self.status.stats.loop_allocations = crate::alloc_count::loop_allocations();
         self.status.stats.floored_self_pairs = self.solver.floored_self_pair_count() as u64;
+        self.escape.write_stats(&mut self.status.stats);
         self.status.published_ns = now;
         let _ = self.ports.status.send_copy(self.status);
     }

@@ -12,10 +12,10 @@ use std::time::Duration;
 
 use cik_engine::glam::{DMat3, DVec3};
 use cik_engine::{
-    EeGoal, Escape, EscapePhase, EscapePlanError, EscapeRequest, EscapeSettings, JointPath,
-    Obstacle, Planner, PlanningWorld, SolveStatus, Solver,
+    EeGoal, Escape, EscapePhase, EscapeRequest, EscapeSettings, JointPath, Obstacle, Planner,
+    PlanningWorld, SolveStatus, Solver,
 };
-use cik_schemas::SolutionFlags;
+use cik_schemas::{LoopStats, SolutionFlags};
 
 /// Obstacles a job's snapshot holds (more are left out of the plan's world).
 const SNAPSHOT_OBSTACLES: usize = 1024;
@@ -48,7 +48,8 @@ struct Job {
 enum Answer {
     Path(JointPath),
     Clear,
-    Failed(EscapePlanError),
+    /// No way out was found (or an IK goal, or a free start).
+    Failed,
 }
 
 /// A reply: the answer and the job's buffer, handed back for the next request.
@@ -58,19 +59,11 @@ struct Reply {
     job: Option<Box<Job>>,
 }
 
-/// Counts for the status.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct EscapeStats {
-    pub dead_ends: u64,
-    pub plans: u64,
-    pub failures: u64,
-    pub replans: u64,
-    pub completed: u64,
-}
-
 /// The solver side: the state machine and the planner's channels.
 pub struct EscapeLink {
     escape: Escape,
+    /// The service's default (`--escape`), for goals that do not choose.
+    default_on: bool,
     /// The job buffer while no job is out.
     job: Option<Box<Job>>,
     jobs: SyncSender<Box<Job>>,
@@ -128,6 +121,7 @@ impl EscapeLink {
         Ok((
             Self {
                 escape,
+                default_on: on,
                 job: Some(job),
                 jobs: jobs_tx,
                 replies: replies_rx,
@@ -139,9 +133,10 @@ impl EscapeLink {
         ))
     }
 
-    /// Switches the mechanism on or off (a goal's own switch).
-    pub fn set_enabled(&mut self, on: bool) {
-        self.escape.set_enabled(on);
+    /// Switches the mechanism on or off for a goal: its own choice, or the service's
+    /// default when it has none. Switching off ends an escape under way.
+    pub fn set_for_goal(&mut self, on: Option<bool>) {
+        self.escape.set_enabled(on.unwrap_or(self.default_on));
     }
 
     /// Forgets any escape (a configuration was set).
@@ -175,16 +170,14 @@ impl EscapeLink {
         }
     }
 
-    /// Counts since the start.
-    pub fn stats(&self) -> EscapeStats {
+    /// Writes the counts since the start into the status's statistics.
+    pub fn write_stats(&self, stats: &mut LoopStats) {
         let c = self.escape.counts();
-        EscapeStats {
-            dead_ends: c.dead_ends,
-            plans: c.plans,
-            failures: c.failures,
-            replans: c.replans,
-            completed: c.completed,
-        }
+        stats.escape_dead_ends = c.dead_ends;
+        stats.escape_planned = c.plans;
+        stats.escape_succeeded = c.completed;
+        stats.escape_failed = c.failures;
+        stats.escape_replans = c.replans;
     }
 
     /// Takes the planner's replies (allocation-free: their memory goes back to the planner).
@@ -203,7 +196,7 @@ impl EscapeLink {
                     let _ = self.escape.accept_path(path.as_flat());
                 }
                 Answer::Clear => self.escape.check_passed(),
-                Answer::Failed(_) => self.escape.plan_failed(),
+                Answer::Failed => self.escape.plan_failed(),
             }
             // Freed on the planner's thread; if its queue is full the reply is held until the
             // next poll rather than dropped here (one job is out at a time, so one slot does).
@@ -293,7 +286,7 @@ fn run_planner(
                     last_path = Some(path.clone());
                     Answer::Path(path)
                 }
-                Err(e) => Answer::Failed(e),
+                Err(_) => Answer::Failed,
             },
         };
         let reply = Box::new(Reply {

@@ -8,8 +8,9 @@ mod common;
 
 use cik_engine::glam::{DMat3, DQuat, DVec3};
 use cik_engine::{
-    EeGoal, Escape, EscapePhase, EscapeRequest, EscapeSettings, JointPath, Kinematics, Obstacle,
-    ObstacleShape, Planner, PlanningWorld, Pose, Solver, SolverSettings,
+    ConvexHull, EeGoal, Escape, EscapePhase, EscapeRequest, EscapeSettings, HullSettings,
+    JointPath, Kinematics, Obstacle, ObstacleShape, Planner, PlanningWorld, Pose, Solver,
+    SolverSettings, TouchLinks,
 };
 use common::robot;
 use parry3d_f64::math::Pose as PPose;
@@ -49,6 +50,7 @@ fn plate_scene(s: &mut Solver) -> (Obstacle, EeGoal) {
             p0.translation - DVec3::new(0.0, 0.0, 0.115),
         ),
         padding_m: 0.0,
+        touch_links: TouchLinks::NONE,
     };
     s.scene_mut().add(plate.clone()).unwrap();
     let goal = EeGoal::absolute(
@@ -82,6 +84,104 @@ fn exact_box_distance_m(s: &Solver, q: &[f64], obstacle: &Obstacle) -> f64 {
                 .distance
         })
         .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn the_planning_world_sees_padding_touch_links_and_hulls_as_the_solver_models_them() {
+    let mut s = solver("ur5", DT_S);
+    let p0 = tip(&s, s.current()).translation;
+    let half = DVec3::new(0.05, 0.06, 0.04);
+    let corners: Vec<DVec3> = (0..8)
+        .map(|i| {
+            let sign = |bit: usize| if i & bit == 0 { -1.0 } else { 1.0 };
+            DVec3::new(sign(1) * half.x, sign(2) * half.y, sign(4) * half.z)
+        })
+        .collect();
+    let hull = ConvexHull::build(&corners, &HullSettings::default()).unwrap();
+    let cuboid = Cuboid::new(half);
+    let model = s.model().clone();
+    let mut kin = Kinematics::new(&model);
+    let q0 = s.current().to_vec();
+    kin.update(&model, &q0).unwrap();
+    let around_tip = PPose::from_parts(p0, DQuat::IDENTITY);
+    // The links whose capsules meet the hull at the start: the grasp.
+    let touching: Vec<usize> = s
+        .scene()
+        .capsules()
+        .iter()
+        .filter(|c| {
+            let (a, b) = c.world_segment(kin.link_pose(c.link));
+            let cap = Capsule::new(a, b, c.radius_m);
+            parry3d_f64::query::distance(&PPose::IDENTITY, &cap, &around_tip, &cuboid)
+                .unwrap()
+                .distance
+                <= 0.0
+        })
+        .map(|c| c.link)
+        .collect();
+    assert!(!touching.is_empty());
+    // A padded box below the tip, and a hull (of a box's corners) around the tip that the
+    // last links may touch.
+    let padded = Obstacle {
+        id: 1,
+        shape: ObstacleShape::Box {
+            half_extents_m: half,
+        },
+        pose: Pose::new(DMat3::IDENTITY, p0 - DVec3::new(0.0, 0.0, 0.2)),
+        padding_m: 0.03,
+        touch_links: TouchLinks::NONE,
+    };
+    let grasped = Obstacle {
+        id: 2,
+        shape: ObstacleShape::hull(hull),
+        pose: Pose::new(DMat3::IDENTITY, p0),
+        padding_m: 0.0,
+        touch_links: TouchLinks::of(&touching).unwrap(),
+    };
+    s.scene_mut().add(padded.clone()).unwrap();
+    s.scene_mut().add(grasped.clone()).unwrap();
+    let mut world = PlanningWorld::from_solver(&s, 0.0);
+    // The start (the tip inside the hull it may touch), then configurations around it.
+    for k in 0..40 {
+        let scale = if k == 0 { 0.0 } else { 0.4 };
+        let q: Vec<f64> = q0
+            .iter()
+            .enumerate()
+            .map(|(j, v)| v + scale * ((k * 7 + j * 3) as f64 * 0.91).sin())
+            .collect();
+        kin.update(&model, &q).unwrap();
+        // Parry's exact distances: to the box less its padding, to the hull's box only from
+        // links that may not touch it.
+        let mut expected = f64::INFINITY;
+        for c in s.scene().capsules() {
+            let (a, b) = c.world_segment(kin.link_pose(c.link));
+            let cap = Capsule::new(a, b, c.radius_m);
+            for o in [&padded, &grasped] {
+                if o.touch_links.contains(c.link) {
+                    continue;
+                }
+                let pose = PPose::from_parts(o.pose.translation, DQuat::IDENTITY);
+                let d = parry3d_f64::query::distance(&PPose::IDENTITY, &cap, &pose, &cuboid)
+                    .unwrap()
+                    .distance;
+                expected = expected.min(d - o.padding_m);
+            }
+        }
+        let got = world.obstacle_clearance_m(&q);
+        // Parry reports 0 for shapes that overlap; the world a depth below 0.
+        let agrees = if expected <= 0.0 {
+            got <= 1e-4
+        } else {
+            (got - expected).abs() < 1e-4
+        };
+        assert!(agrees, "q {k}: {got} m vs parry {expected} m");
+        if k == 0 {
+            assert!(
+                got > 0.0,
+                "the grasp's own links count at the start: {got} m"
+            );
+        }
+    }
 }
 
 /// Runs `solves` instants of the solver with the escape driven synchronously (the planner
@@ -242,6 +342,7 @@ fn the_detector_never_fires_in_free_space_or_tracking_the_lissajous_path() {
                             shape: ObstacleShape::Sphere { radius_m: 0.05 },
                             pose: Pose::new(DMat3::IDENTITY, p0 - DVec3::new(0.0, 0.12, 0.0)),
                             padding_m: 0.0,
+                            touch_links: TouchLinks::NONE,
                         })
                         .unwrap();
                 }

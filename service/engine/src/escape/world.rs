@@ -1,12 +1,13 @@
 //! `PlanningWorld`: the solver's collision model (link capsules, checked self pairs and their
-//! floors, obstacles with their padding) as a yes/no test of configurations and of straight
-//! joint-space segments, with a clearance margin.
+//! floors, obstacles with their padding and the links allowed to touch them; meshes and scene
+//! clouds as the convex parts the solver holds) as a yes/no test of configurations and of
+//! straight joint-space segments, with a clearance margin.
 
 use parry3d_f64::math::Pose as PPose;
 
 use crate::optimizer::BoxOptimizer;
 use crate::robot::{Kinematics, Pose, RobotModel};
-use crate::scene::{LinkCapsule, Obstacle, ObstacleShape, capsule_obstacle};
+use crate::scene::{LinkCapsule, Obstacle, ObstacleShape, TouchLinks, capsule_obstacle};
 use crate::solver::Solver;
 
 /// The collision model a planner checks against: the same capsules, self pairs and
@@ -20,11 +21,22 @@ pub struct PlanningWorld {
     /// Per self pair: the distance it may not go below (m). 0 for an ordinary pair; a pair
     /// that overlapped at the solver's rebase may stay as deep as it was.
     self_floors_m: Vec<f64>,
-    obstacles: Vec<(ObstacleShape, Pose, PPose, f64)>,
+    obstacles: Vec<PlanningObstacle>,
     margin_m: f64,
     /// Near this configuration the margin is relaxed (see [`PlanningWorld::relax_near`]).
     relax_at: Vec<f64>,
     relax_base_m: f64,
+}
+
+/// An obstacle as the planner checks it.
+#[derive(Debug, Clone)]
+struct PlanningObstacle {
+    shape: ObstacleShape,
+    pose: Pose,
+    ppose: PPose,
+    padding_m: f64,
+    /// Links with no clearance from it (pairs left out, as the solver's scene does).
+    touch_links: TouchLinks,
 }
 
 /// How fast the relaxed margin grows back with the joint-space distance from where it is
@@ -63,8 +75,13 @@ impl PlanningWorld {
                 o.pose.translation,
                 glam::DQuat::from_mat3(&o.pose.rotation).normalize(),
             );
-            self.obstacles
-                .push((o.shape.clone(), o.pose, ppose, o.padding_m));
+            self.obstacles.push(PlanningObstacle {
+                shape: o.shape.clone(),
+                pose: o.pose,
+                ppose,
+                padding_m: o.padding_m,
+                touch_links: o.touch_links,
+            });
         }
     }
 
@@ -118,9 +135,14 @@ impl PlanningWorld {
         let mut best = f64::INFINITY;
         for c in &self.capsules {
             let (a, b) = c.world_segment(self.kin.link_pose(c.link));
-            for (shape, pose, ppose, pad) in &self.obstacles {
-                if let Some(p) = capsule_obstacle(a, b, c.radius_m, shape, pose, ppose, 10.0) {
-                    best = best.min(p.distance_m - pad);
+            for o in &self.obstacles {
+                if o.touch_links.contains(c.link) {
+                    continue;
+                }
+                if let Some(p) =
+                    capsule_obstacle(a, b, c.radius_m, &o.shape, &o.pose, &o.ppose, 10.0)
+                {
+                    best = best.min(p.distance_m - o.padding_m);
                 }
             }
         }
@@ -137,8 +159,13 @@ impl PlanningWorld {
         let margin_m = self.margin_at_m(q);
         for c in &self.capsules {
             let (a, b) = c.world_segment(self.kin.link_pose(c.link));
-            for (shape, pose, ppose, pad) in &self.obstacles {
-                if capsule_obstacle(a, b, c.radius_m, shape, pose, ppose, pad + margin_m).is_some()
+            for o in &self.obstacles {
+                if o.touch_links.contains(c.link) {
+                    continue;
+                }
+                let reach_m = o.padding_m + margin_m;
+                if capsule_obstacle(a, b, c.radius_m, &o.shape, &o.pose, &o.ppose, reach_m)
+                    .is_some()
                 {
                     return false;
                 }
