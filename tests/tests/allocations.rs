@@ -1,11 +1,12 @@
 //! The real service's solver loop never calls the system allocator after start-up: its own
 //! counter, published in the status, stays constant over 10,000 solving cycles at 1 kHz with
 //! goals and obstacle poses streaming in, among obstacles of every kind (a mesh that the wrist
-//! may touch included), and a viewer reading the view topics.
+//! may touch included), and a viewer reading the view topics; and while it escapes dead ends:
+//! a plan computed on the planner thread and followed by the loop, there and back.
 
 use std::time::{Duration, Instant};
 
-use cik_client::{ChainTarget, Client};
+use cik_client::{ChainTarget, Client, SolutionFlags};
 use cik_tests::{IDENTITY, at, check_solution, start_service, wait_stats, with_timeout};
 
 #[test]
@@ -105,6 +106,84 @@ fn the_solver_loop_allocates_nothing_over_10_s_at_1_khz() {
         assert_eq!(
             after.goals_received,
             after.goals_answered + after.goals_superseded
+        );
+    });
+}
+
+/// Follows the solutions to goal `seq` until one is within 1 cm of it with no escape under way
+/// (every one checked against the robot's limits); returns whether an escape was planned and
+/// whether one was followed on the way.
+fn reach(c: &mut Client, seq: u64, timeout: Duration) -> (bool, bool) {
+    let robot = c.robot_info().clone();
+    let escaping = SolutionFlags::ESCAPE_PLANNING | SolutionFlags::ESCAPE_FOLLOWING;
+    let deadline = Instant::now() + timeout;
+    let (mut planned, mut followed) = (false, false);
+    let mut prev = None;
+    loop {
+        assert!(
+            Instant::now() < deadline,
+            "goal {seq} not reached: {prev:?}"
+        );
+        if let Some(s) = c.latest_solution() {
+            check_solution(&robot, prev.as_ref(), &s, 0.1);
+            if s.goal_seq >= seq {
+                planned |= s.flags.contains(SolutionFlags::ESCAPE_PLANNING);
+                followed |= s.flags.contains(SolutionFlags::ESCAPE_FOLLOWING);
+                if s.position_error_m < 0.01 && s.flags.0 & escaping == 0 {
+                    return (planned, followed);
+                }
+            }
+            prev = Some(s);
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+}
+
+#[test]
+fn the_solver_loop_allocates_nothing_while_an_escape_is_planned_and_followed() {
+    with_timeout(Duration::from_secs(150), || {
+        let service = start_service("alloc-escape", &["--robot", "ur5", "--rate-hz", "1000"]);
+        let mut c = service.connect().unwrap();
+        let start = c.robot_info().start_tip_poses[0];
+        let p0 = start.position_m;
+        // A plate under the tip and a goal under the plate: a dead end for the solver alone.
+        let below = |dz: f64| [p0[0], p0[1], p0[2] - dz];
+        c.add_box(1, [0.10, 0.12, 0.01], at(below(0.115))).unwrap();
+        c.add_sphere(2, 0.05, at([-0.5, 0.4, 0.3])).unwrap();
+        // Warm-up: goals near the start, the connections made, the allocator's cache filled.
+        let started = Instant::now();
+        while started.elapsed() < Duration::from_millis(1500) {
+            let x = 0.03 * (started.elapsed().as_secs_f64() * 2.0).sin();
+            c.set_goal(ChainTarget::relative([x, 0.0, 0.02], IDENTITY))
+                .unwrap();
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        let before = wait_stats(&mut c, Duration::from_secs(3), |s| {
+            s.shapes_applied >= 2 && s.goals_answered > 500
+        });
+        assert!(
+            before.loop_allocations > 0,
+            "the allocation counter never counted: it proves nothing"
+        );
+        // Under the plate and back above it: each way a dead end, planned and followed.
+        let under = c
+            .set_goal(ChainTarget::absolute(below(0.215), start.quaternion_xyzw))
+            .unwrap();
+        let (planned, followed) = reach(&mut c, under, Duration::from_secs(60));
+        assert!(planned && followed, "no escape under the plate");
+        let above = c
+            .set_goal(ChainTarget::absolute(below(0.0), start.quaternion_xyzw))
+            .unwrap();
+        reach(&mut c, above, Duration::from_secs(60));
+        let after = wait_stats(&mut c, Duration::from_secs(5), |s| {
+            s.escape_succeeded > before.escape_succeeded && s.cycles > before.cycles + 1000
+        });
+        assert!(after.escape_planned > before.escape_planned, "{after:?}");
+        assert_eq!(
+            after.loop_allocations,
+            before.loop_allocations,
+            "the solver loop called the system allocator {} times while escaping",
+            after.loop_allocations - before.loop_allocations
         );
     });
 }
