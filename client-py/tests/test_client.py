@@ -341,3 +341,44 @@ def test_set_configuration_resyncs_and_bad_vectors_are_refused_by_type(
         check(info, nxt)
         assert np.all(np.abs(nxt.q - synced) <= info.velocity * 0.1 + 1e-9), nxt.q
         assert not nxt.resynced
+
+
+def test_escape_switched_per_goal_and_its_state_in_flags_and_stats(service: ServiceProcess) -> None:
+    """A plate under the tip and a goal under the plate: with ``escape=False`` the solver
+    stays above it; with ``escape=True`` a way out is planned and followed to the goal."""
+    from collisionik.view import escape_state
+
+    with collisionik.Client(service.instance) as c:
+        info = c.robot_info()
+        p0, quat = c.robot_info().start_tip_poses[0]
+        c.add_box(1, [0.10, 0.12, 0.01], [p0[0], p0[1], p0[2] - 0.115])
+        goal = [p0[0], p0[1], p0[2] - 0.215]
+        time.sleep(0.3)
+        seq = c.set_goal(goal, quat, escape=False)
+        deadline = time.monotonic() + 3.0
+        while time.monotonic() < deadline:
+            sol = c.latest_solution()
+            if sol is not None and sol.goal_seq >= seq:
+                check(info, sol)
+                assert escape_state(sol) == "idle", sol
+                assert sol.position_error_m > 0.05, sol
+            time.sleep(0.005)
+        seq = c.set_goal(goal, quat, escape=True)
+        states = set()
+        deadline = time.monotonic() + 40.0
+        reached = None
+        while time.monotonic() < deadline and reached is None:
+            sol = c.latest_solution()
+            if sol is not None and sol.goal_seq >= seq:
+                check(info, sol)
+                states.add(escape_state(sol))
+                if sol.position_error_m < 0.01 and escape_state(sol) == "idle":
+                    reached = sol
+            time.sleep(0.002)
+        assert reached is not None, states
+        assert "planning" in states and "following" in states, states
+        deadline = time.monotonic() + 5.0
+        while c.stats()["escape_succeeded"] < 1:
+            assert time.monotonic() < deadline, c.stats()
+            time.sleep(0.05)
+        assert c.stats()["escape_planned"] >= 1

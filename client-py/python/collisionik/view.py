@@ -28,7 +28,7 @@ import numpy.typing as npt
 
 import collisionik
 
-__all__ = ["Viewer", "capsule_mesh", "clearance_color", "main"]
+__all__ = ["Viewer", "capsule_mesh", "clearance_color", "escape_state", "main"]
 
 #: Colour of a link far from every obstacle (RGB).
 ROBOT_COLOR = (66, 135, 245)
@@ -105,6 +105,14 @@ def _hull_faces(vertices: npt.NDArray[np.float64]) -> npt.NDArray[np.uint32]:
 
     return np.asarray(ConvexHull(vertices).simplices, dtype=np.uint32)
 
+
+
+def escape_state(solution: object) -> str:
+    """The escape's state in a solution's flags: planning, following, failed, or idle."""
+    for name in ("planning", "following", "failed"):
+        if getattr(solution, f"escape_{name}", False):
+            return name
+    return "idle"
 
 class Viewer:
     """The live view of one service instance, served by viser on ``host:port``."""
@@ -294,6 +302,12 @@ class Viewer:
         if latest is not None:
             flags = [n for n in ("converged", "near_collision", "out_of_reach", "blocked", "lagging", "held") if getattr(latest, n)]
             lines.append(f"position error {latest.position_error_m * 1000:.2f} mm · {', '.join(flags) or '-'}")
+            lines.append(f"escape: {escape_state(latest)}")
+        if stats:
+            lines.append(
+                f"escapes {stats['escape_planned']} planned · {stats['escape_succeeded']} reached"
+                f" · {stats['escape_failed']} failed · {stats['escape_replans']} replans"
+            )
         self._stats.content = "  \n".join(lines)
 
     def step(self) -> None:

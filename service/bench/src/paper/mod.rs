@@ -46,6 +46,35 @@ pub struct PaperArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Run only these experiments (exp1, exp2, animation, exp4; default: all); the report
+    /// shows what ran.
+    #[arg(long, value_delimiter = ',')]
+    only: Vec<String>,
+    /// Experiment 1's tasks to run (around-table, square-tracing, isolated-rotations;
+    /// default: all).
+    #[arg(long, value_delimiter = ',')]
+    tasks: Vec<String>,
+    /// Conditions to run (CIK, CIK+E, RIK, CIK-3, CIK-A, MCC; default: all).
+    #[arg(long, value_delimiter = ',')]
+    conditions: Vec<String>,
+}
+
+impl PaperArgs {
+    fn wants(&self, experiment: &str) -> bool {
+        self.only.is_empty() || self.only.iter().any(|e| e == experiment)
+    }
+
+    fn wants_task(&self, kind: &TaskKind) -> bool {
+        self.tasks.is_empty() || self.tasks.contains(&kind.name())
+    }
+
+    fn wants_condition(&self, condition: Condition) -> bool {
+        self.conditions.is_empty()
+            || self
+                .conditions
+                .iter()
+                .any(|c| c.eq_ignore_ascii_case(condition.name()))
+    }
 }
 
 const ROBOTS: [&str; 5] = ["ur5", "sawyer", "jaco7", "iiwa7", "hubo8"];
@@ -170,9 +199,12 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
 
     // Experiment 1: three tasks, every condition.
     let mut jobs = Vec::new();
-    for r in 0..robots.len() {
-        for kind in &run::EXPERIMENT_1 {
-            for condition in Condition::ALL {
+    for r in (0..robots.len()).filter(|_| args.wants("exp1")) {
+        for kind in run::EXPERIMENT_1.iter().filter(|k| args.wants_task(k)) {
+            for condition in Condition::ALL
+                .into_iter()
+                .filter(|&c| args.wants_condition(c))
+            {
                 for seed in 0..runs {
                     jobs.push(Job {
                         robot: r,
@@ -186,8 +218,8 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
         }
     }
     let exp1 = run_all(&robots, &anchors, &jobs, threads, "experiment 1")?;
-    for (robot, anchor) in robots.iter().zip(&anchors) {
-        for kind in &run::EXPERIMENT_1 {
+    for (robot, anchor) in robots.iter().zip(&anchors).filter(|_| args.wants("exp1")) {
+        for kind in run::EXPERIMENT_1.iter().filter(|k| args.wants_task(k)) {
             let runs: Vec<&RunResult> = exp1
                 .iter()
                 .filter(|r| r.robot == robot.config.name && r.task == kind.name())
@@ -204,9 +236,13 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
     }
 
     // Experiment 2: the table through the path's centre, CIK against MCC.
+    let exp2_conditions: Vec<Condition> = run::EXPERIMENT_2
+        .into_iter()
+        .filter(|&c| args.wants("exp2") && args.wants_condition(c))
+        .collect();
     let jobs: Vec<Job> = (0..robots.len())
         .flat_map(|r| {
-            run::EXPERIMENT_2.into_iter().flat_map(move |condition| {
+            exp2_conditions.iter().flat_map(move |&condition| {
                 (0..runs).map(move |seed| Job {
                     robot: r,
                     kind: TaskKind::TableCentre,
@@ -218,7 +254,7 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
         })
         .collect();
     let exp2 = run_all(&robots, &anchors, &jobs, threads, "experiment 2")?;
-    for robot in &robots {
+    for robot in robots.iter().filter(|_| args.wants("exp2")) {
         let runs: Vec<&RunResult> = exp2
             .iter()
             .filter(|r| r.robot == robot.config.name)
@@ -278,7 +314,7 @@ pub fn run(args: &PaperArgs) -> anyhow::Result<()> {
         ("ur5", SceneKind::Bunnies100),
         ("sawyer", SceneKind::Bunnies100),
     ] {
-        if args.quick && robot != "ur5" {
+        if (args.quick && robot != "ur5") || !args.wants("exp4") {
             continue;
         }
         let solve = SolveArgs::scalability(robot, scene, Some(cloud.clone()), instants);

@@ -5,7 +5,9 @@ use std::time::Instant;
 
 use anyhow::Context;
 use cik_engine::glam::DQuat;
-use cik_engine::{EeGoal, Kinematics, Mode, Obstacle, Robot, Solver, SolverSettings};
+use cik_engine::{
+    EeGoal, EscapeSettings, InlineEscape, Kinematics, Mode, Obstacle, Robot, Solver, SolverSettings,
+};
 use serde::Serialize;
 
 use super::check::{Checker, obstacle_shapes};
@@ -26,10 +28,20 @@ pub enum Condition {
     CikA,
     #[serde(rename = "MCC")]
     Mcc,
+    /// CIK with the escape from dead ends (planned inline, in no simulated time).
+    #[serde(rename = "CIK+E")]
+    CikEscape,
 }
 
 impl Condition {
-    pub const ALL: [Self; 5] = [Self::Cik, Self::Rik, Self::Cik3, Self::CikA, Self::Mcc];
+    pub const ALL: [Self; 6] = [
+        Self::Cik,
+        Self::CikEscape,
+        Self::Rik,
+        Self::Cik3,
+        Self::CikA,
+        Self::Mcc,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
@@ -38,12 +50,13 @@ impl Condition {
             Self::Cik3 => "CIK-3",
             Self::CikA => "CIK-A",
             Self::Mcc => "MCC",
+            Self::CikEscape => "CIK+E",
         }
     }
 
     fn mode(self) -> Option<Mode> {
         match self {
-            Self::Cik => Some(Mode::Cik),
+            Self::Cik | Self::CikEscape => Some(Mode::Cik),
             Self::Rik => Some(Mode::Rik),
             Self::Cik3 => Some(Mode::Cik3),
             Self::CikA => Some(Mode::CikA),
@@ -60,6 +73,8 @@ pub const SINGULAR_RATIO: f64 = 0.01;
 #[derive(Debug, Clone, Copy, Default, Serialize)]
 pub struct Measures {
     pub pos_err_m: f64,
+    /// Position error at the last instant (m).
+    pub final_pos_err_m: f64,
     pub rot_err_rad: f64,
     pub joint_vel_rad_s: f64,
     pub joint_acc_rad_s2: f64,
@@ -74,6 +89,16 @@ pub struct Measures {
     pub solve_us_max: f64,
 }
 
+/// What the escape did in a run (CIK+E).
+#[derive(Debug, Clone, Copy, Default, Serialize)]
+pub struct EscapeStats {
+    pub dead_ends: u64,
+    pub plans: u64,
+    pub completed: u64,
+    pub failures: u64,
+    pub replans: u64,
+}
+
 /// One run's outcome.
 #[derive(Debug, Clone, Serialize)]
 pub struct RunResult {
@@ -85,6 +110,8 @@ pub struct RunResult {
     pub measures: Measures,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mcc: Option<MccStats>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub escape: Option<EscapeStats>,
     /// Position and rotation error per instant (kept for Experiment 2's plots).
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub pos_err_series_m: Vec<f64>,
@@ -160,6 +187,9 @@ pub fn run(
             task.seed,
         )
     });
+    let mut escape = (condition == Condition::CikEscape)
+        .then(|| InlineEscape::new(&solver, EscapeSettings::default(), task.seed))
+        .transpose()?;
     let exact: Vec<_> = task
         .obstacles
         .iter()
@@ -195,7 +225,10 @@ pub fn run(
                 }
             }
             goals[0] = EeGoal::absolute(p, r);
-            solver.solve(&goals, &mut q)?;
+            match escape.as_mut() {
+                Some(e) => e.solve(&mut solver, &goals, &mut q)?,
+                None => solver.solve(&goals, &mut q)?,
+            };
         }
         solve_us.push(t0.elapsed().as_secs_f64() * 1e6);
 
@@ -204,6 +237,7 @@ pub fn run(
         let pe = (tip.translation - p).length();
         let re = angle(DQuat::from_mat3(&tip.rotation).normalize(), r);
         m.pos_err_m += pe;
+        m.final_pos_err_m = pe;
         m.rot_err_rad += re;
         if keep_series {
             pos_series.push(pe);
@@ -243,6 +277,16 @@ pub fn run(
         instants: task.goals.len(),
         measures: m,
         mcc: mcc.map(|m| m.stats),
+        escape: escape.map(|e| {
+            let c = e.counts();
+            EscapeStats {
+                dead_ends: c.dead_ends,
+                plans: c.plans,
+                completed: c.completed,
+                failures: c.failures,
+                replans: c.replans,
+            }
+        }),
         pos_err_series_m: pos_series,
         rot_err_series_rad: rot_series,
     })
@@ -270,7 +314,7 @@ pub const EXPERIMENT_1: [TaskKind; 3] = [
 ];
 
 /// Conditions that take part in Experiment 2 (on [`TaskKind::TableCentre`]).
-pub const EXPERIMENT_2: [Condition; 2] = [Condition::Cik, Condition::Mcc];
+pub const EXPERIMENT_2: [Condition; 3] = [Condition::Cik, Condition::CikEscape, Condition::Mcc];
 
 #[cfg(test)]
 mod tests {

@@ -8,11 +8,13 @@
 //! The pieces meet in [`Escape`] (solver side, allocation-free) and [`Planner`] (planning
 //! side, allocates freely): whoever runs the solver calls [`Escape::prepare`] before each
 //! solve and [`Escape::observe`] after it, hands a request to a [`Planner`] when asked, and
-//! gives the answer back with [`Escape::accept_path`] or [`Escape::plan_failed`].
+//! gives the answer back with [`Escape::accept_path`] or [`Escape::plan_failed`];
+//! [`InlineEscape`] does all of it on the caller's thread, for simulations.
 
 mod dead_end;
 mod driver;
 mod ik;
+mod inline;
 mod plan;
 mod rrt_connect;
 mod settings;
@@ -21,6 +23,7 @@ mod world;
 pub use dead_end::DeadEndDetector;
 pub use driver::{Escape, EscapeCounts, EscapePhase, EscapeRequest};
 pub use ik::collision_free_ik;
+pub use inline::InlineEscape;
 pub use plan::{EscapePlanError, JointPath, Planner};
 pub use rrt_connect::{RrtSettings, rrt_connect, shortcut_and_smooth};
 pub use settings::{EscapeSettings, EscapeSettingsError};

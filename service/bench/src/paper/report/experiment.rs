@@ -33,7 +33,7 @@ pub fn experiment_1(
     tasks: &[String],
     exp1: &[RunResult],
 ) -> anyhow::Result<()> {
-    let _ = writeln!(md, "## Experiment 1: three tasks, five conditions\n");
+    let _ = writeln!(md, "## Experiment 1: three tasks, six conditions\n");
     let clusters: Vec<(String, Vec<String>)> =
         robots.iter().map(|r| (r.clone(), tasks.to_vec())).collect();
     for m in &MEASURES {
@@ -105,14 +105,19 @@ pub fn experiment_2(
     section(
         md,
         "Experiment 2: the table through the path's centre",
-        "The Around Table path with the table centred on it: going around now means leaving the goal by at least the table's half-width (0.15 m along u, 0.20 m along v) first, and the goal never leaves the area below the table again (its last leg moves 0.15 m along v, still under it). No escape condition is reported: a restart in the null space cannot help (the tip itself is blocked, not the elbow), and a look-ahead over the goal's future sees it below the table to the end of the run; escaping needs a detour no per-instant objective rewards, i.e. a planner, which is what MCC is.",
+        "The Around Table path with the table centred on it: going around now means leaving the goal by at least the table's half-width (0.15 m along u, 0.20 m along v) first, and the goal never leaves the area below the table again (its last leg moves 0.15 m along v, still under it). A restart in the null space cannot help (the tip itself is blocked, not the elbow), and a look-ahead over the goal's future sees it below the table to the end of the run; escaping needs a detour no per-instant objective rewards, i.e. a planner. MCC plans every move; **CIK+E** is CIK with the escape from dead ends (issue 18): when the tip's error stops falling near an obstacle, a collision-free IK of the goal and an RRT-Connect path to it (planned here inline, in no simulated time; the service plans on a thread of its own while the solver keeps running) are followed through the per-instant solver as moving sub-goals. \"reached\" counts the runs whose final position error is below 1 cm.",
     );
     table_header(
         md,
         &columns(
             &["robot", "condition"],
             &ERRORS_AND_JERK,
-            &[ENV_COLLISIONS.column, "mean pos. err after 4.5 s (m)"],
+            &[
+                ENV_COLLISIONS.column,
+                SELF_COLLISIONS.column,
+                "mean pos. err after 4.5 s (m)",
+                "reached (runs)",
+            ],
         ),
     );
     let task = TaskKind::TableCentre.name();
@@ -156,8 +161,24 @@ fn experiment_2_row(
             .iter()
             .map(|m| fmt_mean_sd(mean_sd(&values(runs, m.get)))),
     );
-    cells.extend([env.to_string(), fmt(late_mean)]);
+    let self_hits = total(runs, |m| m.self_collisions);
+    let reached = runs
+        .iter()
+        .filter(|r| r.measures.final_pos_err_m < 0.01)
+        .count();
+    cells.extend([
+        env.to_string(),
+        self_hits.to_string(),
+        fmt(late_mean),
+        format!("{reached}/{}", runs.len()),
+    ]);
     row(md, &cells);
+    if c == Condition::CikEscape {
+        notes.push(format!(
+            "Experiment 2, {robot}: CIK+E reached the goal under the table (final error < 1 cm) in {reached} of {} runs, with {env} environment and {self_hits} self-collision instants.",
+            runs.len()
+        ));
+    }
     if c == Condition::Cik && late_mean.is_finite() {
         notes.push(if late_mean > 0.08 {
             format!(

@@ -74,7 +74,7 @@ fn method(md: &mut String) {
     );
     let _ = writeln!(
         md,
-        "Conditions: **CIK** (every term), **RIK** (the same solver with the environment-collision term off), **CIK-3** (position only), **CIK-A** (orientation weight lowered near obstacles), **MCC** (MoveIt-style Cartesian control built here: damped-least-squares IK with up to 40 random restarts, RRT-Connect in joint space with shortcutting, edges checked every 0.02 rad against the link capsules, the path followed at the joint velocity limits; it replans when the path ends and the goal has moved, or when the next step would collide; planning takes no simulated time). Every condition runs at 100 Hz (dt = {DT_S} s), its joint steps bounded by the velocity limits.\n"
+        "Conditions: **CIK** (every term), **CIK+E** (CIK with the escape from dead ends: a planned way out followed through the per-instant solver; planned inline, in no simulated time), **RIK** (the same solver with the environment-collision term off), **CIK-3** (position only), **CIK-A** (orientation weight lowered near obstacles), **MCC** (MoveIt-style Cartesian control built here: damped-least-squares IK with up to 40 random restarts, RRT-Connect in joint space with shortcutting, edges checked every 0.02 rad against the link capsules, the path followed at the joint velocity limits; it replans when the path ends and the goal has moved, or when the next step would collide; planning takes no simulated time). Every condition runs at 100 Hz (dt = {DT_S} s), its joint steps bounded by the velocity limits.\n"
     );
     let _ = writeln!(
         md,
