@@ -32,7 +32,7 @@ mod view;
 
 pub use cik_rt::{Pacer, PacerError, Tick, monotonic_ns};
 pub use cik_schemas::{
-    CapsuleView, DOMAIN_ENV, DomainError, GoalFrame, GoalKind, MAX_CHAINS, MAX_LINKS,
+    CapsuleView, DOMAIN_ENV, DomainError, GoalEscape, GoalFrame, GoalKind, MAX_CHAINS, MAX_LINKS,
     MAX_OBSTACLE_POSES, MAX_TERMS, MAX_VIEWERS, ModeMsg, PartView, PoseMsg, RobotModelView,
     SCHEMA_VERSION, SceneView, ServiceKind, ServiceName, ServiceNameError, ShapeKind, ShapeRefusal,
     Solution, SolutionFlags, Status, ViewFrame, process_domain,

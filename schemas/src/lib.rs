@@ -27,7 +27,7 @@ pub use capacity::{
     MAX_VIEW_VERTICES, MAX_VIEWERS, NAME_LEN, SCHEMA_VERSION, VIEW_FRAME_RATE_HZ,
 };
 pub use domain::{DOMAIN_ENV, DomainError, domain_config, process_config, process_domain};
-pub use goal::{ChainGoal, Goal, GoalFrame, GoalKind, ModeMsg, ModeNameError};
+pub use goal::{ChainGoal, Goal, GoalEscape, GoalFrame, GoalKind, ModeMsg, ModeNameError};
 pub use name::NameMsg;
 pub use obstacle::{
     ObstaclePose, ObstacleTransforms, PointMsg, ShapeCommand, ShapeFlags, ShapeKind, ShapeOp,

@@ -17,6 +17,7 @@ use iceoryx2::port::update_connections::UpdateConnections;
 use iceoryx2::prelude::*;
 
 use crate::convert::{read_goal, read_pose, robot_info};
+use crate::escape::EscapeLink;
 use crate::ports::{MAX_CLIENTS, SolverPorts, ViewPorts};
 use crate::stats::Stats;
 use crate::view::{Shown, ViewPublisher};
@@ -68,6 +69,8 @@ pub struct Daemon {
     next_pursuit_ns: u64,
     /// Scene version the last solve saw.
     solved_scene: u64,
+    /// The escape from dead ends (state machine and planner thread).
+    pub(crate) escape: EscapeLink,
 }
 
 impl std::fmt::Debug for Daemon {
@@ -93,6 +96,7 @@ impl Daemon {
         period: Option<Duration>,
         pursuit_period: Duration,
         realtime: bool,
+        escape: EscapeLink,
     ) -> anyhow::Result<Self> {
         let chains = solver.model().chains().len();
         let dof = solver.model().dof();
@@ -120,6 +124,7 @@ impl Daemon {
             pursuit_period_ns: u64::try_from(pursuit_period.as_nanos()).unwrap_or(u64::MAX),
             next_pursuit_ns: 0,
             solved_scene: solver.scene().version(),
+            escape,
             solver,
             ports,
             results,
@@ -271,6 +276,7 @@ impl Daemon {
     /// solution was published.
     pub fn cycle(&mut self, solve_without_goal: bool) -> bool {
         self.apply_scene_changes();
+        self.escape.poll();
         self.apply_transforms();
         let (configuration, new_goal) = self.take_goals();
         let scene_changed = self.solver.scene().version() != self.solved_scene;
@@ -288,6 +294,7 @@ impl Daemon {
         if let Some(c) = &configuration {
             let ok = self.resync(c);
             if ok {
+                self.escape.reset();
                 flags |= SolutionFlags::RESYNCED;
             }
             if new_goal.is_none() {
@@ -315,6 +322,7 @@ impl Daemon {
                     if let Some(w) = req.weights {
                         let _ = self.solver.set_weights(w);
                     }
+                    self.escape.set_for_goal(req.escape);
                 }
                 Err(_) => {
                     flags |= SolutionFlags::GOAL_REJECTED;
@@ -344,10 +352,14 @@ impl Daemon {
         let _ = self.solver.set_dt(dt);
         self.q_prev.copy_from_slice(&self.q);
         let started = monotonic_ns();
-        let result = self.solver.solve(&self.goals, &mut self.q);
+        let goals = self.escape.prepare(&mut self.solver, &self.goals);
+        let result = self.solver.solve(goals, &mut self.q);
         let solve_ns = monotonic_ns() - started;
+        if let Ok(status) = &result {
+            self.escape.observe(&self.solver, status, dt);
+        }
         self.solved_scene = self.solver.scene().version();
-        self.pursuing = result.is_ok() && self.still_moving(dt);
+        self.pursuing = result.is_ok() && (self.still_moving(dt) || self.escape.active());
         let periods = if new_goal.is_some() { 2 } else { 1 };
         self.next_pursuit_ns = now.saturating_add(periods * self.pursuit_period_ns);
         self.stats.record_solve(solve_ns);
@@ -382,7 +394,7 @@ impl Daemon {
                     }
                 }
                 solution.min_distance_m = status.min_distance_m;
-                solution.position_error_m = status.position_error_m;
+                solution.position_error_m = self.escape.position_error_m(&status);
                 solution.rotation_error_rad = status.rotation_error_rad;
                 solution.iterations = status.iterations as u32;
             }
@@ -393,6 +405,7 @@ impl Daemon {
                 flags |= SolutionFlags::FELL_BACK;
             }
         }
+        flags |= self.escape.flags();
         solution.flags = SolutionFlags(flags);
         self.publish(solution);
         true
@@ -455,6 +468,7 @@ impl Daemon {
         self.status.stats.obstacles = self.solver.scene().len() as u32;
         self.status.stats.loop_allocations = crate::alloc_count::loop_allocations();
         self.status.stats.floored_self_pairs = self.solver.floored_self_pair_count() as u64;
+        self.escape.write_stats(&mut self.status.stats);
         self.status.published_ns = now;
         let _ = self.ports.status.send_copy(self.status);
     }

@@ -61,7 +61,8 @@ impl Objective {
         }
         let h = &self.history;
         let norm = |d: &dyn Fn(usize) -> f64| (0..n).map(|i| d(i) * d(i)).sum::<f64>().sqrt();
-        let differences: [(Term, f64); 3] = [
+        let target = &self.terms.joint_attraction.target;
+        let differences: [(Term, f64); 4] = [
             (Term::MinVelocity, norm(&|i| q[i] - h.q1[i])),
             (
                 Term::MinAcceleration,
@@ -71,12 +72,14 @@ impl Objective {
                 Term::MinJerk,
                 norm(&|i| q[i] - 3.0 * h.q1[i] + 3.0 * h.q2[i] - h.q3[i]),
             ),
+            (Term::JointAttraction, norm(&|i| q[i] - target[i])),
         ];
         let mut diagonal = 0.0;
         for (term, x) in differences {
             let groove = match term {
                 Term::MinVelocity => &self.terms.min_velocity.groove,
                 Term::MinAcceleration => &self.terms.min_acceleration.groove,
+                Term::JointAttraction => &self.terms.joint_attraction.groove,
                 _ => &self.terms.min_jerk.groove,
             };
             let weight = w.get(term);

@@ -162,6 +162,7 @@ impl<O: BoxOptimizer> Solver<O> {
             hessian: vec![0.0; n * n],
             last_q: vec![f64::NAN; n],
             last_grad: vec![0.0; n],
+            attraction_weight: 0.0,
             settings,
         })
     }
