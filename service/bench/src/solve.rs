@@ -103,6 +103,10 @@ pub struct SolveArgs {
     /// velocity, 0 the last solution. Default: the solver's.
     #[arg(long)]
     pub(crate) warm_start_order: Option<usize>,
+    /// Start each solve's L-BFGS from the Gauss-Newton Hessian estimate (`true`) or from a
+    /// scaled identity (`false`). Default: the solver's.
+    #[arg(long)]
+    pub(crate) hessian_start: Option<bool>,
     /// Seed of the noise of `--path lissajous-noisy`.
     #[arg(long, default_value_t = 1)]
     pub(crate) seed: u64,
@@ -161,6 +165,9 @@ pub fn measure(args: &SolveArgs) -> anyhow::Result<serde_json::Value> {
     }
     if let Some(o) = args.warm_start_order {
         settings.warm_start_order = o;
+    }
+    if let Some(h) = args.hessian_start {
+        settings.hessian_start = h;
     }
     if let Some(r) = args.tip_smoothing {
         settings.tip_smoothing = r;
@@ -398,6 +405,7 @@ fn drive<O: BoxOptimizer>(
         "max_time_us": solver.settings().max_time_s.map(|t| t * 1e6),
         "gradient_tolerance": solver.settings().gradient_tolerance,
         "tip_smoothing": solver.settings().tip_smoothing,
+        "hessian_start": solver.settings().hessian_start,
         "max_joint_step_rad": max_step,
         "max_joint_step_over_limit": max_step_ratio,
         "env_collision_instants": env_collisions,
@@ -433,6 +441,7 @@ impl SolveArgs {
             max_time_us: None,
             tip_smoothing: None,
             warm_start_order: None,
+            hessian_start: None,
             seed: 1,
             goals_out: None,
             weights: Vec::new(),
