@@ -7,6 +7,7 @@ use std::sync::atomic::{AtomicU32, Ordering};
 use std::time::{Duration, Instant};
 
 use cik_client::{RobotDescription, ServiceProcess, Solution};
+use cik_engine::glam::DVec3;
 
 /// The repository's `robots/` folder.
 #[must_use]
@@ -400,4 +401,74 @@ pub fn example_robot_data() -> Option<PathBuf> {
         );
     }
     found
+}
+
+/// A robot's link capsules as the engine builds them, placed by its own forward kinematics: the
+/// independent check of the distances and tips the service reports.
+pub struct ArmCapsules {
+    solver: cik_engine::Solver,
+    kin: cik_engine::Kinematics,
+}
+
+impl std::fmt::Debug for ArmCapsules {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ArmCapsules")
+            .field("capsules", &self.solver.scene().capsules().len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl ArmCapsules {
+    /// The capsules of `robots/<name>`.
+    ///
+    /// # Panics
+    /// If the robot does not load.
+    #[must_use]
+    pub fn of(name: &str) -> Self {
+        let robot = cik_engine::Robot::from_dir(&robots_dir().join(name)).expect("the robot loads");
+        let solver = cik_engine::Solver::for_robot(&robot, cik_engine::SolverSettings::default())
+            .expect("a solver");
+        let kin = cik_engine::Kinematics::new(solver.model());
+        Self { solver, kin }
+    }
+
+    /// Each capsule's segment ends (base frame) and radius (m) at configuration `q`.
+    ///
+    /// # Panics
+    /// If `q` does not have one value per joint.
+    pub fn segments(&mut self, q: &[f64]) -> Vec<(DVec3, DVec3, f64)> {
+        let model = self.solver.model();
+        self.kin.update(model, q).expect("one value per joint");
+        self.solver
+            .scene()
+            .capsules()
+            .iter()
+            .map(|c| {
+                let (a, b) = c.world_segment(self.kin.link_pose(c.link));
+                (a, b, c.radius_m)
+            })
+            .collect()
+    }
+
+    /// The first chain's tip position (m) at `q`.
+    ///
+    /// # Panics
+    /// If `q` does not have one value per joint.
+    pub fn tip_m(&mut self, q: &[f64]) -> DVec3 {
+        let model = self.solver.model();
+        self.kin.update(model, q).expect("one value per joint");
+        self.kin.link_pose(model.chains()[0].tip).translation
+    }
+
+    /// Smallest distance (m) from a sphere at `centre` of `radius_m` to a link capsule at
+    /// `q`; negative means overlap.
+    pub fn sphere_distance_m(&mut self, q: &[f64], centre: DVec3, radius_m: f64) -> f64 {
+        self.segments(q)
+            .into_iter()
+            .map(|(a, b, r)| {
+                let (_, p) = cik_engine::closest_on_segment(a, b, centre);
+                (p - centre).length() - r - radius_m
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
 }

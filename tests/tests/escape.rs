@@ -9,8 +9,7 @@ use std::time::{Duration, Instant};
 
 use cik_client::{ChainTarget, Client, GoalOptions, Solution, SolutionFlags};
 use cik_engine::glam::{DQuat, DVec3};
-use cik_engine::{Kinematics, Robot, Solver, SolverSettings, closest_on_segment};
-use cik_tests::{at, check, robots_dir, start_service, wait_stats, with_timeout};
+use cik_tests::{ArmCapsules, at, check, start_service, wait_stats, with_timeout};
 use parry3d_f64::math::Pose as PPose;
 use parry3d_f64::shape::{Capsule, Cuboid};
 
@@ -24,65 +23,19 @@ const SPHERE_RADIUS_M: f64 = 0.04;
 /// Far above the 1-3 s the escape takes (planning well under a second, then the path).
 const ESCAPE_TIMEOUT: Duration = Duration::from_secs(40);
 
-/// The UR5's capsules and kinematics: the reference the distances are checked with.
-struct Reference {
-    solver: Solver,
-    kin: Kinematics,
-}
-
-impl Reference {
-    fn ur5() -> Self {
-        let robot = Robot::from_dir(&robots_dir().join("ur5")).expect("robots/ur5 loads");
-        let solver = Solver::for_robot(&robot, SolverSettings::default()).expect("a solver");
-        let kin = Kinematics::new(solver.model());
-        Self { solver, kin }
-    }
-
-    fn segments(&mut self, q: &[f64]) -> Vec<(DVec3, DVec3, f64)> {
-        let model = self.solver.model();
-        self.kin.update(model, q).expect("one value per joint");
-        self.solver
-            .scene()
-            .capsules()
-            .iter()
-            .map(|c| {
-                let (a, b) = c.world_segment(self.kin.link_pose(c.link));
-                (a, b, c.radius_m)
-            })
-            .collect()
-    }
-
-    fn tip_m(&mut self, q: &[f64]) -> DVec3 {
-        let model = self.solver.model();
-        self.kin.update(model, q).expect("one value per joint");
-        self.kin.link_pose(model.chains()[0].tip).translation
-    }
-
-    /// Exact distance (parry) from the arm at `q` to the plate centred at `centre`.
-    fn plate_distance_m(&mut self, q: &[f64], centre: DVec3) -> f64 {
-        let plate = Cuboid::new(DVec3::from_array(PLATE_HALF_M));
-        let pose = PPose::from_parts(centre, DQuat::IDENTITY);
-        self.segments(q)
-            .into_iter()
-            .map(|(a, b, r)| {
-                let cap = Capsule::new(a, b, r);
-                parry3d_f64::query::distance(&PPose::IDENTITY, &cap, &pose, &plate)
-                    .expect("supported shapes")
-                    .distance
-            })
-            .fold(f64::INFINITY, f64::min)
-    }
-
-    /// Exact distance from the arm at `q` to a sphere (negative when overlapping).
-    fn sphere_distance_m(&mut self, q: &[f64], centre: DVec3) -> f64 {
-        self.segments(q)
-            .into_iter()
-            .map(|(a, b, r)| {
-                let (_, p) = closest_on_segment(a, b, centre);
-                (p - centre).length() - r - SPHERE_RADIUS_M
-            })
-            .fold(f64::INFINITY, f64::min)
-    }
+/// Exact distance (parry) from the arm at `q` to the plate centred at `centre`.
+fn plate_distance_m(arm: &mut ArmCapsules, q: &[f64], centre: DVec3) -> f64 {
+    let plate = Cuboid::new(DVec3::from_array(PLATE_HALF_M));
+    let pose = PPose::from_parts(centre, DQuat::IDENTITY);
+    arm.segments(q)
+        .into_iter()
+        .map(|(a, b, r)| {
+            let cap = Capsule::new(a, b, r);
+            parry3d_f64::query::distance(&PPose::IDENTITY, &cap, &pose, &plate)
+                .expect("supported shapes")
+                .distance
+        })
+        .fold(f64::INFINITY, f64::min)
 }
 
 struct Scene {
@@ -136,7 +89,7 @@ fn follow(
 /// never escapes and never gets within 5 cm of the goal; returns the last solution.
 fn stays_out_of_reach(
     c: &mut Client,
-    reference: &mut Reference,
+    reference: &mut ArmCapsules,
     scene: &Scene,
     options: GoalOptions,
     window: Duration,
@@ -151,7 +104,7 @@ fn stays_out_of_reach(
             if s.goal_seq >= seq {
                 assert_eq!(s.flags.0 & escape, 0, "escaping while off: {s:?}");
             }
-            closest = closest.min(reference.plate_distance_m(s.q(), scene.plate_m));
+            closest = closest.min(plate_distance_m(reference, s.q(), scene.plate_m));
         },
         |s| s.goal_seq >= seq && s.position_error_m < 0.05,
     );
@@ -168,10 +121,10 @@ fn stays_out_of_reach(
 /// never touched the plate.
 fn escapes_to_goal(
     c: &mut Client,
-    reference: &mut Reference,
+    reference: &mut ArmCapsules,
     scene: &Scene,
     options: GoalOptions,
-    mut each: impl FnMut(&mut Client, &Solution, &mut Reference),
+    mut each: impl FnMut(&mut Client, &Solution, &mut ArmCapsules),
 ) -> Solution {
     let seq = c.set_goals(&[scene.goal], options).unwrap();
     let mut closest = f64::INFINITY;
@@ -180,7 +133,7 @@ fn escapes_to_goal(
         c,
         ESCAPE_TIMEOUT,
         |c, s| {
-            closest = closest.min(reference.plate_distance_m(s.q(), scene.plate_m));
+            closest = closest.min(plate_distance_m(reference, s.q(), scene.plate_m));
             planned |= s.goal_seq >= seq && s.flags.contains(SolutionFlags::ESCAPE_PLANNING);
             each(c, s, reference);
         },
@@ -204,7 +157,7 @@ fn with_the_service_switched_off_a_goal_that_switches_escape_on_is_reached() {
     with_timeout(Duration::from_secs(90), || {
         let service = start_service("escape-off", &["--robot", "ur5", "--escape", "off"]);
         let mut c = service.connect().unwrap();
-        let mut reference = Reference::ur5();
+        let mut reference = ArmCapsules::of("ur5");
         let scene = add_plate(&mut c);
         let window = Duration::from_secs(4);
         stays_out_of_reach(
@@ -231,7 +184,7 @@ fn a_goal_that_switches_escape_off_stays_out_of_reach_under_a_service_on() {
     with_timeout(Duration::from_secs(60), || {
         let service = start_service("escape-goal-off", &["--robot", "ur5"]);
         let mut c = service.connect().unwrap();
-        let mut reference = Reference::ur5();
+        let mut reference = ArmCapsules::of("ur5");
         let scene = add_plate(&mut c);
         let off = GoalOptions::default().with_escape(false);
         stays_out_of_reach(&mut c, &mut reference, &scene, off, Duration::from_secs(4));
@@ -245,7 +198,7 @@ fn the_escape_reaches_the_goal_under_the_plate_and_avoids_a_sphere_moved_onto_it
     with_timeout(Duration::from_secs(120), || {
         let service = start_service("escape-on", &["--robot", "ur5"]);
         let mut c = service.connect().unwrap();
-        let mut reference = Reference::ur5();
+        let mut reference = ArmCapsules::of("ur5");
         let scene = add_plate(&mut c);
         // The sphere waits far away until the arm follows its way out.
         c.add_sphere(2, SPHERE_RADIUS_M, at([3.0, 3.0, 3.0]))
@@ -264,14 +217,15 @@ fn the_escape_reaches_the_goal_under_the_plate_and_avoids_a_sphere_moved_onto_it
                 let q = s.q();
                 let tip = reference.tip_m(q);
                 if let Some(centre) = sphere {
-                    closest_sphere = closest_sphere.min(reference.sphere_distance_m(q, centre));
+                    closest_sphere =
+                        closest_sphere.min(reference.sphere_distance_m(q, centre, SPHERE_RADIUS_M));
                 } else if s.flags.contains(SolutionFlags::ESCAPE_FOLLOWING)
                     && let Some(before) = tip_before
                     && (tip - before).length() > 2e-3
                 {
                     // 12 cm ahead of the tip along its motion: on the way out.
                     let centre = tip + (tip - before).normalize() * 0.12;
-                    if reference.sphere_distance_m(q, centre) > 0.03 {
+                    if reference.sphere_distance_m(q, centre, SPHERE_RADIUS_M) > 0.03 {
                         c.move_obstacle(2, at(centre.to_array())).unwrap();
                         sphere = Some(centre);
                     }

@@ -8,9 +8,8 @@ use std::time::{Duration, Instant};
 
 use cik_client::{ChainTarget, Client, Solution, SolutionFlags};
 use cik_engine::glam::DVec3;
-use cik_engine::{Kinematics, Robot, Solver, SolverSettings, closest_on_segment};
 use cik_tests::{
-    IDENTITY, at, check, check_solution, poll_until, robots_dir, start_service, wait_stats,
+    ArmCapsules, IDENTITY, at, check, check_solution, poll_until, start_service, wait_stats,
     wait_status, with_timeout,
 };
 
@@ -24,40 +23,6 @@ const DT_MAX_S: f64 = 0.1;
 
 /// Longest the arm may take to reach a goal 5 cm away: far above the ~0.1 s it needs.
 const REACH_TIMEOUT: Duration = Duration::from_secs(10);
-
-/// The UR5's link capsules as the engine builds them, with its forward kinematics: an
-/// independent check of the distances the service reports.
-struct Capsules {
-    solver: Solver,
-    kin: Kinematics,
-}
-
-impl Capsules {
-    fn ur5() -> Self {
-        let robot = Robot::from_dir(&robots_dir().join("ur5")).expect("robots/ur5 loads");
-        let solver = Solver::for_robot(&robot, SolverSettings::default()).expect("a solver");
-        let kin = Kinematics::new(solver.model());
-        Self { solver, kin }
-    }
-
-    /// Smallest distance (m) from a sphere at `centre` of `radius_m` to a link capsule at
-    /// configuration `q`; negative means overlap.
-    fn sphere_distance_m(&mut self, q: &[f64], centre: [f64; 3], radius_m: f64) -> f64 {
-        let model = self.solver.model();
-        self.kin.update(model, q).expect("one value per joint");
-        let p = DVec3::from_array(centre);
-        self.solver
-            .scene()
-            .capsules()
-            .iter()
-            .map(|c| {
-                let (a, b) = c.world_segment(self.kin.link_pose(c.link));
-                let (_, nearest) = closest_on_segment(a, b, p);
-                (p - nearest).length() - c.radius_m - radius_m
-            })
-            .fold(f64::INFINITY, f64::min)
-    }
-}
 
 /// Polls the newest solution until `done` holds of it.
 ///
@@ -172,7 +137,7 @@ fn avoids_a_sphere_swept_through_the_held_arm(tag: &'static str, args: &'static 
         let mut prev = Some(c.wait_for_goal(seq, Duration::from_secs(2)).unwrap());
         let mut closest = f64::INFINITY;
         let mut moved = 0.0f64;
-        let mut capsules = Capsules::ur5();
+        let mut capsules = ArmCapsules::of("ur5");
         let mut last_y = from[1];
         // Into the arm and through where the forearm was, 0.5 mm per solution and about 1 ms:
         // a step per solution, not per unit of time, so that a stall of either process
@@ -193,8 +158,9 @@ fn avoids_a_sphere_swept_through_the_held_arm(tag: &'static str, args: &'static 
             );
             // Checked again with the engine's capsules, against the sphere where it is now
             // and where it was one move ago (the solution may predate the move's arrival).
-            let now = capsules.sphere_distance_m(s.q(), [target[0], y, target[2]], 0.06);
-            let before = capsules.sphere_distance_m(s.q(), [target[0], last_y, target[2]], 0.06);
+            let now = capsules.sphere_distance_m(s.q(), DVec3::new(target[0], y, target[2]), 0.06);
+            let before =
+                capsules.sphere_distance_m(s.q(), DVec3::new(target[0], last_y, target[2]), 0.06);
             assert!(
                 now.max(before) >= 0.0,
                 "the engine's capsules overlap the sphere by {} m",
