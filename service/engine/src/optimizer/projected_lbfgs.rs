@@ -2,13 +2,15 @@
 //!
 //! Each iteration: fix the variables at a bound whose gradient pushes outward; take the
 //! L-BFGS direction on the free ones; backtrack along the projected path `P(x + a d)` until
-//! the Armijo condition holds. Curvature pairs with `s.y <= 0` are skipped, and a failed
-//! direction falls back to the projected gradient with the memory cleared. The memory is
+//! the Armijo condition holds, each trial step from a safeguarded quadratic interpolation.
+//! Curvature pairs with `s.y <= 0` are skipped, and a failed direction falls back to the
+//! projected gradient with the memory cleared. Without a Hessian estimate the memory is
 //! kept from one call to the next (`keep_memory`): the solver's problems change little from
 //! one instant to the next, and its first direction is then already a quasi-Newton one.
-//! Given a Hessian estimate `B0` ([`BoxOptimizer::set_initial_hessian`]), the two-loop
-//! recursion starts from `B0^-1` restricted to the free variables instead of a scaled
-//! identity, so that the first step is already a Newton step of the terms `B0` models.
+//! Given an estimate `B0` ([`BoxOptimizer::set_initial_hessian`]), each call starts from it
+//! alone: the two-loop recursion starts from `B0^-1` restricted to the free variables
+//! instead of a scaled identity, so that the first step is already a Newton step of the
+//! terms `B0` models, and no pair from an earlier problem overrides it.
 
 // Index loops over the several parallel arrays of the method read better than zipped iterators.
 #![allow(clippy::needless_range_loop)]
@@ -29,7 +31,8 @@ pub struct ProjectedLbfgs {
     pub initial_step: f64,
     /// Keep the curvature pairs from one call to the next (see [`BoxOptimizer::forget`]).
     /// A sequence of nearby problems (one per instant) then starts each call with the last
-    /// one's curvature instead of a gradient step.
+    /// one's curvature instead of a gradient step. A call given a Hessian estimate starts
+    /// from the estimate alone either way.
     pub keep_memory: bool,
     /// A line search that fails while some projected-gradient component exceeds this
     /// clears the memory and goes on along the projected gradient (below it, the failure is
@@ -236,6 +239,26 @@ impl ProjectedLbfgs {
     }
 }
 
+/// The next trial step after `step` failed: the minimiser of the quadratic through the
+/// value at 0, the slope there (`decrease / step`, exact along an unprojected path) and
+/// the failed `trial` value, kept within `[0.1, 0.5] * step`; halving when `trial` is not
+/// finite. Near an obstacle the collision cost's curvature grows like `1 / d^4`, so a
+/// quasi-Newton step may overshoot by far more than a factor of two.
+fn backtrack(step: f64, value: f64, decrease: f64, trial: f64) -> f64 {
+    if !trial.is_finite() {
+        return 0.5 * step;
+    }
+    // phi(t) = value + slope t + c t^2 through phi(step) = trial.
+    let slope = decrease / step;
+    let curvature = (trial - value - decrease) / (step * step);
+    let t = if curvature > 0.0 {
+        -slope / (2.0 * curvature)
+    } else {
+        0.5 * step
+    };
+    t.clamp(0.1 * step, 0.5 * step)
+}
+
 fn dot_free(a: &[f64], b: &[f64], free: &[bool]) -> f64 {
     a.iter()
         .zip(b)
@@ -277,7 +300,8 @@ impl BoxOptimizer for ProjectedLbfgs {
         for i in 0..self.n {
             x[i] = x[i].clamp(lower[i], upper[i]);
         }
-        if !self.keep_memory {
+        if !self.keep_memory || self.hessian_given {
+            // A fresh estimate of this problem's curvature beats pairs from earlier ones.
             self.forget();
         }
         self.hessian_on = self.hessian_given;
@@ -347,7 +371,7 @@ impl BoxOptimizer for ProjectedLbfgs {
                     accepted = true;
                     break;
                 }
-                step *= 0.5;
+                step = backtrack(step, value, decrease, trial);
             }
             if !accepted {
                 if (self.stored > 0 || self.hessian_on) && pg_max > self.restart_gradient {
@@ -485,5 +509,60 @@ mod tests {
             r.termination,
             Termination::IterationCap | Termination::Converged
         ));
+    }
+
+    #[test]
+    fn an_estimate_far_too_flat_costs_few_backtracks() {
+        // The estimate is 100 times too flat, as the Gauss-Newton one can be next to an
+        // obstacle: the first step overshoots a hundredfold. Halving needs 7 trials to get
+        // below 1/50 of it; interpolating on the quadratic lands on the minimum in 2-3.
+        let (lo, hi) = ([-1e3; 3], [1e3; 3]);
+        let flat: Vec<f64> = A.iter().map(|a| a / 100.0).collect();
+        let mut opt = ProjectedLbfgs::new(3, 6);
+        opt.set_initial_hessian(Some(&flat));
+        let mut x = [0.0; 3];
+        let r = opt.minimize(quadratic, &mut x, &lo, &hi, budget(1));
+        assert!(r.evaluations <= 4, "{r:?}");
+        let mut start_g = [0.0; 3];
+        let start = quadratic(&[0.0; 3], &mut start_g);
+        assert!(r.value < start, "{r:?}");
+        // And the step rule itself: a quadratic's minimiser, within [0.1, 0.5] of the step.
+        let (value, slope) = (1.0, -2.0);
+        for curvature in [0.5, 5.0, 50.0, 500.0] {
+            let trial = value + slope + curvature;
+            let t = backtrack(1.0, value, slope, trial);
+            let exact = -slope / (2.0 * curvature);
+            assert!(
+                (t - exact.clamp(0.1, 0.5)).abs() < 1e-12,
+                "{curvature}: {t}"
+            );
+        }
+        assert_eq!(backtrack(1.0, value, slope, f64::NAN), 0.5);
+    }
+
+    #[test]
+    fn a_given_estimate_is_not_overridden_by_earlier_pairs() {
+        // Pairs from an unrelated problem (an isotropic bowl centred elsewhere) stay in
+        // memory; with the exact estimate of the next problem, its first step is still
+        // the Newton step.
+        let bowl = |x: &[f64], g: &mut [f64]| {
+            let mut v = 0.0;
+            for i in 0..3 {
+                g[i] = 1e3 * (x[i] - 5.0);
+                v += 0.5e3 * (x[i] - 5.0).powi(2);
+            }
+            v
+        };
+        let (lo, hi) = ([-1e3; 3], [1e3; 3]);
+        let mut opt = ProjectedLbfgs::new(3, 6);
+        let mut x = [0.0; 3];
+        let _ = opt.minimize(bowl, &mut x, &lo, &hi, budget(50));
+        assert!(opt.stored > 0);
+        opt.set_initial_hessian(Some(&A));
+        let mut x = [0.0; 3];
+        let r = opt.minimize(quadratic, &mut x, &lo, &hi, budget(1));
+        let mut g = [0.0; 3];
+        let _ = quadratic(&x, &mut g);
+        assert!(g.iter().all(|g| g.abs() < 1e-7), "{r:?}: {g:?}");
     }
 }

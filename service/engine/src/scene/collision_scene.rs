@@ -4,7 +4,7 @@
 use std::collections::HashMap;
 
 use glam::DVec3;
-use parry3d_f64::bounding_volume::Aabb;
+use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::Pose as PPose;
 use parry3d_f64::partitioning::{Bvh, BvhLeafUpdateStatus};
 
@@ -110,7 +110,7 @@ pub struct CollisionScene {
     bvh_dirty: bool,
     version: u64,
     world: Vec<(DVec3, DVec3)>,
-    marked: Vec<bool>,
+    queries: Vec<Aabb>,
     candidates: Vec<usize>,
     bounds: Vec<Bound>,
     lower_m: Vec<f64>,
@@ -155,7 +155,7 @@ impl CollisionScene {
             bvh: Bvh::new(),
             bvh_dirty: false,
             version: 0,
-            marked: Vec::with_capacity(capacity),
+            queries: vec![Aabb::new_invalid(); caps],
             candidates: Vec::with_capacity(capacity),
             bounds: Vec::with_capacity(capacity),
             lower_m: Vec::with_capacity(capacity * caps),
@@ -239,7 +239,6 @@ impl CollisionScene {
             .position(Option::is_none)
             .unwrap_or_else(|| {
                 self.slots.push(None);
-                self.marked.push(false);
                 self.slots.len() - 1
             });
         let shape_bound_m = obstacle.shape.bounding_radius_m();
@@ -350,15 +349,24 @@ impl CollisionScene {
         for (w, c) in self.world.iter_mut().zip(&self.capsules) {
             *w = c.world_segment(kin.link_pose(c.link));
         }
-        // Broad phase: obstacles whose box meets a capsule's box grown by the margin.
-        self.candidates.clear();
-        for ((a, b), c) in self.world.iter().zip(&self.capsules) {
+        // Broad phase: obstacles whose box meets a capsule's box grown by the margin, by one
+        // traversal of the tree with the union of those boxes (far obstacles fall at the
+        // first nodes once, not once per capsule), then each leaf against each box.
+        let mut reach: Option<Aabb> = None;
+        for (((a, b), c), query) in self.world.iter().zip(&self.capsules).zip(&mut self.queries) {
             let grow = DVec3::splat(c.radius_m + margin);
-            let query = Aabb::new(a.min(*b) - grow, a.max(*b) + grow);
-            for slot in self.bvh.intersect_aabb(&query) {
+            *query = Aabb::new(a.min(*b) - grow, a.max(*b) + grow);
+            reach = Some(reach.map_or(*query, |r| r.merged(query)));
+        }
+        self.candidates.clear();
+        if let Some(reach) = reach {
+            for slot in self.bvh.intersect_aabb(&reach) {
                 let slot = slot as usize;
-                if !self.marked[slot] {
-                    self.marked[slot] = true;
+                let Some(entry) = self.slots[slot].as_ref() else {
+                    continue;
+                };
+                let aabb = Self::aabb(entry);
+                if self.queries.iter().any(|q| q.intersects(&aabb)) {
                     self.candidates.push(slot);
                 }
             }
@@ -367,7 +375,6 @@ impl CollisionScene {
         // candidate's cost and a lower bound on its distance.
         self.bounds.clear();
         for &slot in &self.candidates {
-            self.marked[slot] = false;
             let Some(entry) = self.slots[slot].as_ref() else {
                 continue;
             };
