@@ -63,3 +63,69 @@ fn estimate_is_the_exact_hessian_at_zero_residuals_on_every_robot() {
         }
     }
 }
+
+#[test]
+fn a_redundant_arm_gets_a_curvature_floor_in_its_null_space_and_nowhere_else() {
+    // Sawyer (7 joints, one tip: a one-dimensional null space) with only the pose terms:
+    // the Gauss-Newton matrix J^T W J is singular, and the estimate adds mu N, N the
+    // projector on J's null space. So H z = mu z for z in the null space, and H v equals
+    // the pose terms' J^T W J v for v in J's row space.
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let model = robot("sawyer").model;
+    let n = model.dof();
+    let mut weights = Weights::default();
+    for term in Term::ALL {
+        if !matches!(term, Term::EePosition | Term::EeOrientation) {
+            weights.set(term, 0.0);
+        }
+    }
+    for _ in 0..5 {
+        let q0 = random_q(&model, &mut rng);
+        let floors = vec![f64::NEG_INFINITY; model.chains().len()];
+        let mut obj = Objective::new(&model, &q0, weights, floors);
+        let mut grad = vec![0.0; n];
+        let _ = obj.evaluate(&model, &q0, &mut grad);
+        let mut h = vec![0.0; n * n];
+        obj.hessian_estimate(&model, &q0, &mut h);
+
+        let mut kin = cik_engine::Kinematics::new(&model);
+        kin.update(&model, &q0).unwrap();
+        let tip = model.chains()[0].tip;
+        let mut columns = vec![[0.0; 6]; n];
+        kin.jacobian(&model, tip, kin.link_pose(tip).translation, &mut columns);
+        let j = nalgebra::DMatrix::from_fn(6, n, |r, i| columns[i][r]);
+        // The eigenvector of J^T J of the least eigenvalue (0) spans the null space.
+        let eigen = (j.transpose() * &j).symmetric_eigen();
+        let least = eigen.eigenvalues.imin();
+        let z: Vec<f64> = eigen.eigenvectors.column(least).iter().copied().collect();
+        let jz = &j * nalgebra::DVector::from_column_slice(&z);
+        assert!(jz.norm() < 1e-9, "z is in the null space ({})", jz.norm());
+        let hz: Vec<f64> = (0..n)
+            .map(|r| (0..n).map(|c| h[r * n + c] * z[c]).sum())
+            .collect();
+        let mu = (0..n).map(|i| hz[i] * z[i]).sum::<f64>();
+        let trace: f64 = (0..n).map(|i| h[i * n + i]).sum();
+        assert!(
+            mu > 1e-4 * trace / n as f64,
+            "a floor: z^T H z = {mu}, trace {trace}"
+        );
+        assert!(
+            mu < 1e-2 * trace / n as f64,
+            "a small one: {mu}, trace {trace}"
+        );
+        for i in 0..n {
+            assert!(
+                (hz[i] - mu * z[i]).abs() < 1e-9 * trace,
+                "H z = mu z: {hz:?}"
+            );
+        }
+        // A row-space direction sees no floor: H v = J^T W J v with W the pose weights
+        // times their grooves' ratios, i.e. H v - mu_v v has no null-space component, and
+        // the floor leaves z^T H v = 0.
+        let v: Vec<f64> = (0..n).map(|i| columns[i][0]).collect();
+        let zhv: f64 = (0..n)
+            .map(|r| z[r] * (0..n).map(|c| h[r * n + c] * v[c]).sum::<f64>())
+            .sum();
+        assert!(zhv.abs() < 1e-9 * trace, "z^T H v = {zhv}");
+    }
+}

@@ -1,6 +1,6 @@
-//! Smoothness of the motion along BENCH.md's lissajous path (ur5, period 400, dt 10 ms): the
-//! mean joint jerk by finite differences over the solutions, with and without the
-//! smoothness terms. No timing: the figures are the same on any machine.
+//! Smoothness of the motion along BENCH.md's lissajous path (ur5 and the redundant sawyer,
+//! period 400, dt 10 ms): the mean joint jerk by finite differences over the solutions, with
+//! and without the smoothness terms. No timing: the figures are the same on any machine.
 //!
 //! Before the optimizer's fix (a loose stopping rule leaving a residual that changed from one
 //! instant to the next, a warm start one whole step behind, smoothness terms over a padded
@@ -20,6 +20,10 @@ const INSTANTS: usize = 800;
 const JERK_DEFAULT_MAX: f64 = 11.5;
 /// Today's 10.78 (the path's own jerk) and a margin.
 const JERK_SMOOTH0_MAX: f64 = 11.0;
+/// Sawyer (7 joints, so a null space the pose terms leave free) without the smoothness
+/// terms: 8.84 today, pink 8.79 on the same goals over 2000 instants; 18,292 over 2000
+/// instants before the Hessian start had a curvature floor in that null space.
+const SAWYER_JERK_SMOOTH0_MAX: f64 = 9.5;
 
 /// The lissajous goal at solve `k`, relative to the start pose.
 fn lissajous(k: usize) -> EeGoal {
@@ -36,8 +40,8 @@ fn lissajous(k: usize) -> EeGoal {
 }
 
 /// Mean joint jerk norm (rad/s^3) and mean tip position error (m) along the path.
-fn run(smoothness: bool) -> (f64, f64) {
-    let r = common::robot("ur5");
+fn run(robot: &str, smoothness: bool) -> (f64, f64) {
+    let r = common::robot(robot);
     let settings = SolverSettings {
         dt_s: DT_S,
         max_time_s: None,
@@ -91,14 +95,21 @@ fn run(smoothness: bool) -> (f64, f64) {
 
 #[test]
 fn default_weights_track_the_lissajous_without_adding_jerk() {
-    let (jerk, err) = run(true);
+    let (jerk, err) = run("ur5", true);
     assert!(jerk <= JERK_DEFAULT_MAX, "mean jerk {jerk} rad/s^3");
     assert!(err <= 1e-4, "mean position error {err} m");
 }
 
 #[test]
 fn without_smoothness_terms_the_motion_is_the_path_itself() {
-    let (jerk, err) = run(false);
+    let (jerk, err) = run("ur5", false);
     assert!(jerk <= JERK_SMOOTH0_MAX, "mean jerk {jerk} rad/s^3");
+    assert!(err <= 2e-5, "mean position error {err} m");
+}
+
+#[test]
+fn a_redundant_arm_without_smoothness_terms_does_not_wander_in_its_null_space() {
+    let (jerk, err) = run("sawyer", false);
+    assert!(jerk <= SAWYER_JERK_SMOOTH0_MAX, "mean jerk {jerk} rad/s^3");
     assert!(err <= 2e-5, "mean position error {err} m");
 }

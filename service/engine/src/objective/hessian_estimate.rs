@@ -6,8 +6,18 @@ use glam::DVec3;
 use super::ee_orientation::rotation_error;
 use super::term::Term;
 use super::total::Objective;
+use crate::optimizer::{cholesky_factor, cholesky_substitute};
 use crate::robot::RobotModel;
 use crate::scene::{EnvPair, pair_cost};
+
+/// The curvature floor in the tips' null space, relative to the pose terms' mean diagonal:
+/// the largest that leaves the default weights' iterations unchanged on every robot (their
+/// smoothness terms' curvature lies above it); 3e-3 already adds iterations on sawyer.
+const NULL_SPACE_FLOOR: f64 = 1e-3;
+
+/// Chains whose stacked Jacobian the null-space damping projects with a stack buffer; a
+/// robot with more gets the damping in every direction.
+const MAX_CHAINS_PROJECTED: usize = 4;
 
 impl Objective {
     /// Writes into `out` (`n x n`, row-major, symmetric) the Gauss-Newton estimate of the
@@ -24,7 +34,11 @@ impl Objective {
     ///   (`g''` and `c''` by central differences of their derivatives, floored at 0).
     ///
     /// The self-collision and singularity terms are left out: the optimizer learns their
-    /// curvature from its steps. The estimate is positive semi-definite by construction.
+    /// curvature from its steps. In the tips' null space, where the pose terms have no
+    /// curvature, the joint-space terms' curvature is floored at 0.1 % of the pose terms'
+    /// mean diagonal ([`NULL_SPACE_FLOOR`]), so that a redundant arm whose smoothness terms
+    /// are off (or weak) takes bounded null-space steps. The estimate is positive
+    /// semi-definite by construction.
     /// Allocation-free.
     ///
     /// # Panics
@@ -59,6 +73,7 @@ impl Objective {
                 }
             }
         }
+        let pose_trace: f64 = (0..n).map(|i| out[i * n + i]).sum();
         let h = &self.history;
         let norm = |d: &dyn Fn(usize) -> f64| (0..n).map(|i| d(i) * d(i)).sum::<f64>().sqrt();
         let target = &self.terms.joint_attraction.target;
@@ -101,9 +116,71 @@ impl Objective {
             out[i * n + i] += d;
         }
         self.add_env_estimate(model, out);
+        // The tips' null space: the pose terms have no curvature there, and the terms that
+        // act in it are left out of the estimate or may be weighted 0 (the smoothness terms
+        // of a user's configuration); a Newton step of the estimate alone would then jump
+        // along it as far as the box allows at every instant. A floor on its curvature, less
+        // what the joint-space terms already give there, bounds those steps and leaves the
+        // range of the tips' Jacobians untouched.
+        let floor = NULL_SPACE_FLOOR * pose_trace / n as f64 - diagonal;
+        if floor > 0.0 {
+            self.add_null_space_damping(n, floor, out);
+        }
         for i in 0..n {
             for k in 0..i {
                 out[k * n + i] = out[i * n + k];
+            }
+        }
+    }
+
+    /// Adds `mu (I - J^T (J J^T)^-1 J)` to the lower triangle of `out`, `J` the tips'
+    /// Jacobians stacked; `mu I` where that projector is not at hand (`J J^T` singular, or
+    /// more chains than [`MAX_CHAINS_PROJECTED`]).
+    fn add_null_space_damping(&mut self, n: usize, mu: f64, out: &mut [f64]) {
+        let m = 6 * self.chains.len();
+        let (rows, gram, solved) = &mut self.null_space_scratch;
+        for (c, chain) in self.chains.iter().enumerate() {
+            for (i, column) in chain.jacobian.iter().enumerate() {
+                for (r, v) in column.iter().enumerate() {
+                    rows[(6 * c + r) * n + i] = *v;
+                }
+            }
+        }
+        let mut trace = 0.0;
+        for a in 0..m {
+            for b in 0..=a {
+                let v: f64 = (0..n).map(|i| rows[a * n + i] * rows[b * n + i]).sum();
+                gram[a * m + b] = v;
+                if a == b {
+                    trace += v;
+                }
+            }
+        }
+        let projected = m <= 6 * MAX_CHAINS_PROJECTED
+            && trace > 0.0
+            && cholesky_factor(gram, m, 1e-9 * trace / m as f64);
+        if projected {
+            // solved = (J J^T)^-1 J, one column of J at a time.
+            let mut column = [0.0; 6 * MAX_CHAINS_PROJECTED];
+            for i in 0..n {
+                for r in 0..m {
+                    column[r] = rows[r * n + i];
+                }
+                cholesky_substitute(gram, &mut column[..m], m);
+                for r in 0..m {
+                    solved[r * n + i] = column[r];
+                }
+            }
+        }
+        for i in 0..n {
+            for k in 0..=i {
+                let range: f64 = if projected {
+                    (0..m).map(|r| rows[r * n + i] * solved[r * n + k]).sum()
+                } else {
+                    0.0
+                };
+                let identity = if i == k { 1.0 } else { 0.0 };
+                out[i * n + k] += mu * (identity - range);
             }
         }
     }

@@ -34,6 +34,10 @@ pub struct Objective {
     pub(super) env_pairs: Vec<EnvPair>,
     /// Scratch of [`Objective::hessian_estimate`]: one row and one sum, `dof` each.
     pub(super) estimate_scratch: (Vec<f64>, Vec<f64>),
+    /// Scratch of the estimate's null-space damping: the tips' Jacobian rows stacked
+    /// (`6 chains x dof`), their Gram matrix (`6 chains` squared) and the Gram matrix's
+    /// inverse applied to the rows (`6 chains x dof`).
+    pub(super) null_space_scratch: (Vec<f64>, Vec<f64>, Vec<f64>),
 }
 
 impl Objective {
@@ -82,6 +86,10 @@ impl Objective {
             self_floors_m: Vec::new(),
             env_pairs: Vec::new(),
             estimate_scratch: (vec![0.0; n], vec![0.0; n]),
+            null_space_scratch: {
+                let m = 6 * model.chains().len();
+                (vec![0.0; m * n], vec![0.0; m * m], vec![0.0; m * n])
+            },
         }
     }
 

@@ -6,8 +6,7 @@
 mod cholesky;
 mod projected_lbfgs;
 
-pub(crate) use cholesky::cholesky_solve;
-use cholesky::{cholesky_factor, cholesky_substitute};
+pub(crate) use cholesky::{cholesky_factor, cholesky_solve, cholesky_substitute};
 
 pub use projected_lbfgs::ProjectedLbfgs;
 
