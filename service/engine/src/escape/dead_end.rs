@@ -13,13 +13,14 @@ use super::EscapeSettings;
 ///   it may, which is progress, not a dead end),
 /// - a collision term was active in at least `active_fraction` of the solves (the solve was
 ///   `blocked`, or a link was within `active_distance_m` of an obstacle), and
-/// - the error at the close is above `(1 - min_progress) e0`: it fell by less than that
-///   fraction.
+/// - the arm's progress summed over the window is below `min_progress e0`. A solve's progress
+///   is how far it brought the tip toward the goal of that solve: the error from the tip
+///   before the solve to the goal, less the error after it. The goal's own motion does not
+///   count, so an arm that follows a moving goal at a steady lag, or slides slowly round an
+///   edge toward it, progresses; an arm held in place does not, wherever its goal goes.
 ///
 /// Any other close starts a new window at that solve. In free space no collision term is
-/// active, so it never fires; an arm that tracks a moving goal keeps its error below
-/// `min_error_m` or lags (and when it follows a goal past an obstacle, its error does not
-/// stay put for a whole window), so it does not fire either. Allocation-free.
+/// active, so it never fires. Allocation-free.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DeadEndDetector {
     settings: EscapeSettings,
@@ -28,6 +29,8 @@ pub struct DeadEndDetector {
     elapsed_s: f64,
     solves: u32,
     active: u32,
+    /// Progress summed over the window (m).
+    progress_m: f64,
 }
 
 impl DeadEndDetector {
@@ -40,6 +43,7 @@ impl DeadEndDetector {
             elapsed_s: 0.0,
             solves: 0,
             active: 0,
+            progress_m: 0.0,
         }
     }
 
@@ -56,11 +60,21 @@ impl DeadEndDetector {
         self.elapsed_s = 0.0;
         self.solves = 0;
         self.active = 0;
+        self.progress_m = 0.0;
     }
 
-    /// Takes one solve: its time step `dt_s`, its tip error (m), whether it lagged, and
-    /// whether a collision term was active. Returns `true` when a window closes as a dead end.
-    pub fn observe(&mut self, dt_s: f64, error_m: f64, lagging: bool, collision: bool) -> bool {
+    /// Takes one solve: its time step `dt_s`, its tip error (m), its progress toward the goal
+    /// (m: the error from the tip before the solve to this solve's goal, less `error_m`),
+    /// whether it lagged, and whether a collision term was active. Returns `true` when a
+    /// window closes as a dead end.
+    pub fn observe(
+        &mut self,
+        dt_s: f64,
+        error_m: f64,
+        progress_m: f64,
+        lagging: bool,
+        collision: bool,
+    ) -> bool {
         let s = &self.settings;
         if error_m.is_nan() || error_m <= s.min_error_m || lagging || !dt_s.is_finite() {
             self.reset();
@@ -70,21 +84,26 @@ impl DeadEndDetector {
             self.start_error_m = Some(error_m);
             self.solves = 1;
             self.active = u32::from(collision);
+            self.progress_m = 0.0;
             return false;
         };
         self.elapsed_s += dt_s.max(0.0);
         self.solves += 1;
         self.active += u32::from(collision);
+        if progress_m.is_finite() {
+            self.progress_m += progress_m;
+        }
         if self.elapsed_s < s.window_s {
             return false;
         }
         let active = f64::from(self.active) >= s.active_fraction * f64::from(self.solves);
-        let stuck = error_m > (1.0 - s.min_progress) * e0;
+        let stuck = self.progress_m < s.min_progress * e0;
         // The next window opens here.
         self.start_error_m = Some(error_m);
         self.elapsed_s = 0.0;
         self.solves = 1;
         self.active = u32::from(collision);
+        self.progress_m = 0.0;
         active && stuck
     }
 }
@@ -101,23 +120,40 @@ mod tests {
     fn fires_on_a_held_error_with_a_collision_term_active() {
         let mut d = detector();
         let fired = (0..400)
-            .map(|_| d.observe(0.001, 0.2, false, true))
+            .map(|_| d.observe(0.001, 0.2, 0.0, false, true))
             .filter(|f| *f);
         // One per window of 0.25 s.
         assert_eq!(fired.count(), 1);
     }
 
     #[test]
+    fn a_steady_lag_behind_a_moving_goal_is_progress_a_held_tip_is_not() {
+        // The error stays at 0.2 m; the tip closes 0.16 mm a solve on a goal that runs away as
+        // fast (20 % of the error a window, twice the threshold).
+        let mut d = detector();
+        assert!((0..2000).all(|_| !d.observe(0.001, 0.2, 1.6e-4, false, true)));
+        // The same error with the goal running away and the tip held.
+        let mut d = detector();
+        assert!((0..2000).any(|_| d.observe(0.001, 0.2, 0.0, false, true)));
+        // A tip that backs off a little each solve does not progress either.
+        let mut d = detector();
+        assert!((0..2000).any(|_| d.observe(0.001, 0.2, -1e-5, false, true)));
+    }
+
+    #[test]
     fn never_fires_without_a_collision_term_or_with_progress_or_lag() {
         let mut d = detector();
-        assert!((0..2000).all(|_| !d.observe(0.001, 0.2, false, false)));
+        assert!((0..2000).all(|_| !d.observe(0.001, 0.2, 0.0, false, false)));
         // The error falls 20 % a window: progress.
         let mut d = detector();
-        assert!((0..2000).all(|k| !d.observe(0.001, 0.2 * 0.999_f64.powi(k), false, true)));
+        assert!((0..2000).all(|k| {
+            let e = 0.2 * 0.999_f64.powi(k);
+            !d.observe(0.001, e, e / 0.999 - e, false, true)
+        }));
         let mut d = detector();
-        assert!((0..2000).all(|_| !d.observe(0.001, 0.2, true, true)));
+        assert!((0..2000).all(|_| !d.observe(0.001, 0.2, 0.0, true, true)));
         // At the goal.
         let mut d = detector();
-        assert!((0..2000).all(|_| !d.observe(0.001, 0.005, false, true)));
+        assert!((0..2000).all(|_| !d.observe(0.001, 0.005, 0.0, false, true)));
     }
 }

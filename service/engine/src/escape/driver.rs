@@ -75,6 +75,8 @@ pub struct Escape {
     waypoints: usize,
     /// Progress of the sub-goal along the path (rad of arc length).
     s: f64,
+    /// Arc length of the arm's projection onto the path (rad).
+    s_arm: f64,
     s_observed: f64,
     stalled_s: f64,
     since_check_s: f64,
@@ -86,7 +88,27 @@ pub struct Escape {
     counts: EscapeCounts,
     /// Largest tip error to the caller's goals at the last observed solve (m).
     goal_error_m: f64,
+    /// Tip positions (base frame) after the last observed solve, for the progress of the
+    /// next; `have_tips` once they are set.
+    tips: Vec<DVec3>,
+    have_tips: bool,
+    /// Error floor (m) after a completed escape: the error the arm was held at, as close to
+    /// the goal as it can come (a goal pose out of reach or beside an obstacle keeps an
+    /// error). The detector watches only the error above it; the floor falls with the error,
+    /// and goes when the goal moves `goal_moved_m` from the goal escaped to.
+    floor_m: f64,
+    /// The goal moved `goal_moved_m` from the one the followed path was planned for: plan
+    /// again from where the arm is.
+    retarget: bool,
+    /// Time (s) since the escape began following (replans included).
+    following_s: f64,
 }
+
+/// Segments of the path searched for the arm's projection, from the one it was on.
+const PROJECT_SEGMENTS: usize = 4;
+
+/// Time (s) over which the follower's look-ahead grows to its whole length (smoothstep).
+const RAMP_S: f64 = 0.3;
 
 impl Escape {
     /// The escape mechanism for `solver`'s robot, on.
@@ -113,6 +135,7 @@ impl Escape {
             arc: vec![0.0; settings.max_waypoints],
             waypoints: 0,
             s: 0.0,
+            s_arm: 0.0,
             s_observed: 0.0,
             stalled_s: 0.0,
             since_check_s: 0.0,
@@ -122,6 +145,11 @@ impl Escape {
             kin: Kinematics::new(solver.model()),
             counts: EscapeCounts::default(),
             goal_error_m: f64::INFINITY,
+            tips: vec![DVec3::ZERO; chains],
+            have_tips: false,
+            floor_m: 0.0,
+            retarget: false,
+            following_s: 0.0,
         })
     }
 
@@ -200,6 +228,8 @@ impl Escape {
 
     /// Forgets any escape (after a configuration was set, say): back to watching.
     pub fn reset(&mut self) {
+        self.have_tips = false;
+        self.floor_m = 0.0;
         self.end(if self.enabled {
             EscapePhase::Idle
         } else {
@@ -211,8 +241,17 @@ impl Escape {
         self.phase = phase;
         self.waypoints = 0;
         self.awaiting = false;
+        self.retarget = false;
         self.detector.reset();
         self.stalled_s = 0.0;
+    }
+
+    /// Whether a goal is farther than `tolerance_m` from the one planned for.
+    fn moved_from_planned(&self, tolerance_m: f64) -> bool {
+        self.goals
+            .iter()
+            .zip(&self.planned_for)
+            .any(|((p, _), (q, _))| (*p - *q).length() > tolerance_m)
     }
 
     fn waypoint(&self, i: usize) -> &[f64] {
@@ -240,12 +279,37 @@ impl Escape {
         }
     }
 
-    fn distance_to_sub(&self, q: &[f64]) -> f64 {
-        q.iter()
-            .zip(&self.sub)
-            .map(|(a, b)| (a - b).powi(2))
-            .sum::<f64>()
-            .sqrt()
+    /// Moves `s_arm` on to the arc length of `q`'s nearest point on the path, searched over
+    /// the few segments from `s_arm`'s on (it never moves back).
+    fn project(&mut self, q: &[f64]) {
+        let last = self.waypoints - 1;
+        let i0 = self.arc[..=last]
+            .iter()
+            .rposition(|a| *a <= self.s_arm)
+            .unwrap_or(0)
+            .min(last.saturating_sub(1));
+        let mut best = (f64::INFINITY, self.s_arm);
+        for i in i0..(i0 + PROJECT_SEGMENTS).min(last) {
+            let (a, b) = (self.waypoint(i), self.waypoint(i + 1));
+            let (mut dot, mut len2) = (0.0, 0.0);
+            for k in 0..self.dof {
+                let d = b[k] - a[k];
+                dot += (q[k] - a[k]) * d;
+                len2 += d * d;
+            }
+            let t = if len2 > 0.0 {
+                (dot / len2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let dist2: f64 = (0..self.dof)
+                .map(|k| (a[k] + t * (b[k] - a[k]) - q[k]).powi(2))
+                .sum();
+            if dist2 < best.0 {
+                best = (dist2, self.arc[i] + t * (self.arc[i + 1] - self.arc[i]));
+            }
+        }
+        self.s_arm = self.s_arm.max(best.1);
     }
 
     /// Before a solve: takes the caller's `goals` and writes the goals the solver should
@@ -261,17 +325,15 @@ impl Escape {
         for (c, g) in goals.iter().enumerate().take(self.goals.len()) {
             self.goals[c] = solver.resolve_goal(c, g);
         }
-        let tolerance_m = match self.phase {
-            EscapePhase::Following => self.settings.goal_moved_m,
-            EscapePhase::Arrived => self.settings.hand_back_m,
-            _ => f64::INFINITY,
-        };
-        let moved = self
-            .goals
-            .iter()
-            .zip(&self.planned_for)
-            .any(|((p, _), (q, _))| (*p - *q).length() > tolerance_m);
-        if moved {
+        // A followed path leads to a goal that is gone: a new one from here (asked by
+        // `observe`). An arrived escape hands back once the goal moves on.
+        if self.phase == EscapePhase::Following
+            && self.moved_from_planned(self.settings.goal_moved_m)
+        {
+            self.retarget = true;
+        }
+        if self.phase == EscapePhase::Arrived && self.moved_from_planned(self.settings.hand_back_m)
+        {
             self.end(EscapePhase::Idle);
         }
         if self.phase == EscapePhase::Arrived {
@@ -289,17 +351,15 @@ impl Escape {
         }
         // The sub-goal runs ahead of the arm by up to the look-ahead.
         let end = self.arc[self.waypoints - 1];
-        let step = 0.25 * self.settings.lookahead_rad;
+        // The look-ahead grows from nothing over the first `RAMP_S` of a path: a sub-goal a
+        // whole look-ahead away at once would start the arm at full speed in one instant.
+        let ramp = (self.following_s / RAMP_S).clamp(0.0, 1.0);
+        let lookahead_rad = self.settings.lookahead_rad * ramp * ramp * (3.0 - 2.0 * ramp);
+        // The sub-goal is the look-ahead beyond the arm's projection onto the path, so it
+        // moves on as smoothly as the arm does (never back).
+        self.project(solver.current());
+        self.s = self.s.max((self.s_arm + lookahead_rad).min(end));
         self.point_at(self.s);
-        for _ in 0..64 {
-            if self.s >= end
-                || self.distance_to_sub(solver.current()) >= self.settings.lookahead_rad
-            {
-                break;
-            }
-            self.s = (self.s + step).min(end);
-            self.point_at(self.s);
-        }
         let _ = solver.set_joint_attraction(&self.sub, self.settings.attraction_weight);
         let _ = self.kin.update(solver.model(), &self.sub);
         for (o, chain) in out.iter_mut().zip(solver.model().chains()) {
@@ -321,29 +381,53 @@ impl Escape {
         status: &SolveStatus,
         dt_s: f64,
     ) -> EscapeRequest {
-        // Error to the caller's goals (the status measures it to the sub-goals).
+        // Error to the caller's goals (the status measures it to the sub-goals), and the
+        // progress: the same from the tips before the solve, less it.
         let kin = solver.objective().kinematics();
-        let error_m = solver
+        let (mut error_m, mut before_m) = (0.0f64, 0.0f64);
+        for ((chain, (p, _)), tip) in solver
             .model()
             .chains()
             .iter()
             .zip(&self.goals)
-            .map(|(chain, (p, _))| (kin.link_pose(chain.tip).translation - *p).length())
-            .fold(0.0, f64::max);
+            .zip(&mut self.tips)
+        {
+            let now = kin.link_pose(chain.tip).translation;
+            error_m = error_m.max((now - *p).length());
+            before_m = before_m.max((*tip - *p).length());
+            *tip = now;
+        }
+        let progress_m = if self.have_tips {
+            before_m - error_m
+        } else {
+            0.0
+        };
+        self.have_tips = true;
         self.goal_error_m = error_m;
         if !self.enabled {
             return EscapeRequest::None;
         }
         let dt = if dt_s.is_finite() { dt_s.max(0.0) } else { 0.0 };
         match self.phase {
-            EscapePhase::Off | EscapePhase::Planning | EscapePhase::Arrived => EscapeRequest::None,
+            EscapePhase::Off | EscapePhase::Planning => EscapeRequest::None,
+            EscapePhase::Arrived => {
+                self.floor_m = self.floor_m.max(error_m);
+                EscapeRequest::None
+            }
             EscapePhase::Idle => {
+                if self.floor_m > 0.0 && self.moved_from_planned(self.settings.goal_moved_m) {
+                    self.floor_m = 0.0;
+                }
+                self.floor_m = self.floor_m.min(error_m);
                 let collision =
                     status.blocked || status.min_distance_m < self.settings.active_distance_m;
-                if self
-                    .detector
-                    .observe(dt, error_m, status.lagging, collision)
-                {
+                if self.detector.observe(
+                    dt,
+                    error_m - self.floor_m,
+                    progress_m,
+                    status.lagging,
+                    collision,
+                ) {
                     self.counts.dead_ends += 1;
                     EscapeRequest::Plan
                 } else {
@@ -358,6 +442,7 @@ impl Escape {
                 EscapeRequest::None
             }
             EscapePhase::Following => {
+                self.following_s += dt;
                 let end = self.arc[self.waypoints.max(1) - 1];
                 if self.s > self.s_observed {
                     self.s_observed = self.s;
@@ -369,13 +454,18 @@ impl Escape {
                     self.counts.completed += 1;
                     self.phase = EscapePhase::Arrived;
                     self.awaiting = false;
+                    self.floor_m = error_m;
                     return EscapeRequest::None;
+                }
+                if self.retarget && !self.awaiting {
+                    return EscapeRequest::Plan;
                 }
                 if self.stalled_s >= self.settings.stall_s {
                     self.stalled_s = 0.0;
                     if self.s >= end {
-                        // At the end but held off the goal: the plain goal takes over and the
-                        // detector watches again.
+                        // At the end but held off the goal (as near as the arm comes): the
+                        // plain goal takes over and the detector watches the error above this.
+                        self.floor_m = error_m;
                         self.end(EscapePhase::Idle);
                         return EscapeRequest::None;
                     }
@@ -396,9 +486,10 @@ impl Escape {
     /// The caller has sent the plan request [`Escape::observe`] asked for.
     pub fn planning_started(&mut self) {
         self.awaiting = true;
+        self.retarget = false;
+        self.planned_for.copy_from_slice(&self.goals);
         if self.phase == EscapePhase::Idle {
             self.phase = EscapePhase::Planning;
-            self.planned_for.copy_from_slice(&self.goals);
         }
     }
 
@@ -429,18 +520,15 @@ impl Escape {
             self.plan_failed();
             return false;
         }
-        let moved = self
-            .goals
-            .iter()
-            .zip(&self.planned_for)
-            .any(|((p, _), (q, _))| (*p - *q).length() > self.settings.goal_moved_m);
-        if moved {
+        if self.moved_from_planned(self.settings.goal_moved_m) {
             // Planned for a goal that is gone: watch again.
             self.end(EscapePhase::Idle);
             return false;
         }
         if self.phase == EscapePhase::Following {
             self.counts.replans += 1;
+        } else {
+            self.following_s = 0.0;
         }
         self.path[..flat.len()].copy_from_slice(flat);
         self.waypoints = n;
@@ -456,6 +544,7 @@ impl Escape {
             self.arc[i] = self.arc[i - 1] + d;
         }
         self.s = 0.0;
+        self.s_arm = 0.0;
         self.s_observed = 0.0;
         self.stalled_s = 0.0;
         self.since_check_s = 0.0;

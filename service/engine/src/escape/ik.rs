@@ -2,15 +2,27 @@
 //! configuration, from perturbations of it and from random configurations, the first solution
 //! within tolerance that the planning world finds free.
 
+use std::f64::consts::PI;
+
 use glam::{DMat3, DQuat, DVec3};
 use nalgebra::{DMatrix, DVector};
 use rand::Rng;
 
+use super::rrt_connect::dist;
 use super::{EscapeSettings, PlanningWorld};
 use crate::robot::Kinematics;
 
 /// Iterations of one damped-least-squares descent.
 const DLS_ITERATIONS: usize = 150;
+
+/// Of the position-first solutions, the one of least `rotation error + this * joint-space
+/// distance from the seed` wins (rad per rad): a slightly worse orientation near the arm
+/// rather than a slightly better one across the workspace.
+const NEAR_RAD_PER_RAD: f64 = 0.02;
+
+/// Weight of the orientation rows (m per rad) in the position-first descents, used when no
+/// configuration meets both tolerances.
+const POSITION_PRIORITY: f64 = 0.1;
 
 /// Tip error of every chain at `q`: `[dp; dw]` per chain (m, rad), and the largest position and
 /// rotation errors.
@@ -45,8 +57,19 @@ fn pose_error(
 /// `settings.ik_tolerance_m` / `_rad`) and that `world` finds free, or `None` after
 /// `settings.ik_attempts` descents. The first descent starts at `seed` (the current state),
 /// the next third at `seed` perturbed by up to 0.5 rad per joint, the rest at random
-/// configurations inside the limits (within `pi` of zero). Of the solutions found in the first
-/// free attempts, the nearest to `seed` in joint space wins (up to three are compared).
+/// configurations inside the limits within `pi` of `seed` (every angle of a joint once, the
+/// nearest to where the arm is; a bound of `pi` about zero would miss half of a joint whose
+/// range lies about `pi`, as three of jaco7's do). Of the
+/// solutions found in the first free attempts, the nearest to `seed` in joint space wins (up
+/// to three are compared).
+///
+/// A goal pose at the edge of the arm's reach may have no configuration within both
+/// tolerances although its position is reachable with the orientation a little off. When no
+/// attempt meets both, the descents are weighted toward position (orientation rows scaled by
+/// `POSITION_PRIORITY`, then position alone from there) and the free configuration whose tip
+/// is within `ik_tolerance_m` of the goal's position with the least rotation error (and near
+/// the seed, see `NEAR_RAD_PER_RAD`) is returned: the pose nearest the goal that the arm can take, which is also where the
+/// per-instant solver's position term pulls it.
 pub fn collision_free_ik(
     world: &mut PlanningWorld,
     seed: &[f64],
@@ -55,22 +78,14 @@ pub fn collision_free_ik(
     rng: &mut impl Rng,
 ) -> Option<Vec<f64>> {
     let model = world.model().clone();
+    let mut ik = Descent::new(&model, goals.len());
     let n = model.dof();
-    let rows = 6 * model.chains().len();
-    let mut kin = Kinematics::new(&model);
-    let mut jac = vec![[0.0; 6]; n];
-    let mut e = vec![0.0; rows];
-    let mut e_trial = vec![0.0; rows];
     let mut found: Vec<Vec<f64>> = Vec::new();
-    let limit = |i: usize| {
-        let j = &model.joints()[i];
-        (
-            j.lower.max(-std::f64::consts::PI),
-            j.upper.min(std::f64::consts::PI),
-        )
-    };
+    // Position-first solutions (any rotation error), with their rotation error.
+    let mut near: Option<(f64, Vec<f64>)> = None;
+    let tau = std::f64::consts::TAU;
     for attempt in 0..settings.ik_attempts {
-        let mut q: Vec<f64> = if attempt == 0 {
+        let start: Vec<f64> = if attempt == 0 {
             seed.to_vec()
         } else if attempt <= settings.ik_attempts / 3 {
             (0..n)
@@ -80,9 +95,12 @@ pub fn collision_free_ik(
                 })
                 .collect()
         } else {
-            (0..n)
-                .map(|i| {
-                    let (lo, hi) = limit(i);
+            model
+                .joints()
+                .iter()
+                .zip(seed)
+                .map(|(j, s)| {
+                    let (lo, hi) = (j.lower.max(s - PI).max(-tau), j.upper.min(s + PI).min(tau));
                     if lo < hi {
                         rng.random_range(lo..=hi)
                     } else {
@@ -91,23 +109,105 @@ pub fn collision_free_ik(
                 })
                 .collect()
         };
+        let mut q = start.clone();
+        let (ep, er) = ik.descend(world, &mut q, goals, settings, 1.0);
+        if ep < settings.ik_tolerance_m && er < settings.ik_tolerance_rad {
+            if world.is_free(&q) {
+                found.push(q);
+                if found.len() >= 3 {
+                    break;
+                }
+            }
+            continue;
+        }
+        if !found.is_empty() {
+            continue;
+        }
+        // Position first, from the same start.
+        let mut q = start;
+        ik.descend(world, &mut q, goals, settings, POSITION_PRIORITY);
+        let (ep, er) = ik.descend(world, &mut q, goals, settings, 0.0);
+        let score = er + NEAR_RAD_PER_RAD * dist(&q, seed);
+        if ep < settings.ik_tolerance_m
+            && near.as_ref().is_none_or(|(best, _)| score < *best)
+            && world.is_free(&q)
+        {
+            near = Some((score, q));
+        }
+    }
+    found
+        .into_iter()
+        .min_by(|a, b| dist(a, seed).total_cmp(&dist(b, seed)))
+        .or(near.map(|(_, q)| q))
+}
+
+/// Buffers of the damped-least-squares descents.
+struct Descent {
+    kin: Kinematics,
+    jac: Vec<[f64; 6]>,
+    e: Vec<f64>,
+    e_trial: Vec<f64>,
+    rows: usize,
+}
+
+impl Descent {
+    fn new(model: &crate::robot::RobotModel, chains: usize) -> Self {
+        let rows = 6 * chains;
+        Self {
+            kin: Kinematics::new(model),
+            jac: vec![[0.0; 6]; model.dof()],
+            e: vec![0.0; rows],
+            e_trial: vec![0.0; rows],
+            rows,
+        }
+    }
+
+    /// Damped least squares on the tip errors, orientation rows weighted by `w_rot` (m per
+    /// rad; 1 for the pose, 0 for position alone), from `q` (changed in place, kept inside the
+    /// limits). Stops once within tolerance (both for the pose, the position's for position
+    /// alone; a weighted descent runs to its minimum); returns the largest position and rotation
+    /// errors at the end.
+    fn descend(
+        &mut self,
+        world: &PlanningWorld,
+        q: &mut Vec<f64>,
+        goals: &[(DVec3, DMat3)],
+        settings: &EscapeSettings,
+        w_rot: f64,
+    ) -> (f64, f64) {
+        let model = world.model();
+        let (n, rows) = (model.dof(), self.rows);
+        let merit = |ep: f64, er: f64| ep + 0.2 * w_rot * er;
         let mut lambda = 0.05;
-        let (mut ep, mut er) = pose_error(world, &mut kin, &q, goals, &mut e);
+        let (mut ep, mut er) = pose_error(world, &mut self.kin, q, goals, &mut self.e);
         for _ in 0..DLS_ITERATIONS {
-            if ep < settings.ik_tolerance_m && er < settings.ik_tolerance_rad {
+            // A weighted descent runs to its trade-off's minimum; the others stop in tolerance.
+            let done = if w_rot >= 1.0 {
+                ep < settings.ik_tolerance_m && er < settings.ik_tolerance_rad
+            } else {
+                w_rot <= 0.0 && ep < settings.ik_tolerance_m
+            };
+            if done {
                 break;
             }
             let mut j = DMatrix::zeros(rows, n);
             for (c, chain) in model.chains().iter().enumerate() {
-                let tip = kin.link_pose(chain.tip).translation;
-                kin.jacobian(&model, chain.tip, tip, &mut jac);
-                for (col, v) in jac.iter().enumerate() {
+                let tip = self.kin.link_pose(chain.tip).translation;
+                self.kin.jacobian(model, chain.tip, tip, &mut self.jac);
+                for (col, v) in self.jac.iter().enumerate() {
                     for r in 0..6 {
-                        j[(6 * c + r, col)] = v[r];
+                        let w = if r < 3 { 1.0 } else { w_rot };
+                        j[(6 * c + r, col)] = w * v[r];
                     }
                 }
             }
-            let ev = DVector::from_column_slice(&e);
+            let ev = DVector::from_iterator(
+                rows,
+                self.e
+                    .iter()
+                    .enumerate()
+                    .map(|(r, v)| if r % 6 < 3 { *v } else { w_rot * v }),
+            );
             let a = &j * j.transpose() + DMatrix::identity(rows, rows) * (lambda * lambda);
             let Some(y) = a.lu().solve(&ev) else { break };
             let dq = j.transpose() * y;
@@ -117,10 +217,10 @@ pub fn collision_free_ik(
                 .zip(dq.iter())
                 .map(|((v, jt), d)| (v + d).clamp(jt.lower, jt.upper))
                 .collect();
-            let (ep2, er2) = pose_error(world, &mut kin, &trial, goals, &mut e_trial);
-            if ep2 + 0.2 * er2 < ep + 0.2 * er {
-                q = trial;
-                e.copy_from_slice(&e_trial);
+            let (ep2, er2) = pose_error(world, &mut self.kin, &trial, goals, &mut self.e_trial);
+            if merit(ep2, er2) < merit(ep, er) {
+                *q = trial;
+                self.e.copy_from_slice(&self.e_trial);
                 (ep, er) = (ep2, er2);
                 lambda = (lambda * 0.5).max(1e-4);
             } else {
@@ -130,13 +230,6 @@ pub fn collision_free_ik(
                 }
             }
         }
-        if ep < settings.ik_tolerance_m && er < settings.ik_tolerance_rad && world.is_free(&q) {
-            found.push(q);
-            if found.len() >= 3 {
-                break;
-            }
-        }
+        (ep, er)
     }
-    let d = |q: &Vec<f64>| -> f64 { q.iter().zip(seed).map(|(a, b)| (a - b).powi(2)).sum() };
-    found.into_iter().min_by(|a, b| d(a).total_cmp(&d(b)))
 }

@@ -8,6 +8,7 @@ use glam::{DMat3, DVec3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+use super::rrt_connect::dist;
 use super::shortcut_and_smooth;
 use super::{EscapeSettings, PlanningWorld, RrtSettings, collision_free_ik, rrt_connect};
 
@@ -91,7 +92,14 @@ pub struct Planner {
     world: PlanningWorld,
     settings: EscapeSettings,
     rng: ChaCha8Rng,
+    /// The last path returned and the goals it was planned for, to be repaired when only the
+    /// goal moved.
+    last: Option<(JointPath, Vec<(DVec3, DMat3)>)>,
 }
+
+/// A start farther than this (rad) from every waypoint of the last path is not on it: the
+/// path is planned anew rather than repaired.
+const ON_PATH_RAD: f64 = 0.3;
 
 impl Planner {
     /// A planner over `world` (whose margin is replaced by `settings.margin_m`), its random
@@ -103,6 +111,7 @@ impl Planner {
             world,
             settings,
             rng: ChaCha8Rng::seed_from_u64(seed),
+            last: None,
         }
     }
 
@@ -148,12 +157,51 @@ impl Planner {
         let clearance = self.world.obstacle_clearance_m(start);
         let base = self.settings.margin_m.min(0.5 * clearance).max(0.0);
         self.world.relax_near(start, base);
-        let result = self.plan_with_margin(start, goals, deadline);
+        let result = match self.repair(start, goals) {
+            Some(path) => Ok(path),
+            None => self.plan_with_margin(start, goals, deadline),
+        };
         self.world.relax_near(&[], 0.0);
-        result.map(|mut p| {
+        let path = result.map(|mut p| {
             p.start_margin_m = base;
             p
-        })
+        });
+        self.last = path.as_ref().ok().map(|p| (p.clone(), goals.to_vec()));
+        path
+    }
+
+    /// The last path, repaired for goals that moved while it was followed: from `start` on
+    /// to the rest of it (from the waypoint nearest `start` on), then on to a configuration
+    /// for the new goals found from the old end. `None` unless only the goals changed
+    /// (`start` on the old path, the goals not the old ones) and every new segment is free.
+    /// A repaired path keeps the arm's way: a path planned anew from the middle of the old
+    /// one would set off on a way of its own.
+    fn repair(&mut self, start: &[f64], goals: &[(DVec3, DMat3)]) -> Option<JointPath> {
+        let (old, old_goals) = self.last.as_ref()?;
+        if old_goals.as_slice() == goals || old.len() < 2 {
+            return None;
+        }
+        let (near, d) = (0..old.len())
+            .map(|i| (i, dist(old.waypoint(i), start)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))?;
+        if d > ON_PATH_RAD {
+            return None;
+        }
+        let end = old.waypoint(old.len() - 1).to_vec();
+        let mut rest: Vec<Vec<f64>> = vec![start.to_vec()];
+        rest.extend(((near + 1).min(old.len() - 1)..old.len()).map(|i| old.waypoint(i).to_vec()));
+        let settings = EscapeSettings {
+            ik_attempts: 1,
+            ..self.settings
+        };
+        let q_goal = collision_free_ik(&mut self.world, &end, goals, &settings, &mut self.rng)?;
+        rest.push(q_goal);
+        let step = self.settings.edge_step_rad;
+        let free = rest
+            .windows(2)
+            .all(|w| self.world.segment_free(&w[0], &w[1], step));
+        (free && rest.len() <= self.settings.max_waypoints)
+            .then(|| JointPath::new(start.len(), &rest))
     }
 
     fn plan_with_margin(

@@ -35,7 +35,8 @@ impl Default for RrtSettings {
     }
 }
 
-fn dist(a: &[f64], b: &[f64]) -> f64 {
+/// Joint-space (Euclidean) distance (rad).
+pub(super) fn dist(a: &[f64], b: &[f64]) -> f64 {
     a.iter()
         .zip(b)
         .map(|(x, y)| (x - y).powi(2))
@@ -102,7 +103,9 @@ impl Tree {
 /// A collision-free joint path from `start` to `goal` (both included), or `None` when the
 /// bounds run out first. `goal` must be free; `start` may sit inside the margin (an arm held
 /// against an obstacle): the search then leaves it along whatever free segment it finds.
-/// Samples are drawn uniformly inside the joint limits (within `2 pi` of zero).
+/// Samples are drawn uniformly inside the joint limits (within `2 pi` of zero), within `pi`
+/// of the box spanned by `start` and `goal`: a joint turning more than a half turn beyond
+/// both ends is never needed, and a tree that wanders there makes a path that swings wide.
 pub fn rrt_connect(
     world: &mut PlanningWorld,
     start: &[f64],
@@ -118,9 +121,11 @@ pub fn rrt_connect(
         .model()
         .joints()
         .iter()
-        .map(|j| {
-            let tau = std::f64::consts::TAU;
-            (j.lower.max(-tau), j.upper.min(tau))
+        .zip(start.iter().zip(goal))
+        .map(|(j, (a, b))| {
+            let (tau, pi) = (std::f64::consts::TAU, std::f64::consts::PI);
+            let (lo, hi) = (a.min(*b) - pi, a.max(*b) + pi);
+            (j.lower.max(-tau).max(lo), j.upper.min(tau).min(hi))
         })
         .collect();
     let mut a = Tree::new(start);
@@ -164,7 +169,8 @@ pub fn rrt_connect(
 }
 
 /// Shortens `path` (random shortcuts: a free straight segment replaces the waypoints between
-/// its ends), then smooths it: each interior waypoint moves halfway toward the midpoint of its
+/// its ends; then from each waypoint kept, the farthest one it reaches straight), then
+/// smooths it: each interior waypoint moves halfway toward the midpoint of its
 /// neighbours where both new segments stay free (a few passes). The ends never move.
 pub fn shortcut_and_smooth(
     world: &mut PlanningWorld,
@@ -181,6 +187,17 @@ pub fn shortcut_and_smooth(
         if world.segment_free(&path[i], &path[j], settings.edge_step_rad) {
             path.drain(i + 1..j);
         }
+    }
+    // Greedy: from each kept waypoint, straight on to the farthest one it sees.
+    let mut i = 0;
+    while i + 2 < path.len() {
+        if let Some(j) = (i + 2..path.len())
+            .rev()
+            .find(|&j| world.segment_free(&path[i], &path[j], settings.edge_step_rad))
+        {
+            path.drain(i + 1..j);
+        }
+        i += 1;
     }
     for _ in 0..4 {
         for i in 1..path.len().saturating_sub(1) {

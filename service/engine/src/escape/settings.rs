@@ -10,7 +10,8 @@ pub struct EscapeSettings {
     pub window_s: f64,
     /// A dead end needs the tip farther than this from its goal (m) throughout the window.
     pub min_error_m: f64,
-    /// ... and the error at the window's end above `(1 - min_progress)` times its start.
+    /// ... and the arm's progress toward the goal over the window below `min_progress` times
+    /// the error at its start (see [`DeadEndDetector`](super::DeadEndDetector)).
     pub min_progress: f64,
     /// ... and a collision term active in at least this fraction of the window's solves.
     pub active_fraction: f64,
@@ -46,7 +47,9 @@ pub struct EscapeSettings {
     pub stall_s: f64,
     /// After a failed plan, wait this long (s) before detecting again.
     pub retry_after_s: f64,
-    /// A goal that moves farther than this (m) from the one planned for ends the escape.
+    /// A goal that moves farther than this (m) from the one planned for is planned for again
+    /// (from where the arm is, while a path is followed), and ends the error floor left by a
+    /// completed escape.
     pub goal_moved_m: f64,
     /// While a path is followed, its rest is checked against the live obstacles this often
     /// (s), and replanned if blocked.
