@@ -61,7 +61,7 @@ impl Default for EscapeSettings {
         Self {
             window_s: 0.25,
             min_error_m: 0.01,
-            min_progress: 0.1,
+            min_progress: 0.05,
             active_fraction: 0.8,
             active_distance_m: 0.05,
             margin_m: 0.03,
