@@ -90,7 +90,7 @@ pub struct Escape {
     goal_error_m: f64,
     /// Tip positions (base frame) after the last observed solve, for the progress of the
     /// next; `have_tips` once they are set.
-    tips: Vec<DVec3>,
+    tips: Vec<(DVec3, DQuat)>,
     have_tips: bool,
     /// Error floor (m) after a completed escape: the error the arm was held at, as close to
     /// the goal as it can come (a goal pose out of reach or beside an obstacle keeps an
@@ -103,6 +103,9 @@ pub struct Escape {
     /// Time (s) since the escape began following (replans included).
     following_s: f64,
 }
+
+/// Weight of the tip's rotation error in the pose error the detector watches (m per rad).
+const ROTATION_M_PER_RAD: f64 = 0.1;
 
 /// Segments of the path searched for the arm's projection, from the one it was on.
 const PROJECT_SEGMENTS: usize = 4;
@@ -145,7 +148,7 @@ impl Escape {
             kin: Kinematics::new(solver.model()),
             counts: EscapeCounts::default(),
             goal_error_m: f64::INFINITY,
-            tips: vec![DVec3::ZERO; chains],
+            tips: vec![(DVec3::ZERO, DQuat::IDENTITY); chains],
             have_tips: false,
             floor_m: 0.0,
             retarget: false,
@@ -246,12 +249,21 @@ impl Escape {
         self.stalled_s = 0.0;
     }
 
-    /// Whether a goal is farther than `tolerance_m` from the one planned for.
+    /// Whether a goal is farther than `tolerance_m` from the one planned for, its turn
+    /// counted at `ROTATION_M_PER_RAD` (a goal that only turns has moved too: the path's
+    /// end, and its attraction, are for the old orientation).
     fn moved_from_planned(&self, tolerance_m: f64) -> bool {
         self.goals
             .iter()
             .zip(&self.planned_for)
-            .any(|((p, _), (q, _))| (*p - *q).length() > tolerance_m)
+            .any(|((p, r), (q, s))| {
+                let (a, b) = (
+                    DQuat::from_mat3(r).normalize(),
+                    DQuat::from_mat3(s).normalize(),
+                );
+                let turn = 2.0 * a.dot(b).abs().min(1.0).acos();
+                (*p - *q).length() + ROTATION_M_PER_RAD * turn > tolerance_m
+            })
     }
 
     fn waypoint(&self, i: usize) -> &[f64] {
@@ -381,24 +393,33 @@ impl Escape {
         status: &SolveStatus,
         dt_s: f64,
     ) -> EscapeRequest {
-        // Error to the caller's goals (the status measures it to the sub-goals), and the
-        // progress: the same from the tips before the solve, less it.
+        // Error to the caller's goals (the status measures it to the sub-goals); the pose
+        // error the detector watches (position plus rotation at `ROTATION_M_PER_RAD`), and
+        // the progress: the same from the tips before the solve, less it. A goal that turns
+        // while the arm turns after it is progress too.
         let kin = solver.objective().kinematics();
-        let (mut error_m, mut before_m) = (0.0f64, 0.0f64);
-        for ((chain, (p, _)), tip) in solver
+        let (mut error_m, mut pose_m, mut before_m) = (0.0f64, 0.0f64, 0.0f64);
+        for ((chain, (p, r)), tip) in solver
             .model()
             .chains()
             .iter()
             .zip(&self.goals)
             .zip(&mut self.tips)
         {
-            let now = kin.link_pose(chain.tip).translation;
-            error_m = error_m.max((now - *p).length());
-            before_m = before_m.max((*tip - *p).length());
+            let pose = kin.link_pose(chain.tip);
+            let now = (
+                pose.translation,
+                DQuat::from_mat3(&pose.rotation).normalize(),
+            );
+            let goal = DQuat::from_mat3(r).normalize();
+            let turn = |q: DQuat| 2.0 * q.dot(goal).abs().min(1.0).acos();
+            error_m = error_m.max((now.0 - *p).length());
+            pose_m = pose_m.max((now.0 - *p).length() + ROTATION_M_PER_RAD * turn(now.1));
+            before_m = before_m.max((tip.0 - *p).length() + ROTATION_M_PER_RAD * turn(tip.1));
             *tip = now;
         }
         let progress_m = if self.have_tips {
-            before_m - error_m
+            before_m - pose_m
         } else {
             0.0
         };
@@ -411,19 +432,19 @@ impl Escape {
         match self.phase {
             EscapePhase::Off | EscapePhase::Planning => EscapeRequest::None,
             EscapePhase::Arrived => {
-                self.floor_m = self.floor_m.max(error_m);
+                self.floor_m = self.floor_m.max(pose_m);
                 EscapeRequest::None
             }
             EscapePhase::Idle => {
                 if self.floor_m > 0.0 && self.moved_from_planned(self.settings.goal_moved_m) {
                     self.floor_m = 0.0;
                 }
-                self.floor_m = self.floor_m.min(error_m);
+                self.floor_m = self.floor_m.min(pose_m);
                 let collision =
                     status.blocked || status.min_distance_m < self.settings.active_distance_m;
                 if self.detector.observe(
                     dt,
-                    error_m - self.floor_m,
+                    pose_m - self.floor_m,
                     progress_m,
                     status.lagging,
                     collision,
@@ -454,7 +475,7 @@ impl Escape {
                     self.counts.completed += 1;
                     self.phase = EscapePhase::Arrived;
                     self.awaiting = false;
-                    self.floor_m = error_m;
+                    self.floor_m = pose_m;
                     return EscapeRequest::None;
                 }
                 if self.retarget && !self.awaiting {
@@ -465,7 +486,7 @@ impl Escape {
                     if self.s >= end {
                         // At the end but held off the goal (as near as the arm comes): the
                         // plain goal takes over and the detector watches the error above this.
-                        self.floor_m = error_m;
+                        self.floor_m = pose_m;
                         self.end(EscapePhase::Idle);
                         return EscapeRequest::None;
                     }
