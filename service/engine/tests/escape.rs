@@ -2,7 +2,8 @@
 //! tracking the lissajous path; the planner's path is free in the solver's own collision
 //! model; the solver, following it through the joint attraction and tip sub-goals, reaches a
 //! goal under a plate that the plain solver cannot reach, with no collision on the way
-//! (checked with parry's exact distances, not the solver's own).
+//! (checked with parry's exact distances, not the solver's own); the IK of a pose out of
+//! reach reaches its position with the orientation nearest.
 
 mod common;
 
@@ -15,6 +16,7 @@ use cik_engine::{
 use common::robot;
 use parry3d_f64::math::Pose as PPose;
 use parry3d_f64::shape::{Capsule, Cuboid};
+use rand::SeedableRng;
 
 const DT_S: f64 = 0.005;
 
@@ -311,6 +313,34 @@ fn the_planned_path_is_free_in_the_collision_model() {
     s.scene_mut().add(blocker).unwrap();
     planner.world_mut().set_obstacles(s.scene().obstacles());
     assert!(!planner.path_still_free(&path, 1));
+}
+
+/// jaco7's tip 0.30 m below and 0.15 m beside its start, the start orientation held: a pose
+/// out of its reach (the position is reachable, the orientation there is not), whose goal
+/// configuration also needs joints 2, 4, 6 above pi (their ranges lie about pi).
+#[test]
+fn ik_of_a_pose_out_of_reach_reaches_its_position_with_the_orientation_nearest() {
+    let s = solver("jaco7", DT_S);
+    let p0 = tip(&s, s.current());
+    let goal = (p0.translation + DVec3::new(0.0, 0.15, -0.30), p0.rotation);
+    let settings = EscapeSettings::default();
+    let mut world = PlanningWorld::from_solver(&s, settings.margin_m);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let q = cik_engine::collision_free_ik(&mut world, s.current(), &[goal], &settings, &mut rng)
+        .expect("the position is reachable");
+    let reached = tip(&s, &q);
+    let position_m = (reached.translation - goal.0).length();
+    let turn_rad = DQuat::from_mat3(&reached.rotation).angle_between(DQuat::from_mat3(&goal.1));
+    assert!(position_m < settings.ik_tolerance_m, "{position_m} m");
+    // Out of reach: the orientation is off, but not by much (it is near the edge of reach).
+    assert!(
+        turn_rad > settings.ik_tolerance_rad && turn_rad < 0.3,
+        "{turn_rad} rad"
+    );
+    assert!(world.is_free(&q));
+    for (v, j) in q.iter().zip(s.model().joints()) {
+        assert!((j.lower..=j.upper).contains(v));
+    }
 }
 
 /// BENCH.md's lissajous goal at solve `k`.
