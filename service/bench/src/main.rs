@@ -4,6 +4,7 @@ mod capsules;
 mod cell;
 mod chart;
 mod cloud;
+mod escape;
 mod fk;
 mod hull;
 mod ipc;
@@ -11,6 +12,7 @@ mod jitter;
 mod panoc;
 mod paper;
 mod path;
+mod pick;
 mod scene;
 mod scene_cloud;
 mod soak;
@@ -34,6 +36,9 @@ struct Cli {
 enum Command {
     /// How tight the fitted link capsules of a URDF with meshes are.
     Capsules(capsules::CapsulesArgs),
+    /// Pick problems in cluttered cells with and without the escape from dead ends, or the
+    /// solve time beside a planning thread (`--load-s`).
+    Escape(escape::EscapeArgs),
     /// Forward kinematics: time per call, or the poses of given configurations.
     Fk(fk::FkArgs),
     /// Build and simplify the convex hull of a point cloud.
@@ -65,6 +70,7 @@ pub(crate) fn robot_search_path() -> cik_engine::RobotSearchPath {
 fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Capsules(args) => capsules::run(&args),
+        Command::Escape(args) => escape::run(&args),
         Command::Fk(args) => fk::run(&args),
         Command::Solve(args) => solve::run(&args),
         Command::Hull(args) => hull::run(&args),

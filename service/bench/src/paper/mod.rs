@@ -1,7 +1,7 @@
 //! `cik-bench paper`: the paper's experiments (tasks, robots, conditions, baselines), their
 //! JSON results under `--out`, and a report with tables and charts.
 
-mod check;
+pub(crate) mod check;
 mod mcc;
 mod report;
 mod run;
