@@ -30,7 +30,7 @@ pub enum PickCell {
     Shelf,
     /// A box open at the top on the floor beside the robot; the tool reaches down into it.
     Box,
-    /// A cage of vertical bars on a plate, two windows in its front; the pick behind them.
+    /// A cage of vertical bars on a plate, a door in its front; the pick behind it.
     Cage,
 }
 
@@ -208,8 +208,9 @@ fn cage(rng: &mut ChaCha8Rng) -> Candidate {
         DVec3::new(0.5 * depth, 0.0, floor - 0.01),
         DVec3::new(0.5 * depth + 0.02, half_width + 0.02, 0.01),
     )];
-    // Front: a bar at each corner and one in the middle, so two windows.
-    for y in [-half_width, 0.0, half_width] {
+    // Front: a bar at each corner and one 0.15 m either side of the middle, a door 0.3 m
+    // wide between those two.
+    for y in [-half_width, -0.15, 0.15, half_width] {
         obstacles.push(bar(DVec3::new(0.0, y, zc), upright, 0.5 * height));
     }
     // Back and sides: a bar every 0.1 m.
@@ -234,7 +235,7 @@ fn cage(rng: &mut ChaCha8Rng) -> Candidate {
     }
     let pick_m = DVec3::new(
         rng.random_range(0.08..0.2),
-        rng.random_range(-0.14..0.14),
+        rng.random_range(-0.08..0.08),
         floor + rng.random_range(0.12..0.3),
     );
     Candidate {

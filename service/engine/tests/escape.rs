@@ -201,7 +201,21 @@ fn run(
         EscapeSettings::default(),
         7,
     );
-    let mut path = None::<JointPath>;
+    let mut path = None;
+    let (error, closest) = run_on(s, &mut escape, &mut planner, &mut path, goal, plate, solves);
+    (error, closest, escape)
+}
+
+/// As [`run`], continuing `escape` (its planner and followed path).
+fn run_on(
+    s: &mut Solver,
+    escape: &mut Escape,
+    planner: &mut Planner,
+    path: &mut Option<JointPath>,
+    goal: EeGoal,
+    plate: &Obstacle,
+    solves: usize,
+) -> (f64, f64) {
     let mut sub = [goal];
     let mut q = vec![0.0; s.model().dof()];
     let mut closest = f64::INFINITY;
@@ -217,7 +231,7 @@ fn run(
                 match planner.plan(s.current(), escape.goals()) {
                     Ok(p) => {
                         assert!(escape.accept_path(p.as_flat()));
-                        path = Some(p);
+                        *path = Some(p);
                     }
                     Err(_) => escape.plan_failed(),
                 }
@@ -232,7 +246,7 @@ fn run(
         }
     }
     let (p_goal, _) = s.resolve_goal(0, &goal);
-    ((tip(s, &q).translation - p_goal).length(), closest, escape)
+    ((tip(s, &q).translation - p_goal).length(), closest)
 }
 
 #[test]
@@ -280,6 +294,48 @@ fn the_escape_reaches_the_goal_under_the_plate_without_touching_it() {
     let (error, closest, escape) = run(&mut s, goal, &plate, false, 1500);
     assert!(error > 0.05 && closest > 0.0, "{error} {closest}");
     assert_eq!(escape.counts().dead_ends, 0);
+}
+
+/// After the escape has arrived, the goal moves 1.5 cm (less than `hand_back_m`, so the
+/// attraction to the configuration planned for the old goal stays): the arm held off the new
+/// goal is a dead end of its own, planned again, and the new goal is reached.
+#[test]
+fn a_goal_moved_a_little_after_the_arrival_is_planned_for_again_and_reached() {
+    let mut s = solver("ur5", DT_S);
+    let (plate, goal) = plate_scene(&mut s);
+    let settings = EscapeSettings::default();
+    let mut escape = Escape::new(&s, settings).unwrap();
+    let mut planner = Planner::new(PlanningWorld::from_solver(&s, 0.0), settings, 7);
+    let mut path = None;
+    let (error, _) = run_on(
+        &mut s,
+        &mut escape,
+        &mut planner,
+        &mut path,
+        goal,
+        &plate,
+        3000,
+    );
+    assert!(error < 0.01 && escape.phase() == EscapePhase::Arrived);
+    let plans = escape.counts().plans;
+    let moved = EeGoal::absolute(goal.position_m + DVec3::new(0.0, 0.015, 0.0), goal.rotation);
+    assert!(0.015 < settings.hand_back_m);
+    let (error, closest) = run_on(
+        &mut s,
+        &mut escape,
+        &mut planner,
+        &mut path,
+        moved,
+        &plate,
+        2000,
+    );
+    assert!(
+        error < 0.01,
+        "{error} m from the moved goal; {:?}",
+        escape.counts()
+    );
+    assert!(escape.counts().plans > plans, "{:?}", escape.counts());
+    assert!(closest > 0.0, "touched the plate ({closest} m)");
 }
 
 #[test]

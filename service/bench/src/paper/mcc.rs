@@ -3,11 +3,17 @@
 //! collision-free joint path to that solution with RRT-Connect, and follows the path at the
 //! joint velocity limits; it replans when the path ends with the goal moved, or when the next
 //! step would hit an obstacle that moved. Planning takes no simulated time (the clock pauses).
+//! The collision model and the RRT-Connect (with its shortcutting and smoothing) are the
+//! engine's escape planner's, with no clearance margin.
+
+use std::time::Duration;
 
 use cik_engine::glam::{DQuat, DVec3};
-use cik_engine::{Kinematics, LinkCapsule, ObstacleShape, Pose, RobotModel, capsule_obstacle};
+use cik_engine::{
+    Kinematics, Obstacle, ObstacleShape, PlanningWorld, Pose, RobotModel, RrtSettings, TouchLinks,
+    rrt_connect, shortcut_and_smooth,
+};
 use nalgebra::{DMatrix, DVector};
-use parry3d_f64::math::Pose as PPose;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -20,58 +26,11 @@ pub struct MccStats {
     pub replans_for_obstacles: usize,
 }
 
-/// Collision model for planning: the solver's link capsules (conservative: they contain the
-/// URDF cylinders) against the obstacles, and the checked self pairs.
-struct World {
-    capsules: Vec<LinkCapsule>,
-    self_pairs: Vec<(usize, usize)>,
-    obstacles: Vec<(ObstacleShape, Pose, PPose)>,
-}
-
-impl World {
-    fn free(&self, model: &RobotModel, kin: &mut Kinematics, q: &[f64]) -> bool {
-        let _ = kin.update(model, q);
-        for c in &self.capsules {
-            let (a, b) = c.world_segment(kin.link_pose(c.link));
-            for (shape, pose, ppose) in &self.obstacles {
-                if capsule_obstacle(a, b, c.radius_m, shape, pose, ppose, 0.0).is_some() {
-                    return false;
-                }
-            }
-        }
-        self.self_pairs
-            .iter()
-            .all(|&(i, j)| self.capsules[i].distance_to_m(&self.capsules[j], kin) > 0.0)
-    }
-
-    /// Whether the straight joint-space segment `a -> b` is free, checked every `step_rad`.
-    fn edge_free(&self, model: &RobotModel, kin: &mut Kinematics, a: &[f64], b: &[f64]) -> bool {
-        let len = dist(a, b);
-        let steps = (len / 0.02).ceil().max(1.0) as usize;
-        let mut q = a.to_vec();
-        (1..=steps).all(|s| {
-            let f = s as f64 / steps as f64;
-            for i in 0..q.len() {
-                q[i] = a[i] + (b[i] - a[i]) * f;
-            }
-            self.free(model, kin, &q)
-        })
-    }
-}
-
-fn dist(a: &[f64], b: &[f64]) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).powi(2))
-        .sum::<f64>()
-        .sqrt()
-}
-
 /// The MCC controller.
 pub struct Mcc {
     model: RobotModel,
     kin: Kinematics,
-    world: World,
+    world: PlanningWorld,
     tip: usize,
     q: Vec<f64>,
     path: Vec<Vec<f64>>,
@@ -93,24 +52,17 @@ const IK_POS_M: f64 = 1e-3;
 const IK_ROT_RAD: f64 = 1e-2;
 
 impl Mcc {
-    pub fn new(
-        model: RobotModel,
-        capsules: Vec<LinkCapsule>,
-        self_pairs: Vec<(usize, usize)>,
-        start: &[f64],
-        dt_s: f64,
-        seed: u64,
-    ) -> Self {
+    /// The controller over `world` (the solver's collision model; its margin is set to 0),
+    /// starting at `start`.
+    pub fn new(mut world: PlanningWorld, start: &[f64], dt_s: f64, seed: u64) -> Self {
+        world.set_margin_m(0.0);
+        let model = world.model().clone();
         let kin = Kinematics::new(&model);
         let tip = model.chains()[0].tip;
         Self {
             model,
             kin,
-            world: World {
-                capsules,
-                self_pairs,
-                obstacles: Vec::new(),
-            },
+            world,
             tip,
             q: start.to_vec(),
             path: Vec::new(),
@@ -124,16 +76,18 @@ impl Mcc {
 
     /// One instant: obstacles where they are now, the goal of now; returns the configuration.
     pub fn step(&mut self, goal: (DVec3, DQuat), obstacles: &[(ObstacleShape, Pose)]) -> &[f64] {
-        self.world.obstacles = obstacles
+        let obstacles: Vec<Obstacle> = obstacles
             .iter()
-            .map(|(s, p)| {
-                (
-                    s.clone(),
-                    *p,
-                    PPose::from_parts(p.translation, DQuat::from_mat3(&p.rotation).normalize()),
-                )
+            .enumerate()
+            .map(|(i, (shape, pose))| Obstacle {
+                id: i as u32,
+                shape: shape.clone(),
+                pose: *pose,
+                padding_m: 0.0,
+                touch_links: TouchLinks::NONE,
             })
             .collect();
+        self.world.set_obstacles(&obstacles);
         let done = self.next >= self.path.len();
         let moved = self.planned_for.is_none_or(|(p, r)| {
             (p - goal.0).length() > IK_POS_M || r.angle_between(goal.1) > IK_ROT_RAD
@@ -157,7 +111,7 @@ impl Mcc {
             return true;
         };
         let (q, reached) = self.toward(&target);
-        if !self.world.free(&self.model, &mut self.kin, &q) {
+        if !self.world.is_free(&q) {
             return false;
         }
         self.q = q;
@@ -270,129 +224,31 @@ impl Mcc {
                     }
                 }
             }
-            if ep < IK_POS_M && er < IK_ROT_RAD && self.world.free(&self.model, &mut self.kin, &q) {
+            if ep < IK_POS_M && er < IK_ROT_RAD && self.world.is_free(&q) {
                 return Some(q);
             }
         }
         None
     }
 
-    fn sample(&mut self) -> Vec<f64> {
-        self.model
-            .joints()
-            .iter()
-            .map(|j| {
-                let (lo, hi) = (
-                    j.lower.max(-2.0 * std::f64::consts::PI),
-                    j.upper.min(2.0 * std::f64::consts::PI),
-                );
-                self.rng.random_range(lo..=hi)
-            })
-            .collect()
-    }
-
-    /// RRT-Connect from the current configuration to `goal`, then shortcut smoothing.
+    /// RRT-Connect from the current configuration to `goal` (the engine's: samples inside the
+    /// joint limits, bounded by its node count only so that a run is the same on any machine),
+    /// then its shortcutting and smoothing.
     fn rrt_connect(&mut self, goal: &[f64]) -> Option<Vec<Vec<f64>>> {
-        let start = self.q.clone();
-        if !self.world.free(&self.model, &mut self.kin, &start) {
-            // Already touching (an obstacle moved onto the arm): plan from here anyway.
-        }
-        if self
-            .world
-            .edge_free(&self.model, &mut self.kin, &start, goal)
-        {
-            return Some(vec![start, goal.to_vec()]);
-        }
-        const STEP: f64 = 0.15;
-        let mut a: Vec<(Vec<f64>, usize)> = vec![(start, 0)];
-        let mut b: Vec<(Vec<f64>, usize)> = vec![(goal.to_vec(), 0)];
-        let mut a_is_start = true;
-        for _ in 0..4000 {
-            let sample = self.sample();
-            if let Some(new_a) = self.extend(&mut a, &sample, STEP) {
-                let target = a[new_a].0.clone();
-                // Connect: grow b toward the new node until blocked or joined.
-                loop {
-                    match self.extend(&mut b, &target, STEP) {
-                        Some(nb) if dist(&b[nb].0, &target) < 1e-9 => {
-                            let (sa, sb) = if a_is_start { (&a, &b) } else { (&b, &a) };
-                            let (ia, ib) = if a_is_start { (new_a, nb) } else { (nb, new_a) };
-                            let mut path = trace(sa, ia);
-                            path.reverse();
-                            let mut tail = trace(sb, ib);
-                            tail.remove(0);
-                            path.extend(tail);
-                            return Some(self.shortcut(path));
-                        }
-                        Some(_) => {}
-                        None => break,
-                    }
-                }
-            }
-            std::mem::swap(&mut a, &mut b);
-            a_is_start = !a_is_start;
-        }
-        None
-    }
-
-    /// Adds a node one step from the nearest node toward `to`; its index, or `None` if blocked.
-    fn extend(
-        &mut self,
-        tree: &mut Vec<(Vec<f64>, usize)>,
-        to: &[f64],
-        step: f64,
-    ) -> Option<usize> {
-        let (near, d) = tree
-            .iter()
-            .enumerate()
-            .map(|(i, (q, _))| (i, dist(q, to)))
-            .min_by(|x, y| x.1.total_cmp(&y.1))?;
-        let from = tree[near].0.clone();
-        let new: Vec<f64> = if d <= step {
-            to.to_vec()
-        } else {
-            from.iter()
-                .zip(to)
-                .map(|(a, b)| a + (b - a) * step / d)
-                .collect()
+        let settings = RrtSettings {
+            max_time: Duration::from_secs(3600),
+            shortcuts: 60,
+            ..RrtSettings::default()
         };
-        if self
-            .world
-            .edge_free(&self.model, &mut self.kin, &from, &new)
-        {
-            tree.push((new, near));
-            Some(tree.len() - 1)
-        } else {
-            None
-        }
+        let start = self.q.clone();
+        let path = rrt_connect(&mut self.world, &start, goal, &settings, &mut self.rng)?;
+        Some(shortcut_and_smooth(
+            &mut self.world,
+            path,
+            &settings,
+            &mut self.rng,
+        ))
     }
-
-    fn shortcut(&mut self, mut path: Vec<Vec<f64>>) -> Vec<Vec<f64>> {
-        for _ in 0..60 {
-            if path.len() < 3 {
-                break;
-            }
-            let i = self.rng.random_range(0..path.len() - 2);
-            let j = self.rng.random_range(i + 2..path.len());
-            if self
-                .world
-                .edge_free(&self.model, &mut self.kin, &path[i], &path[j])
-            {
-                path.drain(i + 1..j);
-            }
-        }
-        path
-    }
-}
-
-/// Path from the root of `tree` to node `i`, node first.
-fn trace(tree: &[(Vec<f64>, usize)], mut i: usize) -> Vec<Vec<f64>> {
-    let mut out = vec![tree[i].0.clone()];
-    while i != 0 {
-        i = tree[i].1;
-        out.push(tree[i].0.clone());
-    }
-    out
 }
 
 #[cfg(test)]
@@ -400,6 +256,8 @@ mod tests {
     use super::*;
     use cik_engine::glam::DMat3;
     use cik_engine::{Robot, Solver, SolverSettings};
+
+    use crate::paper::check::{Checker, obstacle_shapes};
 
     fn ur5() -> Robot {
         Robot::from_dir(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/ur5"))
@@ -409,9 +267,7 @@ mod tests {
     fn mcc(robot: &Robot) -> Mcc {
         let solver = Solver::for_robot(robot, SolverSettings::default()).unwrap();
         Mcc::new(
-            robot.model.clone(),
-            solver.objective().capsules().to_vec(),
-            solver.objective().self_pairs().to_vec(),
+            PlanningWorld::from_solver(&solver, 0.0),
             &robot.config.start,
             0.01,
             1,
@@ -439,10 +295,15 @@ mod tests {
             ),
         );
         let obstacles = [sphere];
+        // Checked against the URDF's own geometry, not the capsules MCC plans with.
+        let solver = Solver::for_robot(&robot, SolverSettings::default()).unwrap();
+        let mut checker = Checker::new(&robot.model, solver.objective());
+        let exact = [(obstacle_shapes(&obstacles[0].0), obstacles[0].1)];
         let mut q = Vec::new();
         for _ in 0..800 {
             q = m.step(goal, &obstacles).to_vec();
-            assert!(m.world.free(&robot.model, &mut kin, &q), "MCC collided");
+            checker.set(&robot.model, &q);
+            assert!(!checker.env(&exact).1, "MCC collided");
         }
         let _ = kin.update(&robot.model, &q);
         let err = (kin.link_pose(tip).translation - goal.0).length();

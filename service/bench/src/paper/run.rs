@@ -6,7 +6,8 @@ use std::time::Instant;
 use anyhow::Context;
 use cik_engine::glam::DQuat;
 use cik_engine::{
-    EeGoal, EscapeSettings, InlineEscape, Kinematics, Mode, Obstacle, Robot, Solver, SolverSettings,
+    EeGoal, EscapeSettings, InlineEscape, Kinematics, Mode, Obstacle, PlanningWorld, Robot, Solver,
+    SolverSettings,
 };
 use serde::Serialize;
 
@@ -179,9 +180,7 @@ pub fn run(
     let w0 = checker.manipulability(model).max(1e-12);
     let mut mcc = (condition == Condition::Mcc).then(|| {
         Mcc::new(
-            model.clone(),
-            solver.objective().capsules().to_vec(),
-            solver.objective().self_pairs().to_vec(),
+            PlanningWorld::from_solver(&solver, 0.0),
             &robot.config.start,
             DT_S,
             task.seed,

@@ -22,8 +22,11 @@ pub enum EscapePhase {
     /// A planned path is being followed.
     Following,
     /// The path's end is reached: the plain goals are solved for, with the joint attraction
-    /// to the path's last configuration kept (it reaches the goals, so the two agree) until a
-    /// goal moves more than `hand_back_m` from where it was planned for.
+    /// to the path's last configuration kept (it reaches the goals, so the two agree; with
+    /// `arrived_attraction_weight`) until a goal moves more than `hand_back_m` from where it
+    /// was planned for. The detector watches meanwhile: an arm held off a goal that moved a
+    /// little since the plan (by an obstacle, or by that very attraction) is a dead end,
+    /// planned again for the goal as it is now.
     Arrived,
     /// The last plan failed; detection resumes after `retry_after_s`.
     Failed,
@@ -171,7 +174,7 @@ impl Escape {
     pub fn needs_solves(&self) -> bool {
         match self.phase {
             EscapePhase::Planning | EscapePhase::Following => true,
-            EscapePhase::Idle => self.enabled && self.detector.is_open(),
+            EscapePhase::Idle | EscapePhase::Arrived => self.enabled && self.detector.is_open(),
             _ => false,
         }
     }
@@ -279,7 +282,7 @@ impl Escape {
             let last = self.waypoints - 1;
             self.sub
                 .copy_from_slice(&self.path[last * self.dof..(last + 1) * self.dof]);
-            let _ = solver.set_joint_attraction(&self.sub, self.settings.attraction_weight);
+            let _ = solver.set_joint_attraction(&self.sub, self.settings.arrived_attraction_weight);
             return;
         }
         if self.phase != EscapePhase::Following || self.waypoints < 2 {
@@ -336,10 +339,15 @@ impl Escape {
         }
         let dt = if dt_s.is_finite() { dt_s.max(0.0) } else { 0.0 };
         match self.phase {
-            EscapePhase::Off | EscapePhase::Planning | EscapePhase::Arrived => EscapeRequest::None,
-            EscapePhase::Idle => {
-                let collision =
-                    status.blocked || status.min_distance_m < self.settings.active_distance_m;
+            EscapePhase::Off | EscapePhase::Planning => EscapeRequest::None,
+            // At the path's end the detector watches too: the goal may have moved on a little
+            // since the plan (less than `hand_back_m`), and an arm held off it, by an obstacle
+            // or by the attraction to the configuration planned for the old goal (a holding
+            // term like a collision term), plans again, for the goal as it is now.
+            EscapePhase::Idle | EscapePhase::Arrived => {
+                let collision = self.phase == EscapePhase::Arrived
+                    || status.blocked
+                    || status.min_distance_m < self.settings.active_distance_m;
                 if self
                     .detector
                     .observe(dt, error_m, status.lagging, collision)
@@ -369,6 +377,7 @@ impl Escape {
                     self.counts.completed += 1;
                     self.phase = EscapePhase::Arrived;
                     self.awaiting = false;
+                    self.detector.reset();
                     return EscapeRequest::None;
                 }
                 if self.stalled_s >= self.settings.stall_s {
@@ -396,7 +405,7 @@ impl Escape {
     /// The caller has sent the plan request [`Escape::observe`] asked for.
     pub fn planning_started(&mut self) {
         self.awaiting = true;
-        if self.phase == EscapePhase::Idle {
+        if matches!(self.phase, EscapePhase::Idle | EscapePhase::Arrived) {
             self.phase = EscapePhase::Planning;
             self.planned_for.copy_from_slice(&self.goals);
         }

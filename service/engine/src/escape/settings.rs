@@ -39,6 +39,12 @@ pub struct EscapeSettings {
     pub lookahead_rad: f64,
     /// Weight of the joint attraction while following.
     pub attraction_weight: f64,
+    /// Weight of the joint attraction to the path's last configuration once it is reached
+    /// (phase `Arrived`). Stronger than while following: among obstacles the environment term
+    /// holds the arm off that configuration (which keeps the planner's margin), and with the
+    /// following weight the tip stays about a centimetre short of a pick pose in a shelf or a
+    /// box (`cik-bench escape`).
+    pub arrived_attraction_weight: f64,
     /// At the path's end, once the tip is this close to the goal (m), the plain goal takes
     /// over (with the end configuration's attraction kept until a goal moves this far).
     pub hand_back_m: f64,
@@ -72,6 +78,7 @@ impl Default for EscapeSettings {
             max_waypoints: 256,
             lookahead_rad: 0.15,
             attraction_weight: 40.0,
+            arrived_attraction_weight: 400.0,
             hand_back_m: 0.02,
             stall_s: 0.5,
             retry_after_s: 1.0,
@@ -103,6 +110,7 @@ impl EscapeSettings {
             ("ik_tolerance_rad", self.ik_tolerance_rad),
             ("lookahead_rad", self.lookahead_rad),
             ("attraction_weight", self.attraction_weight),
+            ("arrived_attraction_weight", self.arrived_attraction_weight),
             ("hand_back_m", self.hand_back_m),
             ("stall_s", self.stall_s),
             ("retry_after_s", self.retry_after_s),
