@@ -58,6 +58,24 @@ step "benchmark smoke runs"
 "$CIK_BENCH" solve --robot ur5 --scene spheres4 --period 400 --instants 400 --json > /dev/null
 # Scene clouds: fails unless every input point lies inside a part.
 "$CIK_BENCH" scene-cloud --clouds 2 --points 100000 --grid-m 0.02 --json > /dev/null
+# Pick problems in cluttered cells, with and without the escape: fails on any collision.
+"$CIK_BENCH" escape --problems 2 --json > target/escape-cells-smoke.json
+"$venv/bin/python" - target/escape-cells-smoke.json <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+bad = []
+for robot in d["robots"]:
+    for cell in robot["cells"]:
+        for condition in ("CIK", "CIK+E"):
+            s = cell[condition]
+            print(robot["robot"], cell["cell"], condition, "reached", s["reached"], "of", s["problems"])
+            if s["env_collisions"] + s["self_collisions"]:
+                bad.append((cell["cell"], condition, s["env_collisions"], s["self_collisions"]))
+print("collisions in the escape cells:", bad or "none")
+sys.exit(1 if bad else 0)
+PY
+# The solve time beside a planning thread (figures only; never asserted).
+"$CIK_BENCH" escape --load-s 2 --block-s 0.5 --json > /dev/null
 
 step "the live demo (README command 1), 3 s"
 cargo run --release --quiet -p cik-client --example live_demo -- --seconds 3

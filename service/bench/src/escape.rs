@@ -215,6 +215,11 @@ fn problem_json(p: &PickProblem, plain: &Outcome, with: &Outcome) -> serde_json:
         "move_s": p.move_s(),
         "obstacles": p.obstacles.len(),
         "regenerated": p.regenerated,
+        "cell_origin_m": p.frame.translation.to_array(),
+        "cell_yaw_rad": p.frame.rotation.x_axis.y.atan2(p.frame.rotation.x_axis.x),
+        "cell_bounds_m": [p.bounds_m.0.to_array(), p.bounds_m.1.to_array()],
+        "pick_inside_cell": p.inside_cell(p.pick.0),
+        "start_inside_cell": p.inside_cell(p.start.0),
         "CIK": plain,
         "CIK+E": with,
     })
@@ -391,4 +396,61 @@ pub fn run(args: &EscapeArgs) -> anyhow::Result<()> {
     };
     println!("{}", serde_json::to_string_pretty(&value)?);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The JSON of one box problem carries every figure the benchmark reports, per cell and
+    /// per problem, and neither condition touches the cell or itself.
+    #[test]
+    fn the_cells_json_reports_success_collisions_reach_time_and_escape_counts() {
+        let args = EscapeArgs {
+            robot: vec!["ur5".into()],
+            cell: vec![PickCell::Box],
+            problems: 1,
+            seed: 3,
+            hold_s: 2.0,
+            load_s: None,
+            block_s: 1.0,
+            json: true,
+        };
+        let v = run_cells(&args).unwrap();
+        assert_eq!(v["problems_per_cell"], 1);
+        let cell = &v["robots"][0]["cells"][0];
+        assert_eq!(cell["cell"], "box");
+        for key in ["start_inside", "start_in_collision", "no_collision_free_ik"] {
+            assert!(cell["regenerated"][key].is_u64(), "regenerated.{key}");
+        }
+        for condition in ["CIK", "CIK+E"] {
+            let s = &cell[condition];
+            assert_eq!(s["problems"], 1);
+            let rate = s["success_rate"].as_f64().unwrap();
+            assert!((0.0..=1.0).contains(&rate));
+            assert_eq!(s["env_collisions"], 0, "{condition} touched the box");
+            assert_eq!(s["self_collisions"], 0, "{condition} touched itself");
+            assert!(s["min_clearance_m"].as_f64().unwrap() > 0.0);
+            assert!(s["final_pos_err_m"]["median"].is_f64());
+            assert!(s["reach_s"].is_null() || s["reach_s"]["median"].is_f64());
+        }
+        assert!(cell["CIK"]["escape"].is_null());
+        for key in ["dead_ends", "planned", "succeeded", "failed", "replans"] {
+            assert!(cell["CIK+E"]["escape"][key].is_u64(), "escape.{key}");
+        }
+        let p = &cell["problems"][0];
+        for key in [
+            "pick_m",
+            "pick_quat_xyzw",
+            "pick_q_rad",
+            "move_s",
+            "CIK",
+            "CIK+E",
+        ] {
+            assert!(!p[key].is_null(), "problems[0].{key}");
+        }
+        assert!(p["CIK+E"]["reached"].is_boolean());
+        assert_eq!(p["pick_inside_cell"], true);
+        assert_eq!(p["start_inside_cell"], false);
+    }
 }

@@ -75,6 +75,23 @@ pub struct PickProblem {
     pub pick_q: Vec<f64>,
     /// Candidates drawn again before this one.
     pub regenerated: Regenerated,
+    /// The cell's frame `L` in the base frame, and the corners of the box the cell fills in
+    /// `L`.
+    pub frame: Pose,
+    pub bounds_m: (DVec3, DVec3),
+}
+
+impl PickProblem {
+    /// Whether `p` (base frame) is inside the box the cell fills.
+    pub fn inside_cell(&self, p: DVec3) -> bool {
+        inside(&self.frame, self.bounds_m, p)
+    }
+}
+
+/// Whether `p` (base frame) is inside the box `bounds_m` of the frame `frame`.
+fn inside(frame: &Pose, bounds_m: (DVec3, DVec3), p: DVec3) -> bool {
+    let local = frame.rotation.transpose() * (p - frame.translation);
+    local.cmpge(bounds_m.0).all() && local.cmple(bounds_m.1).all()
 }
 
 /// Speed of the goal along its line (m/s), and the slowest turn of its orientation (rad/s).
@@ -301,9 +318,8 @@ pub fn generate(
             DQuat::from_rotation_z(azimuth)
         };
         let pick = (place(c.pick_m), (tool * start_q).normalize());
-        let tip_local = turn.transpose() * start.translation - DVec3::new(reach, 0.0, 0.0);
-        let (lo, hi) = c.bounds_m;
-        if tip_local.cmpge(lo).all() && tip_local.cmple(hi).all() {
+        let frame = Pose::new(turn, turn * DVec3::new(reach, 0.0, 0.0));
+        if inside(&frame, c.bounds_m, start.translation) {
             regenerated.start_inside += 1;
             continue;
         }
@@ -331,10 +347,69 @@ pub fn generate(
             pick,
             pick_q,
             regenerated,
+            frame,
+            bounds_m: c.bounds_m,
         });
     }
     anyhow::bail!(
         "{} problem {index}: no candidate in {MAX_CANDIDATES} leaves the start clear with a collision-free IK at the pick",
         cell.name()
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::paper::check::{Checker, obstacle_shapes};
+
+    /// Every cell's problems start with the arm clear of the cell and the tip outside it, and
+    /// their pick configuration reaches the pick pose clear of the cell and of itself: checked
+    /// with the URDF's own geometry and parry's exact distances, not the planner's capsules.
+    #[test]
+    fn problems_start_clear_outside_the_cell_and_their_pick_has_a_collision_free_ik() {
+        let robot = Robot::load("ur5", &crate::robot_search_path()).unwrap();
+        let solver = Solver::for_robot(&robot, SolverSettings::default()).unwrap();
+        let mut checker = Checker::new(&robot.model, solver.objective());
+        for cell in PickCell::ALL {
+            for index in 0..2 {
+                let p = generate(&robot, cell, 7, index).unwrap();
+                let name = format!("{} {index}", cell.name());
+                let exact: Vec<_> = p
+                    .obstacles
+                    .iter()
+                    .map(|o| (obstacle_shapes(&o.shape), o.pose))
+                    .collect();
+                checker.set(&robot.model, &robot.config.start);
+                let (clear, hit) = checker.env(&exact);
+                assert!(!hit && clear > 0.0, "{name}: the start touches the cell");
+                let tip = checker.tip_pose();
+                assert!((tip.translation - p.start.0).length() < 1e-9);
+                checker.set(&robot.model, &p.pick_q);
+                let (clear, hit) = checker.env(&exact);
+                assert!(
+                    !hit && clear > 0.0,
+                    "{name}: the pick configuration touches the cell"
+                );
+                assert!(
+                    !checker.self_collision().1,
+                    "{name}: the pick touches itself"
+                );
+                let tip = checker.tip_pose();
+                let rot = DQuat::from_mat3(&tip.rotation).normalize();
+                assert!((tip.translation - p.pick.0).length() < 2e-3, "{name}");
+                assert!(rot.angle_between(p.pick.1) < 2e-2, "{name}");
+                assert!(
+                    p.inside_cell(p.pick.0),
+                    "{name}: the pick is outside the cell"
+                );
+                assert!(
+                    !p.inside_cell(p.start.0),
+                    "{name}: the start is inside the cell"
+                );
+                assert!((p.goal_at(0.0).0 - p.start.0).length() < 1e-12);
+                assert!((p.goal_at(p.move_s()).0 - p.pick.0).length() < 1e-12);
+                assert!(p.goal_at(p.move_s() + 5.0).1.angle_between(p.pick.1) < 1e-9);
+            }
+        }
+    }
 }
