@@ -1,6 +1,7 @@
 //! Cluttered cells of `cik-bench solve` (`shelf`, `tabletop`, `cage`): fixed obstacles of
 //! boxes and cylinders placed around the robot's starting tip pose, each with a goal path of
-//! its own that passes a few centimetres from them.
+//! its own that passes a few centimetres from them. The shelf also serves the pick problems of
+//! `cik-bench escape` (`pick.rs`), which place it beside the robot.
 //!
 //! Every cell is written in the frame of the starting tip: origin at the tip, x along the
 //! base's x (both ur5 and sawyer start with the tool pointing along +x), z up. The goal keeps
