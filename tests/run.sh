@@ -59,6 +59,7 @@ step "benchmark smoke runs"
 # Scene clouds: fails unless every input point lies inside a part.
 "$CIK_BENCH" scene-cloud --clouds 2 --points 100000 --grid-m 0.02 --json > /dev/null
 # Pick problems in cluttered cells, with and without the escape: fails on any collision.
+mkdir -p target
 "$CIK_BENCH" escape --problems 2 --json > target/escape-cells-smoke.json
 "$venv/bin/python" - target/escape-cells-smoke.json <<'PY'
 import json, sys
