@@ -22,8 +22,11 @@ pub enum EscapePhase {
     /// A planned path is being followed.
     Following,
     /// The path's end is reached: the plain goals are solved for, with the joint attraction
-    /// to the path's last configuration kept (it reaches the goals, so the two agree) until a
-    /// goal moves more than `hand_back_m` from where it was planned for.
+    /// to the path's last configuration kept (it reaches the goals, so the two agree; with
+    /// `arrived_attraction_weight`) until a goal moves more than `hand_back_m` from where it
+    /// was planned for. The detector watches meanwhile: an arm held off a goal that moved a
+    /// little since the plan (by an obstacle, or by that very attraction) is a dead end,
+    /// planned again for the goal as it is now.
     Arrived,
     /// The last plan failed; detection resumes after `retry_after_s`.
     Failed,
@@ -202,7 +205,7 @@ impl Escape {
     pub fn needs_solves(&self) -> bool {
         match self.phase {
             EscapePhase::Planning | EscapePhase::Following => true,
-            EscapePhase::Idle => self.enabled && self.detector.is_open(),
+            EscapePhase::Idle | EscapePhase::Arrived => self.enabled && self.detector.is_open(),
             _ => false,
         }
     }
@@ -353,7 +356,7 @@ impl Escape {
             let last = self.waypoints - 1;
             self.sub
                 .copy_from_slice(&self.path[last * self.dof..(last + 1) * self.dof]);
-            let _ = solver.set_joint_attraction(&self.sub, self.settings.attraction_weight);
+            let _ = solver.set_joint_attraction(&self.sub, self.settings.arrived_attraction_weight);
             return;
         }
         if self.phase != EscapePhase::Following || self.waypoints < 2 {
@@ -431,9 +434,28 @@ impl Escape {
         let dt = if dt_s.is_finite() { dt_s.max(0.0) } else { 0.0 };
         match self.phase {
             EscapePhase::Off | EscapePhase::Planning => EscapeRequest::None,
+            // At the path's end the detector watches too: the goal may have moved on a little
+            // since the plan (less than `hand_back_m`), and an arm held off it, by an obstacle
+            // or by the attraction to the configuration planned for the old goal (a holding
+            // term like a collision term), plans again, for the goal as it is now. Until the
+            // goal has moved by more than the planner's tolerance it watches only the error
+            // above the one at the arrival (an unreachable pose always leaves some, and a plan
+            // for the same goal would find the same configuration).
             EscapePhase::Arrived => {
-                self.floor_m = self.floor_m.max(pose_m);
-                EscapeRequest::None
+                let watched_m = if self.moved_from_planned(self.settings.ik_tolerance_m) {
+                    pose_m
+                } else {
+                    pose_m - self.floor_m
+                };
+                if self
+                    .detector
+                    .observe(dt, watched_m, progress_m, status.lagging, true)
+                {
+                    self.counts.dead_ends += 1;
+                    EscapeRequest::Plan
+                } else {
+                    EscapeRequest::None
+                }
             }
             EscapePhase::Idle => {
                 if self.floor_m > 0.0 && self.moved_from_planned(self.settings.goal_moved_m) {
@@ -476,6 +498,7 @@ impl Escape {
                     self.phase = EscapePhase::Arrived;
                     self.awaiting = false;
                     self.floor_m = pose_m;
+                    self.detector.reset();
                     return EscapeRequest::None;
                 }
                 if self.retarget && !self.awaiting {
@@ -509,7 +532,7 @@ impl Escape {
         self.awaiting = true;
         self.retarget = false;
         self.planned_for.copy_from_slice(&self.goals);
-        if self.phase == EscapePhase::Idle {
+        if matches!(self.phase, EscapePhase::Idle | EscapePhase::Arrived) {
             self.phase = EscapePhase::Planning;
         }
     }
