@@ -36,7 +36,7 @@ impl Objective {
     /// The self-collision and singularity terms are left out: the optimizer learns their
     /// curvature from its steps. In the tips' null space, where the pose terms have no
     /// curvature, the joint-space terms' curvature is floored at 0.1 % of the pose terms'
-    /// mean diagonal ([`NULL_SPACE_FLOOR`]), so that a redundant arm whose smoothness terms
+    /// mean diagonal (`NULL_SPACE_FLOOR`), so that a redundant arm whose smoothness terms
     /// are off (or weak) takes bounded null-space steps. The estimate is positive
     /// semi-definite by construction.
     /// Allocation-free.
