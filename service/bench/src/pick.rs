@@ -12,8 +12,8 @@
 use anyhow::Context;
 use cik_engine::glam::{DMat3, DQuat, DVec3};
 use cik_engine::{
-    EscapeSettings, Obstacle, ObstacleShape, PlanningWorld, Pose, Robot, Solver, SolverSettings,
-    TouchLinks, collision_free_ik,
+    EscapeSettings, Kinematics, Obstacle, ObstacleShape, PlanningWorld, Pose, Robot, Solver,
+    SolverSettings, TouchLinks, collision_free_ik,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -339,6 +339,21 @@ pub fn generate(
             regenerated.no_collision_free_ik += 1;
             continue;
         };
+        // The planner's IK settles for the nearest pose it can take when none is within both
+        // tolerances (for the paper's out-of-reach goals); a pick pose must be reachable.
+        let mut kin = Kinematics::new(&robot.model);
+        kin.update(&robot.model, &pick_q)
+            .context("pick configuration")?;
+        let tip = kin.link_pose(robot.model.chains()[0].tip);
+        let turn = DQuat::from_mat3(&tip.rotation)
+            .normalize()
+            .angle_between(pick.1);
+        if (tip.translation - pick.0).length() > escape.ik_tolerance_m
+            || turn > escape.ik_tolerance_rad
+        {
+            regenerated.no_collision_free_ik += 1;
+            continue;
+        }
         return Ok(PickProblem {
             cell,
             seed,
