@@ -111,10 +111,6 @@ fn solver_for(robot: &Robot, problem: &PickProblem) -> anyhow::Result<Solver> {
     Ok(solver)
 }
 
-fn angle(a: DQuat, b: DQuat) -> f64 {
-    2.0 * a.dot(b).abs().min(1.0).acos()
-}
-
 /// Drives the goal along `problem`'s line and holds it at the pick, with or without escape.
 fn run_problem(
     robot: &Robot,
@@ -156,7 +152,9 @@ fn run_problem(
         checker.set(&robot.model, &q);
         let tip = checker.tip_pose();
         let pe = (tip.translation - problem.pick.0).length();
-        let re = angle(DQuat::from_mat3(&tip.rotation).normalize(), problem.pick.1);
+        let re = DQuat::from_mat3(&tip.rotation)
+            .normalize()
+            .angle_between(problem.pick.1);
         if out.reach_s.is_none() && pe < REACHED_M && re < REACHED_RAD {
             out.reach_s = Some(t_s);
         }

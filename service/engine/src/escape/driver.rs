@@ -264,7 +264,7 @@ impl Escape {
                     DQuat::from_mat3(r).normalize(),
                     DQuat::from_mat3(s).normalize(),
                 );
-                let turn = 2.0 * a.dot(b).abs().min(1.0).acos();
+                let turn = a.angle_between(b);
                 (*p - *q).length() + ROTATION_M_PER_RAD * turn > tolerance_m
             })
     }
@@ -415,7 +415,7 @@ impl Escape {
                 DQuat::from_mat3(&pose.rotation).normalize(),
             );
             let goal = DQuat::from_mat3(r).normalize();
-            let turn = |q: DQuat| 2.0 * q.dot(goal).abs().min(1.0).acos();
+            let turn = |q: DQuat| q.angle_between(goal);
             error_m = error_m.max((now.0 - *p).length());
             pose_m = pose_m.max((now.0 - *p).length() + ROTATION_M_PER_RAD * turn(now.1));
             before_m = before_m.max((tip.0 - *p).length() + ROTATION_M_PER_RAD * turn(tip.1));
