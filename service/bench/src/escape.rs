@@ -111,16 +111,17 @@ fn solver_for(robot: &Robot, problem: &PickProblem) -> anyhow::Result<Solver> {
     Ok(solver)
 }
 
-/// Drives the goal along `problem`'s line and holds it at the pick, with or without escape.
+/// Drives the goal along `problem`'s line and holds it at the pick, with the escape of
+/// `escape`'s settings or without.
 fn run_problem(
     robot: &Robot,
     problem: &PickProblem,
-    escape: bool,
+    escape: Option<EscapeSettings>,
     hold_s: f64,
 ) -> anyhow::Result<Outcome> {
     let mut solver = solver_for(robot, problem)?;
     let mut inline = escape
-        .then(|| InlineEscape::new(&solver, EscapeSettings::default(), problem.seed))
+        .map(|settings| InlineEscape::new(&solver, settings, problem.seed))
         .transpose()?;
     let mut checker = Checker::new(&robot.model, solver.objective());
     let exact: Vec<_> = problem
@@ -243,9 +244,9 @@ fn run_cells(args: &EscapeArgs) -> anyhow::Result<serde_json::Value> {
                 regenerated.start_inside += p.regenerated.start_inside;
                 regenerated.start_in_collision += p.regenerated.start_in_collision;
                 regenerated.no_collision_free_ik += p.regenerated.no_collision_free_ik;
-                let plain = run_problem(&robot, &p, false, args.hold_s)
+                let plain = run_problem(&robot, &p, None, args.hold_s)
                     .with_context(|| format!("{name} {} problem {i}", cell.name()))?;
-                let with = run_problem(&robot, &p, true, args.hold_s)
+                let with = run_problem(&robot, &p, Some(EscapeSettings::default()), args.hold_s)
                     .with_context(|| format!("{name} {} problem {i} with escape", cell.name()))?;
                 eprintln!(
                     "{name} {} {i}: CIK {} ({:.3} m), CIK+E {} ({:.3} m) {:?}",
@@ -450,5 +451,28 @@ mod tests {
         assert!(p["CIK+E"]["reached"].is_boolean());
         assert_eq!(p["pick_inside_cell"], true);
         assert_eq!(p["start_inside_cell"], false);
+    }
+
+    /// The ur5's box problem 13 of seed 2: the way out swings the tool flange past the
+    /// forearm. With the sub-goal paced only by its look-ahead and a plan that kept no
+    /// distance between the arm's own links, the solver ran some joints at their velocity
+    /// limit, bent the others off the path toward the sub-goal's tip pose and touched itself
+    /// for 11 instants in `cik-bench escape --seed 2` (the URDF's cylinders by parry; 2 in
+    /// this shorter run), before the fix.
+    #[test]
+    fn an_escape_past_the_arm_s_own_links_does_not_touch_them() {
+        let robot = Robot::load("ur5", &crate::robot_search_path()).unwrap();
+        let problem = generate(&robot, PickCell::Box, 2, 13).unwrap();
+        // Time enough for the plan in a debug build on a loaded host: the planner's wall-clock
+        // bound would otherwise decide whether there is an escape to test.
+        let settings = EscapeSettings {
+            max_plan_time_s: 120.0,
+            ..EscapeSettings::default()
+        };
+        let out = run_problem(&robot, &problem, Some(settings), 2.0).unwrap();
+        let escape = out.escape.unwrap();
+        assert!(escape.planned >= 1, "the escape planned: {escape:?}");
+        assert_eq!(out.self_collisions, 0, "instants touching itself");
+        assert_eq!(out.env_collisions, 0, "instants touching the box");
     }
 }

@@ -6,7 +6,7 @@ use glam::{DMat3, DQuat, DVec3};
 
 use super::{DeadEndDetector, EscapeSettings, EscapeSettingsError};
 use crate::optimizer::BoxOptimizer;
-use crate::robot::Kinematics;
+use crate::robot::{Kinematics, RobotModel};
 use crate::solver::{EeGoal, SolveStatus, Solver};
 
 /// Where the escape mechanism stands.
@@ -273,14 +273,20 @@ impl Escape {
         &self.path[i * self.dof..(i + 1) * self.dof]
     }
 
-    /// Writes the point at arc length `s` into `self.sub`.
-    fn point_at(&mut self, s: f64) {
+    /// The segment (its first waypoint's index) that arc length `s` lies on.
+    fn segment_at(&self, s: f64) -> usize {
         let last = self.waypoints - 1;
-        let i = self.arc[..=last]
+        self.arc[..=last]
             .iter()
             .rposition(|a| *a <= s)
             .unwrap_or(0)
-            .min(last.saturating_sub(1));
+            .min(last.saturating_sub(1))
+    }
+
+    /// Writes the point at arc length `s` into `self.sub`.
+    fn point_at(&mut self, s: f64) {
+        let last = self.waypoints - 1;
+        let i = self.segment_at(s);
         let (a0, a1) = (self.arc[i], self.arc[(i + 1).min(last)]);
         let f = if a1 > a0 {
             ((s - a0) / (a1 - a0)).clamp(0.0, 1.0)
@@ -294,15 +300,29 @@ impl Escape {
         }
     }
 
+    /// The fastest the arc length may grow at `s` (rad/s) with every joint within its
+    /// velocity limit on the segment there (`+inf` on a segment of no length).
+    fn path_speed_limit(&self, model: &RobotModel, s: f64) -> f64 {
+        let last = self.waypoints - 1;
+        let i = self.segment_at(s);
+        let len = self.arc[(i + 1).min(last)] - self.arc[i];
+        if len <= 0.0 {
+            return f64::INFINITY;
+        }
+        let (a, b) = (self.waypoint(i), self.waypoint((i + 1).min(last)));
+        model
+            .joints()
+            .iter()
+            .zip(a.iter().zip(b))
+            .map(|(j, (x, y))| j.velocity_limit * len / (y - x).abs())
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Moves `s_arm` on to the arc length of `q`'s nearest point on the path, searched over
     /// the few segments from `s_arm`'s on (it never moves back).
     fn project(&mut self, q: &[f64]) {
         let last = self.waypoints - 1;
-        let i0 = self.arc[..=last]
-            .iter()
-            .rposition(|a| *a <= self.s_arm)
-            .unwrap_or(0)
-            .min(last.saturating_sub(1));
+        let i0 = self.segment_at(self.s_arm);
         let mut best = (f64::INFINITY, self.s_arm);
         for i in i0..(i0 + PROJECT_SEGMENTS).min(last) {
             let (a, b) = (self.waypoint(i), self.waypoint(i + 1));
@@ -373,7 +393,16 @@ impl Escape {
         // The sub-goal is the look-ahead beyond the arm's projection onto the path, so it
         // moves on as smoothly as the arm does (never back).
         self.project(solver.current());
-        self.s = self.s.max((self.s_arm + lookahead_rad).min(end));
+        // ... and advances no faster than the arm can follow with every joint inside
+        // `follow_speed` of its velocity limit: a sub-goal that runs away makes the solver
+        // saturate some joints and bend the others toward the sub-goal's tip pose, off the
+        // path and into what the path was planned around (the arm's own links, seen on the
+        // ur5's forearm and tool flange in `cik-bench escape`'s box cell).
+        let step_rad = self.settings.follow_speed
+            * solver.settings().dt_s
+            * self.path_speed_limit(solver.model(), self.s);
+        let ahead = (self.s_arm + lookahead_rad).min(self.s + step_rad);
+        self.s = self.s.max(ahead.min(end));
         self.point_at(self.s);
         let _ = solver.set_joint_attraction(&self.sub, self.settings.attraction_weight);
         let _ = self.kin.update(solver.model(), &self.sub);
@@ -507,8 +536,18 @@ impl Escape {
                 if self.stalled_s >= self.settings.stall_s {
                     self.stalled_s = 0.0;
                     if self.s >= end {
-                        // At the end but held off the goal (as near as the arm comes): the
-                        // plain goal takes over and the detector watches the error above this.
+                        // At the end but held off the goal. A goal that moved on since the
+                        // plan (by less than `goal_moved_m`, which replans at once) may lie
+                        // past a joint limit of the configuration planned for the old one:
+                        // plan again from here for the goal as it is now. Otherwise the arm is
+                        // as near as it comes: the plain goal takes over and the detector
+                        // watches the error above this.
+                        if self.moved_from_planned(self.settings.ik_tolerance_m) {
+                            if !self.awaiting {
+                                return EscapeRequest::Plan;
+                            }
+                            return EscapeRequest::None;
+                        }
                         self.floor_m = pose_m;
                         self.end(EscapePhase::Idle);
                         return EscapeRequest::None;

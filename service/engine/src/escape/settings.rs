@@ -20,6 +20,9 @@ pub struct EscapeSettings {
     pub active_distance_m: f64,
     /// Clearance the planned path keeps from obstacles (m), beyond their padding.
     pub margin_m: f64,
+    /// Distance the planned path keeps between the links of each checked self pair (m; a
+    /// pair the solver floored only its floor where that is less).
+    pub self_margin_m: f64,
     /// Joint-space resolution of the segment checks (rad).
     pub edge_step_rad: f64,
     /// Largest step of an RRT extension (rad).
@@ -38,6 +41,9 @@ pub struct EscapeSettings {
     pub max_waypoints: usize,
     /// How far the sub-goal runs ahead of the arm along the path (rad, joint space).
     pub lookahead_rad: f64,
+    /// The sub-goal's pace along the path: the fraction of its velocity limit the fastest
+    /// joint may need to keep up (the rest is the solver's room to come back onto the path).
+    pub follow_speed: f64,
     /// Weight of the joint attraction while following.
     pub attraction_weight: f64,
     /// Weight of the joint attraction to the path's last configuration once it is reached
@@ -71,6 +77,7 @@ impl Default for EscapeSettings {
             active_fraction: 0.8,
             active_distance_m: 0.05,
             margin_m: 0.03,
+            self_margin_m: 0.003,
             edge_step_rad: 0.02,
             rrt_step_rad: 0.15,
             max_nodes: 20_000,
@@ -80,6 +87,7 @@ impl Default for EscapeSettings {
             ik_tolerance_rad: 1e-2,
             max_waypoints: 256,
             lookahead_rad: 0.15,
+            follow_speed: 0.9,
             attraction_weight: 40.0,
             arrived_attraction_weight: 400.0,
             hand_back_m: 0.02,
@@ -125,12 +133,18 @@ impl EscapeSettings {
                 return Err(EscapeSettingsError(name));
             }
         }
-        if !(self.margin_m.is_finite() && self.margin_m >= 0.0) {
-            return Err(EscapeSettingsError("margin_m"));
+        for (name, v) in [
+            ("margin_m", self.margin_m),
+            ("self_margin_m", self.self_margin_m),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(EscapeSettingsError(name));
+            }
         }
         for (name, v) in [
             ("min_progress", self.min_progress),
             ("active_fraction", self.active_fraction),
+            ("follow_speed", self.follow_speed),
         ] {
             if !(v > 0.0 && v <= 1.0) {
                 return Err(EscapeSettingsError(name));
