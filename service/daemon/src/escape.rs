@@ -230,8 +230,7 @@ impl EscapeLink {
         job.next = self.escape.next_waypoint();
         job.obstacles.clear();
         let room = job.obstacles.capacity();
-        job.obstacles
-            .extend(solver.scene().obstacles().take(room).cloned());
+        job.obstacles.extend(solver.scene().obstacles().take(room));
         match self.jobs.try_send(job) {
             Ok(()) => match kind {
                 JobKind::Plan => self.escape.planning_started(),

@@ -509,3 +509,110 @@ fn bounds_skip_pairs_without_changing_the_active_set_or_the_minimum() {
         "the bounds skipped only {skipped} of {total} pairs"
     );
 }
+
+#[test]
+fn moved_removed_and_added_obstacles_keep_the_active_set_exact() {
+    // The broad phase keeps its hits while the arm stays inside a slightly larger box and no
+    // tree leaf moved, and refits only the moved leaves' paths: after every kind of change
+    // its active set and minimum must still be those of the same obstacles in a scene built
+    // afresh, and, while nothing penetrates, of every obstacle checked exactly. (Deep in
+    // penetration the bounds are not yet lower bounds of the push-out depths of boxes and
+    // hulls, so there only the fresh scene is the reference.)
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    let settings = SceneSettings {
+        capacity: 256,
+        ..SceneSettings::default()
+    };
+    let (mut exact, mut non_empty, mut steps) = (0, 0, 0);
+    random_scenes(&mut rng, settings, 3, |rng, s| {
+        let RandomScene {
+            name,
+            model,
+            capsules,
+            mut q,
+            mut kin,
+            tip,
+            mut scene,
+        } = s;
+        let mut homes = Vec::new();
+        for k in 0..4 {
+            // Above the tip, from about its clearance out to beyond the margin.
+            let centre = tip + DVec3::new(0.0, 0.0, 0.4 + 0.4 * f64::from(k));
+            for mut o in mixed_obstacles(centre, rng) {
+                o.id += 10 * k;
+                homes.push((o.id, o.pose.translation));
+                scene.add(o).unwrap();
+            }
+        }
+        // Far obstacles that the tree must keep out.
+        for i in 0..150u32 {
+            let t = f64::from(i);
+            let at = DVec3::new(4.0 + t * 0.1, (t * 0.7).sin() * 5.0, (t * 0.3).cos());
+            homes.push((1000 + i, at));
+            scene.add(sphere(1000 + i, at, 0.1)).unwrap();
+        }
+        for step in 0..60u32 {
+            // Every obstacle moves: mostly within the leaves' slack, a few far (some from
+            // the far field into the arm's reach), and the arm moves a little.
+            for &(id, home) in &homes {
+                let jump = if rng.random_bool(0.05) {
+                    DVec3::new(
+                        rng.random_range(-4.0..0.5),
+                        rng.random_range(-0.5..0.5),
+                        rng.random_range(-0.5..0.5),
+                    )
+                } else {
+                    DVec3::splat(0.01 * (f64::from(step) * 0.3).sin())
+                };
+                let pose = Pose::new(DMat3::from_rotation_z(0.01 * f64::from(step)), home + jump);
+                scene.set_pose(id, pose).unwrap();
+            }
+            if step % 10 == 5 {
+                // Remove an obstacle and add it back elsewhere.
+                let (id, home) = homes[step as usize % homes.len()];
+                let mut o = scene.remove(id).unwrap();
+                o.pose = Pose::new(DMat3::IDENTITY, home + DVec3::new(0.0, 0.0, 0.1));
+                scene.add(o).unwrap();
+            }
+            for (v, j) in q.iter_mut().zip(model.joints()) {
+                *v = (*v + rng.random_range(-0.02..0.02)).clamp(j.lower, j.upper);
+            }
+            kin.update(model, &q).unwrap();
+            let mut fresh = CollisionScene::new(capsules.to_vec(), settings);
+            for o in scene.obstacles() {
+                fresh.add(o).unwrap();
+            }
+            fresh.update(&kin);
+            let sorted = |scene: &CollisionScene| {
+                let mut d: Vec<_> = scene.pairs().iter().map(|p| p.distance_m).collect();
+                d.sort_by(f64::total_cmp);
+                d
+            };
+            // Twice, as a solve does: the second may reuse the first's hits.
+            for _ in 0..2 {
+                scene.update(&kin);
+                let got = sorted(&scene);
+                let at = format!("{name} step {step}");
+                assert_eq!(
+                    scene.min_distance_m(),
+                    fresh.min_distance_m(),
+                    "{at}: minimum"
+                );
+                assert_eq!(got, sorted(&fresh), "{at}: active pairs");
+                let (min, expected) = brute_force_active_set(&scene, &kin);
+                if min >= 0.0 {
+                    assert_eq!(scene.min_distance_m(), min, "{at}: exact minimum");
+                    let want: Vec<_> = expected.iter().map(|p| p.2).collect();
+                    assert_eq!(got, want, "{at}: exact active pairs");
+                    exact += 1;
+                }
+                non_empty += usize::from(!got.is_empty());
+                steps += 1;
+            }
+        }
+    });
+    assert!(
+        non_empty * 2 > steps && exact * 4 > steps,
+        "of {steps} updates {non_empty} met obstacles, {exact} without penetration"
+    );
+}

@@ -67,10 +67,14 @@ impl PlanningWorld {
         world
     }
 
-    /// Replaces the obstacles (a snapshot of the live scene).
-    pub fn set_obstacles<'a>(&mut self, obstacles: impl IntoIterator<Item = &'a Obstacle>) {
+    /// Replaces the obstacles (a snapshot of the live scene: its copies, or references).
+    pub fn set_obstacles(
+        &mut self,
+        obstacles: impl IntoIterator<Item = impl std::borrow::Borrow<Obstacle>>,
+    ) {
         self.obstacles.clear();
         for o in obstacles {
+            let o: &Obstacle = o.borrow();
             let ppose = PPose::from_parts(
                 o.pose.translation,
                 glam::DQuat::from_mat3(&o.pose.rotation).normalize(),

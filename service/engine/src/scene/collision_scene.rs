@@ -6,12 +6,13 @@ use std::collections::HashMap;
 use glam::DVec3;
 use parry3d_f64::bounding_volume::{Aabb, BoundingVolume};
 use parry3d_f64::math::Pose as PPose;
-use parry3d_f64::partitioning::{Bvh, BvhLeafUpdateStatus};
+use parry3d_f64::partitioning::Bvh;
 
 use super::capsule::LinkCapsule;
 use super::hull::MAX_COORDINATE_M;
+use super::id_hash::BuildIdHasher;
 use super::narrow::{Proximity, capsule_obstacle, capsule_obstacle_lower_bound_m};
-use super::obstacle::{Obstacle, ObstacleId};
+use super::obstacle::{Obstacle, ObstacleId, ObstacleShape, TouchLinks};
 use crate::robot::{Kinematics, LinkId, Pose};
 
 /// Broad phase and active-set settings.
@@ -89,25 +90,81 @@ struct Bound {
     slot: usize,
 }
 
+/// What an obstacle is, apart from where: read by the narrow phase for the broad phase's few
+/// hits only, never by a move.
 #[derive(Debug, Clone)]
 struct Entry {
-    obstacle: Obstacle,
-    ppose: PPose,
+    id: ObstacleId,
+    shape: ObstacleShape,
+    padding_m: f64,
+    touch_links: TouchLinks,
     /// Radius of a ball around the obstacle's origin holding its shape (m).
     shape_bound_m: f64,
-    /// The same grown by the padding (m).
+}
+
+/// Where an obstacle is: all that a move reads and writes (two cache lines), kept in an
+/// array apart from the shapes so that moving every obstacle of a large scene streams through
+/// little memory and leaves the solver's data in the caches.
+#[derive(Debug, Clone, Copy)]
+#[repr(align(64))]
+struct Placement {
+    pose: Pose,
+    /// Centre of the obstacle's leaf box in the tree, which is its box enlarged by
+    /// [`LEAF_SLACK_M`]: a move within that slack of it leaves the tree alone.
+    leaf_centre: DVec3,
+    /// Radius of a ball around the obstacle's origin holding its padded shape (m).
     bound_m: f64,
 }
+
+impl Placement {
+    /// The obstacle's box: its bounding ball's.
+    fn aabb(&self) -> Aabb {
+        let c = self.pose.translation;
+        let r = DVec3::splat(self.bound_m);
+        Aabb::new(c - r, c + r)
+    }
+
+    /// The box of its leaf in the tree.
+    fn leaf_aabb(&self) -> Aabb {
+        let r = DVec3::splat(self.bound_m + LEAF_SLACK_M);
+        Aabb::new(self.leaf_centre - r, self.leaf_centre + r)
+    }
+}
+
+/// How far an obstacle may move from where its tree leaf was last placed before the leaf
+/// moves (m): small motions then change nothing in the tree and need no refit.
+const LEAF_SLACK_M: f64 = 0.02;
+
+/// How much larger than the capsules' reach the broad phase queries the tree (m): the hits
+/// are kept, and while the reach stays inside that larger box and no leaf moved they still
+/// hold every obstacle the reach meets, so the next updates filter them instead of walking
+/// the tree (twice a solve, whose arm moves millimetres).
+const REACH_SLACK_M: f64 = 0.1;
+
+/// Above this share of moved leaves the whole tree is refitted at once (O(nodes)) rather
+/// than each moved leaf's path to the root (O(moved * height)).
+const FULL_REFIT_SHARE: usize = 8;
 
 /// Link capsules and obstacles, with the per-update scratch allocated at creation.
 #[derive(Debug, Clone)]
 pub struct CollisionScene {
     settings: SceneSettings,
     capsules: Vec<LinkCapsule>,
+    /// Shapes by slot (cold).
     slots: Vec<Option<Entry>>,
-    ids: HashMap<ObstacleId, usize>,
+    /// Poses and leaf boxes by slot (hot; meaningful where `slots` holds an entry).
+    placements: Vec<Placement>,
+    ids: HashMap<ObstacleId, u32, BuildIdHasher>,
     bvh: Bvh,
-    bvh_dirty: bool,
+    /// Leaves whose box moved since the last refit (a subset of the slots).
+    moved_leaves: Vec<u32>,
+    /// The tree needs a whole refit (more leaves moved than `moved_leaves` holds).
+    refit_all: bool,
+    /// Bumped on every change of a leaf of the tree (insert, remove, move).
+    tree_version: u64,
+    /// The last tree query's box and the tree version it saw, with its hits in `reached`.
+    reach_cache: Option<(Aabb, u64)>,
+    reached: Vec<u32>,
     version: u64,
     world: Vec<(DVec3, DVec3)>,
     queries: Vec<Aabb>,
@@ -151,9 +208,14 @@ impl CollisionScene {
             world: vec![(DVec3::ZERO, DVec3::ZERO); caps],
             capsules,
             slots: Vec::with_capacity(capacity),
-            ids: HashMap::with_capacity(capacity),
+            placements: Vec::with_capacity(capacity),
+            ids: HashMap::with_capacity_and_hasher(capacity, BuildIdHasher::default()),
             bvh: Bvh::new(),
-            bvh_dirty: false,
+            moved_leaves: Vec::with_capacity(capacity),
+            refit_all: false,
+            tree_version: 0,
+            reach_cache: None,
+            reached: Vec::with_capacity(capacity),
             version: 0,
             queries: vec![Aabb::new_invalid(); caps],
             candidates: Vec::with_capacity(capacity),
@@ -198,24 +260,27 @@ impl CollisionScene {
         self.version
     }
 
-    /// The obstacle with this id.
+    fn obstacle_at(&self, slot: usize) -> Option<Obstacle> {
+        self.slots[slot].as_ref().map(|e| Obstacle {
+            id: e.id,
+            shape: e.shape.clone(),
+            pose: self.placements[slot].pose,
+            padding_m: e.padding_m,
+            touch_links: e.touch_links,
+        })
+    }
+
+    /// The obstacle with this id (a copy; its shape's parts are shared, not copied).
     #[must_use]
-    pub fn obstacle(&self, id: ObstacleId) -> Option<&Obstacle> {
+    pub fn obstacle(&self, id: ObstacleId) -> Option<Obstacle> {
         self.ids
             .get(&id)
-            .and_then(|&s| self.slots[s].as_ref())
-            .map(|e| &e.obstacle)
+            .and_then(|&s| self.obstacle_at(s as usize))
     }
 
-    /// Iterates over the obstacles.
-    pub fn obstacles(&self) -> impl Iterator<Item = &Obstacle> {
-        self.slots.iter().flatten().map(|e| &e.obstacle)
-    }
-
-    fn aabb(entry: &Entry) -> Aabb {
-        let c = entry.obstacle.pose.translation;
-        let r = DVec3::splat(entry.bound_m);
-        Aabb::new(c - r, c + r)
+    /// Iterates over the obstacles (copies, as [`CollisionScene::obstacle`]).
+    pub fn obstacles(&self) -> impl Iterator<Item = Obstacle> + '_ {
+        (0..self.slots.len()).filter_map(|s| self.obstacle_at(s))
     }
 
     /// Adds an obstacle. Allocates: call it off the real-time path.
@@ -242,15 +307,26 @@ impl CollisionScene {
                 self.slots.len() - 1
             });
         let shape_bound_m = obstacle.shape.bounding_radius_m();
-        let entry = Entry {
-            ppose: to_parry(&obstacle.pose),
-            shape_bound_m,
+        let placement = Placement {
+            pose: obstacle.pose,
+            leaf_centre: obstacle.pose.translation,
             bound_m: shape_bound_m + obstacle.padding_m,
-            obstacle,
         };
-        self.bvh.insert(Self::aabb(&entry), slot as u32);
-        self.slots[slot] = Some(entry);
-        self.ids.insert(id, slot);
+        self.bvh.insert(placement.leaf_aabb(), slot as u32);
+        self.tree_version += 1;
+        if slot == self.placements.len() {
+            self.placements.push(placement);
+        } else {
+            self.placements[slot] = placement;
+        }
+        self.slots[slot] = Some(Entry {
+            id,
+            shape: obstacle.shape,
+            padding_m: obstacle.padding_m,
+            touch_links: obstacle.touch_links,
+            shape_bound_m,
+        });
+        self.ids.insert(id, slot as u32);
         self.proximities
             .resize(self.slots.len() * self.capsules.len(), None);
         self.lower_m
@@ -281,16 +357,22 @@ impl CollisionScene {
         let slot = self
             .ids
             .remove(&id)
-            .ok_or(ObstacleUpdateError::UnknownId(id))?;
+            .ok_or(ObstacleUpdateError::UnknownId(id))? as usize;
         self.bvh.remove(slot as u32);
+        self.tree_version += 1;
+        // A moved leaf that is gone has no path to refit: refit the whole tree.
+        self.refit_all |= !self.moved_leaves.is_empty();
         self.version += 1;
-        let entry = self.slots[slot]
-            .take()
+        let obstacle = self
+            .obstacle_at(slot)
             .ok_or(ObstacleUpdateError::UnknownId(id))?;
-        Ok(entry.obstacle)
+        self.slots[slot] = None;
+        Ok(obstacle)
     }
 
-    /// Moves an obstacle. Allocation-free: fit for the real-time path.
+    /// Moves an obstacle. Allocation-free: fit for the real-time path. It touches the
+    /// obstacle's pose and, when it left its leaf's slack, that leaf: neither its shape nor
+    /// the rest of the tree.
     ///
     /// # Errors
     /// [`ObstacleUpdateError`] for an unknown id or a pose that is not finite.
@@ -302,16 +384,23 @@ impl CollisionScene {
             .ids
             .get(&id)
             .ok_or(ObstacleUpdateError::UnknownId(id))?;
-        let entry = self.slots[slot]
-            .as_mut()
-            .ok_or(ObstacleUpdateError::UnknownId(id))?;
-        entry.obstacle.pose = pose;
-        entry.ppose = to_parry(&pose);
-        let aabb = Self::aabb(entry);
-        // Leaves are enlarged by a small margin, so small motions leave the tree alone, and
-        // then need no refit either (whose cost grows with the whole scene).
-        let status = self.bvh.insert_or_update_partially(aabb, slot as u32, 0.02);
-        self.bvh_dirty |= !matches!(status, BvhLeafUpdateStatus::Unchanged);
+        let placement = &mut self.placements[slot as usize];
+        placement.pose = pose;
+        let offset = (pose.translation - placement.leaf_centre)
+            .abs()
+            .max_element();
+        if offset > LEAF_SLACK_M {
+            placement.leaf_centre = pose.translation;
+            let leaf = placement.leaf_aabb();
+            // No margin: the box given is already the enlarged one.
+            let _ = self.bvh.insert_or_update_partially(leaf, slot, 0.0);
+            self.tree_version += 1;
+            if self.moved_leaves.len() < self.moved_leaves.capacity() {
+                self.moved_leaves.push(slot);
+            } else {
+                self.refit_all = true;
+            }
+        }
         self.version += 1;
         Ok(())
     }
@@ -337,21 +426,46 @@ impl CollisionScene {
         &self.pairs
     }
 
+    /// Brings the tree's inner boxes up to its moved leaves: each moved leaf's path to the
+    /// root when few moved, the whole tree otherwise.
+    fn refit(&mut self) {
+        if self.refit_all || self.moved_leaves.len() * FULL_REFIT_SHARE > self.len() {
+            self.bvh.refit_without_opt();
+        } else if !self.moved_leaves.is_empty() {
+            self.bvh.refit_partial(&[], &self.moved_leaves);
+        }
+        self.moved_leaves.clear();
+        self.refit_all = false;
+    }
+
+    /// Fills `reached` with the slots whose leaf meets a box holding `reach`, querying the
+    /// tree only when the last query's box does not hold it or a leaf moved since.
+    fn reach_leaves(&mut self, reach: &Aabb) {
+        if let Some((cached, tree_version)) = self.reach_cache
+            && tree_version == self.tree_version
+            && cached.contains(reach)
+        {
+            return;
+        }
+        let wide = reach.loosened(REACH_SLACK_M);
+        self.reached.clear();
+        self.reached.extend(self.bvh.intersect_aabb(&wide));
+        self.reach_cache = Some((wide, self.tree_version));
+    }
+
     /// Broad phase, narrow phase and active set at the configuration `kin` holds.
     /// Allocation-free.
     pub fn update(&mut self, kin: &Kinematics) {
-        if self.bvh_dirty {
-            self.bvh.refit_without_opt();
-            self.bvh_dirty = false;
-        }
+        self.refit();
         let caps = self.capsules.len();
         let margin = self.settings.margin_m;
         for (w, c) in self.world.iter_mut().zip(&self.capsules) {
             *w = c.world_segment(kin.link_pose(c.link));
         }
-        // Broad phase: obstacles whose box meets a capsule's box grown by the margin, by one
-        // traversal of the tree with the union of those boxes (far obstacles fall at the
-        // first nodes once, not once per capsule), then each leaf against each box.
+        // Broad phase: obstacles whose box meets a capsule's box grown by the margin. The
+        // tree is walked with the union of those boxes, grown a little (far obstacles fall
+        // at the first nodes once, not once per capsule), and its hits are kept while they
+        // still hold the answer; then each hit against each box.
         let mut reach: Option<Aabb> = None;
         for (((a, b), c), query) in self.world.iter().zip(&self.capsules).zip(&mut self.queries) {
             let grow = DVec3::splat(c.radius_m + margin);
@@ -360,12 +474,13 @@ impl CollisionScene {
         }
         self.candidates.clear();
         if let Some(reach) = reach {
-            for slot in self.bvh.intersect_aabb(&reach) {
+            self.reach_leaves(&reach);
+            for &slot in &self.reached {
                 let slot = slot as usize;
-                let Some(entry) = self.slots[slot].as_ref() else {
+                if self.slots[slot].is_none() {
                     continue;
-                };
-                let aabb = Self::aabb(entry);
+                }
+                let aabb = self.placements[slot].aabb();
                 if self.queries.iter().any(|q| q.intersects(&aabb)) {
                     self.candidates.push(slot);
                 }
@@ -378,22 +493,23 @@ impl CollisionScene {
             let Some(entry) = self.slots[slot].as_ref() else {
                 continue;
             };
-            let padding = entry.obstacle.padding_m;
+            let padding = entry.padding_m;
+            let pose = &self.placements[slot].pose;
             let mut bound = Bound {
                 cost_ub: 0.0,
                 distance_lb_m: f64::INFINITY,
                 slot,
             };
             for (k, ((a, b), c)) in self.world.iter().zip(&self.capsules).enumerate() {
-                let lower = if entry.obstacle.touch_links.contains(c.link) {
+                let lower = if entry.touch_links.contains(c.link) {
                     f64::INFINITY
                 } else {
                     capsule_obstacle_lower_bound_m(
                         *a,
                         *b,
                         c.radius_m,
-                        &entry.obstacle.shape,
-                        &entry.obstacle.pose,
+                        &entry.shape,
+                        pose,
                         entry.shape_bound_m,
                     ) - padding
                 };
@@ -429,6 +545,13 @@ impl CollisionScene {
             let Some(entry) = self.slots[slot].as_ref() else {
                 continue;
             };
+            let pose = &self.placements[slot].pose;
+            // Only hulls' GJK wants the rotation as a quaternion.
+            let ppose = if matches!(entry.shape, ObstacleShape::Convex(_)) {
+                to_parry(pose)
+            } else {
+                PPose::IDENTITY
+            };
             let mut cost = 0.0;
             let mut near = false;
             for (k, ((a, b), c)) in self.world.iter().zip(&self.capsules).enumerate() {
@@ -441,14 +564,14 @@ impl CollisionScene {
                 }
                 self.exact_pairs += 1;
                 // The padding grows the obstacle: it joins the radii the distance subtracts.
-                let padding = entry.obstacle.padding_m;
+                let padding = entry.padding_m;
                 let prox = capsule_obstacle(
                     *a,
                     *b,
                     c.radius_m,
-                    &entry.obstacle.shape,
-                    &entry.obstacle.pose,
-                    &entry.ppose,
+                    &entry.shape,
+                    pose,
+                    &ppose,
                     margin + padding,
                 )
                 .map(|p| Proximity {

@@ -7,6 +7,7 @@ mod capsule_fit;
 mod collision_scene;
 mod decomposition;
 mod hull;
+mod id_hash;
 mod kdop;
 mod mesh;
 mod narrow;
