@@ -1,10 +1,11 @@
-//! The hasher of the scene's id map: obstacle ids are small integers chosen by the client,
-//! so one multiply spreads them; the default SipHash cost more than the rest of a move.
+//! The hasher of the scene's id map: obstacle ids are integers chosen by the client, which
+//! two multiplies spread; the default SipHash cost more than the rest of a move.
 
 use std::hash::{BuildHasherDefault, Hasher};
 
-/// Fibonacci hashing: `id * 2^64 / phi`, its high half folded into the low half, where the
-/// map takes its bucket index (the tag comes from the top bits, already well mixed).
+/// Two rounds of Fibonacci hashing (`* 2^64 / phi`, the high half folded into the low half,
+/// where the map takes its bucket index): dense ids and ids of any power-of-two stride spread
+/// over the buckets as random keys would.
 #[derive(Debug, Clone, Copy, Default)]
 pub(super) struct IdHasher(u64);
 
@@ -12,7 +13,9 @@ const PHI_64: u64 = 0x9E37_79B9_7F4A_7C15;
 
 impl Hasher for IdHasher {
     fn finish(&self) -> u64 {
-        self.0 ^ (self.0 >> 32)
+        let h = self.0 ^ (self.0 >> 32);
+        let h = h.wrapping_mul(PHI_64);
+        h ^ (h >> 32)
     }
 
     fn write(&mut self, bytes: &[u8]) {
@@ -38,11 +41,12 @@ mod tests {
     #[test]
     fn dense_and_strided_ids_spread_over_buckets() {
         let build = BuildIdHasher::default();
-        for stride in [1u32, 2, 64, 1024, 65_536] {
+        for stride in [1u32, 2, 3, 64, 1000, 1024, 65_536, 1 << 20] {
             let buckets: HashSet<u64> = (0..1024u32)
                 .map(|i| build.hash_one(i * stride) & 1023)
                 .collect();
-            // A map of 1024 buckets: a bad hash puts strided ids in a few of them.
+            // 1024 keys in 1024 buckets: random keys fill 1 - 1/e of them (647, standard
+            // deviation 9); a bad hash puts strided ids in a few.
             assert!(
                 buckets.len() > 600,
                 "stride {stride}: {} buckets",
