@@ -620,10 +620,15 @@ impl CollisionScene {
     }
 }
 
+/// Whether every value of the pose is finite and its translation within
+/// [`MAX_COORDINATE_M`]: `x - x` is 0 for a finite `x` and NaN otherwise, so the sum of
+/// those differences is 0 exactly when all twelve are finite (a dozen vector operations
+/// where twelve `is_finite` calls took three times as many instructions per move).
+#[allow(clippy::eq_op)] // `x - x` is the test, not a slip.
 fn pose_is_finite(p: &Pose) -> bool {
-    p.translation.is_finite()
-        && p.translation.abs().max_element() <= MAX_COORDINATE_M
-        && p.rotation.is_finite()
+    let (t, r) = (p.translation, p.rotation);
+    let zero = (t - t) + (r.x_axis - r.x_axis) + (r.y_axis - r.y_axis) + (r.z_axis - r.z_axis);
+    zero == DVec3::ZERO && t.abs().max_element() <= MAX_COORDINATE_M
 }
 
 fn to_parry(p: &Pose) -> PPose {
@@ -631,4 +636,58 @@ fn to_parry(p: &Pose) -> PPose {
         p.translation,
         glam::DQuat::from_mat3(&p.rotation).normalize(),
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DMat3;
+
+    #[test]
+    fn moves_with_any_value_not_finite_or_too_far_are_refused_and_change_nothing() {
+        let mut scene = CollisionScene::new(Vec::new(), SceneSettings::default());
+        let home = Pose::new(DMat3::from_rotation_z(0.3), DVec3::new(0.1, 0.2, 0.3));
+        scene
+            .add(Obstacle {
+                id: 7,
+                shape: ObstacleShape::Sphere { radius_m: 0.1 },
+                pose: home,
+                padding_m: 0.0,
+                touch_links: TouchLinks::NONE,
+            })
+            .unwrap();
+        let values = |p: &Pose| {
+            let mut v = p.rotation.to_cols_array().to_vec();
+            v.extend(p.translation.to_array());
+            v
+        };
+        for i in 0..12 {
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                let mut v = values(&home);
+                v[i] = bad;
+                let pose = Pose::new(DMat3::from_cols_slice(&v[..9]), DVec3::from_slice(&v[9..]));
+                assert_eq!(
+                    scene.set_pose(7, pose),
+                    Err(ObstacleUpdateError::NotFinite(7)),
+                    "value {i} = {bad}"
+                );
+            }
+        }
+        let far = Pose::new(home.rotation, DVec3::new(0.0, -1.5e6, 0.0));
+        assert_eq!(
+            scene.set_pose(7, far),
+            Err(ObstacleUpdateError::NotFinite(7))
+        );
+        assert_eq!(values(&scene.obstacle(7).unwrap().pose), values(&home));
+        // Large but within range, and tiny values, are accepted.
+        let edge = Pose::new(
+            DMat3::from_diagonal(DVec3::splat(1e-300)),
+            DVec3::splat(1e6),
+        );
+        assert_eq!(scene.set_pose(7, edge), Ok(()));
+        assert_eq!(
+            scene.set_pose(9, home),
+            Err(ObstacleUpdateError::UnknownId(9))
+        );
+    }
 }
