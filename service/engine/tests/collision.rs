@@ -515,15 +515,14 @@ fn moved_removed_and_added_obstacles_keep_the_active_set_exact() {
     // The broad phase keeps its hits while the arm stays inside a slightly larger box and no
     // tree leaf moved, and refits only the moved leaves' paths: after every kind of change
     // its active set and minimum must still be those of the same obstacles in a scene built
-    // afresh, and, while nothing penetrates, of every obstacle checked exactly. (Deep in
-    // penetration the bounds are not yet lower bounds of the push-out depths of boxes and
-    // hulls, so there only the fresh scene is the reference.)
+    // afresh, and of every obstacle checked exactly, in penetration too (where the bounds
+    // must hold the push-out depths of boxes, cylinders and hulls).
     let mut rng = ChaCha8Rng::seed_from_u64(17);
     let settings = SceneSettings {
         capacity: 256,
         ..SceneSettings::default()
     };
-    let (mut exact, mut non_empty, mut steps) = (0, 0, 0);
+    let (mut penetrating, mut non_empty, mut steps) = (0, 0, 0);
     random_scenes(&mut rng, settings, 3, |rng, s| {
         let RandomScene {
             name,
@@ -536,8 +535,8 @@ fn moved_removed_and_added_obstacles_keep_the_active_set_exact() {
         } = s;
         let mut homes = Vec::new();
         for k in 0..4 {
-            // Above the tip, from about its clearance out to beyond the margin.
-            let centre = tip + DVec3::new(0.0, 0.0, 0.4 + 0.4 * f64::from(k));
+            // Above the tip, from touching it out to beyond the margin.
+            let centre = tip + DVec3::new(0.0, 0.0, 0.1 + 0.4 * f64::from(k));
             for mut o in mixed_obstacles(centre, rng) {
                 o.id += 10 * k;
                 homes.push((o.id, o.pose.translation));
@@ -600,19 +599,17 @@ fn moved_removed_and_added_obstacles_keep_the_active_set_exact() {
                 );
                 assert_eq!(got, sorted(&fresh), "{at}: active pairs");
                 let (min, expected) = brute_force_active_set(&scene, &kin);
-                if min >= 0.0 {
-                    assert_eq!(scene.min_distance_m(), min, "{at}: exact minimum");
-                    let want: Vec<_> = expected.iter().map(|p| p.2).collect();
-                    assert_eq!(got, want, "{at}: exact active pairs");
-                    exact += 1;
-                }
+                assert_eq!(scene.min_distance_m(), min, "{at}: exact minimum");
+                let want: Vec<_> = expected.iter().map(|p| p.2).collect();
+                assert_eq!(got, want, "{at}: exact active pairs");
+                penetrating += usize::from(min < 0.0);
                 non_empty += usize::from(!got.is_empty());
                 steps += 1;
             }
         }
     });
     assert!(
-        non_empty * 2 > steps && exact * 4 > steps,
-        "of {steps} updates {non_empty} met obstacles, {exact} without penetration"
+        non_empty * 2 > steps && penetrating * 10 > steps,
+        "of {steps} updates {non_empty} met obstacles, {penetrating} in penetration"
     );
 }

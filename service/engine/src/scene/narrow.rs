@@ -138,8 +138,10 @@ pub fn capsule_obstacle(
 
 /// A cheap lower bound on the distance (m) from the capsule `[a, b]` of radius `radius_m` to
 /// an obstacle held by a ball of `bounding_radius_m` around its origin: exact for spheres and
-/// capsules, the distance to the capsule around a cylinder's axis, to the bounding ball
-/// otherwise.
+/// capsules; for a cylinder the distance to the capsule around its axis, for boxes and hulls
+/// to the bounding ball, while the core segment stays outside those. When it may reach
+/// inside, the distance is minus a push-out depth, which along any direction is at most the
+/// obstacle's reach there plus the farther end's: so at least `-(end + bound) - radius`.
 pub(super) fn capsule_obstacle_lower_bound_m(
     a: DVec3,
     b: DVec3,
@@ -149,6 +151,7 @@ pub(super) fn capsule_obstacle_lower_bound_m(
     bounding_radius_m: f64,
 ) -> f64 {
     let c = pose.translation;
+    let deepest = || -(a.distance(c).max(b.distance(c)) + bounding_radius_m) - radius_m;
     match shape {
         ObstacleShape::Sphere { radius_m: r } => {
             closest_on_segment(a, b, c).1.distance(c) - radius_m - r
@@ -156,17 +159,31 @@ pub(super) fn capsule_obstacle_lower_bound_m(
         ObstacleShape::Capsule {
             half_length_m: half,
             radius_m: r,
-        }
-        | ObstacleShape::Cylinder {
-            half_height_m: half,
-            radius_m: r,
         } => {
             let axis = pose.rotation.z_axis * *half;
             let (p, q) = closest_between_segments(a, b, c - axis, c + axis);
             p.distance(q) - radius_m - r
         }
+        ObstacleShape::Cylinder {
+            half_height_m: half,
+            radius_m: r,
+        } => {
+            let axis = pose.rotation.z_axis * *half;
+            let (p, q) = closest_between_segments(a, b, c - axis, c + axis);
+            let core_m = p.distance(q) - r;
+            if core_m >= 0.0 {
+                core_m - radius_m
+            } else {
+                deepest()
+            }
+        }
         ObstacleShape::Box { .. } | ObstacleShape::Convex(_) => {
-            closest_on_segment(a, b, c).1.distance(c) - radius_m - bounding_radius_m
+            let core_m = closest_on_segment(a, b, c).1.distance(c) - bounding_radius_m;
+            if core_m >= 0.0 {
+                core_m - radius_m
+            } else {
+                deepest()
+            }
         }
     }
 }
