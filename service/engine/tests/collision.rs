@@ -535,8 +535,8 @@ fn moved_removed_and_added_obstacles_keep_the_active_set_exact() {
         } = s;
         let mut homes = Vec::new();
         for k in 0..4 {
-            // Above the tip, from touching it out to beyond the margin.
-            let centre = tip + DVec3::new(0.0, 0.0, 0.1 + 0.4 * f64::from(k));
+            // Along the arm, from its links out to beyond the margin.
+            let centre = tip * (0.3 + 0.5 * f64::from(k));
             for mut o in mixed_obstacles(centre, rng) {
                 o.id += 10 * k;
                 homes.push((o.id, o.pose.translation));
