@@ -454,9 +454,8 @@ mod tests {
     }
 
     /// The ur5's box problem 13 of seed 2: the way out swings the tool flange past the
-    /// forearm. With the sub-goal paced only by its look-ahead and a plan that kept no
-    /// distance between the arm's own links, the solver ran some joints at their velocity
-    /// limit, bent the others off the path toward the sub-goal's tip pose and touched itself
+    /// forearm, its path 0.4 mm from contact. With the sub-goal paced only by its look-ahead,
+    /// the solver ran some joints at their velocity limit, bent the others off the path toward the sub-goal's tip pose and touched itself
     /// for 11 instants in `cik-bench escape --seed 2` (the URDF's cylinders by parry; 2 in
     /// this shorter run), before the fix.
     #[test]

@@ -536,18 +536,8 @@ impl Escape {
                 if self.stalled_s >= self.settings.stall_s {
                     self.stalled_s = 0.0;
                     if self.s >= end {
-                        // At the end but held off the goal. A goal that moved on since the
-                        // plan (by less than `goal_moved_m`, which replans at once) may lie
-                        // past a joint limit of the configuration planned for the old one:
-                        // plan again from here for the goal as it is now. Otherwise the arm is
-                        // as near as it comes: the plain goal takes over and the detector
-                        // watches the error above this.
-                        if self.moved_from_planned(self.settings.ik_tolerance_m) {
-                            if !self.awaiting {
-                                return EscapeRequest::Plan;
-                            }
-                            return EscapeRequest::None;
-                        }
+                        // At the end but held off the goal (as near as the arm comes): the
+                        // plain goal takes over and the detector watches the error above this.
                         self.floor_m = pose_m;
                         self.end(EscapePhase::Idle);
                         return EscapeRequest::None;
