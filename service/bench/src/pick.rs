@@ -328,7 +328,6 @@ pub fn generate(
             solver.scene_mut().add(o.clone()).context("cell obstacle")?;
         }
         let mut world = PlanningWorld::from_solver(&solver, escape.margin_m);
-        world.set_self_margin_m(escape.self_margin_m);
         if !world.is_free(&robot.config.start) {
             regenerated.start_in_collision += 1;
             continue;

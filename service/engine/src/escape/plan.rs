@@ -37,10 +37,8 @@ pub enum EscapePlanError {
 pub struct JointPath {
     dof: usize,
     points: Vec<f64>,
-    /// The margins (m) the planner kept at the start, where they were relaxed: from the
-    /// obstacles and between self pairs.
+    /// The margin (m) the planner kept at the start, where it was relaxed.
     start_margin_m: f64,
-    start_self_margin_m: f64,
 }
 
 impl JointPath {
@@ -51,7 +49,6 @@ impl JointPath {
             dof,
             points: waypoints.iter().flatten().copied().collect(),
             start_margin_m: 0.0,
-            start_self_margin_m: 0.0,
         }
     }
 
@@ -105,12 +102,11 @@ pub struct Planner {
 const ON_PATH_RAD: f64 = 0.3;
 
 impl Planner {
-    /// A planner over `world` (whose margins are replaced by `settings.margin_m` and
-    /// `settings.self_margin_m`), its random source seeded with `seed`.
+    /// A planner over `world` (whose margin is replaced by `settings.margin_m`), its random
+    /// source seeded with `seed`.
     #[must_use]
     pub fn new(mut world: PlanningWorld, settings: EscapeSettings, seed: u64) -> Self {
         world.set_margin_m(settings.margin_m);
-        world.set_self_margin_m(settings.self_margin_m);
         Self {
             world,
             settings,
@@ -137,10 +133,9 @@ impl Planner {
     /// A collision-free path from `start` to a configuration whose tips are at `goals`
     /// (base frame, one per chain).
     ///
-    /// An arm held against an obstacle (or folded close to itself) may sit inside a margin:
-    /// the margins are then relaxed near the start (to half the start's clearance there,
-    /// growing back with the distance from it, see [`PlanningWorld::relax_near`]), so that
-    /// the path can leave it.
+    /// An arm held against an obstacle may sit inside the margin: the margin is then relaxed
+    /// near the start (to half the start's clearance there, growing back with the distance
+    /// from it, see [`PlanningWorld::relax_near`]), so that the path can leave it.
     ///
     /// # Errors
     /// [`EscapePlanError`] saying which step found nothing.
@@ -161,21 +156,14 @@ impl Planner {
         }
         let clearance = self.world.obstacle_clearance_m(start);
         let base = self.settings.margin_m.min(0.5 * clearance).max(0.0);
-        let self_clearance = self.world.self_clearance_m(start);
-        let self_base = self
-            .settings
-            .self_margin_m
-            .min(0.5 * self_clearance)
-            .max(0.0);
-        self.world.relax_near(start, base, self_base);
+        self.world.relax_near(start, base);
         let result = match self.repair(start, goals) {
             Some(path) => Ok(path),
             None => self.plan_with_margin(start, goals, deadline),
         };
-        self.world.relax_near(&[], 0.0, 0.0);
+        self.world.relax_near(&[], 0.0);
         let path = result.map(|mut p| {
             p.start_margin_m = base;
-            p.start_self_margin_m = self_base;
             p
         });
         self.last = path.as_ref().ok().map(|p| (p.clone(), goals.to_vec()));
@@ -267,16 +255,12 @@ impl Planner {
         }
         let step = self.settings.edge_step_rad;
         let from = next.clamp(1, path.len() - 1) - 1;
-        self.world.relax_near(
-            path.waypoint(0),
-            path.start_margin_m,
-            path.start_self_margin_m,
-        );
+        self.world.relax_near(path.waypoint(0), path.start_margin_m);
         let free = (from..path.len() - 1).all(|i| {
             self.world
                 .segment_free(path.waypoint(i), path.waypoint(i + 1), step)
         });
-        self.world.relax_near(&[], 0.0, 0.0);
+        self.world.relax_near(&[], 0.0);
         free
     }
 }

@@ -20,11 +20,6 @@ pub struct EscapeSettings {
     pub active_distance_m: f64,
     /// Clearance the planned path keeps from obstacles (m), beyond their padding.
     pub margin_m: f64,
-    /// Distance the planned path keeps between the links of each checked self pair (m; a
-    /// pair the solver floored only its floor where that is less). 0 by default: the
-    /// follower's pace (`follow_speed`) keeps the arm on its path, and 3 mm left iiwa7 and
-    /// jaco7 no goal configuration under the table of the paper's Experiment 2.
-    pub self_margin_m: f64,
     /// Joint-space resolution of the segment checks (rad).
     pub edge_step_rad: f64,
     /// Largest step of an RRT extension (rad).
@@ -79,7 +74,6 @@ impl Default for EscapeSettings {
             active_fraction: 0.8,
             active_distance_m: 0.05,
             margin_m: 0.03,
-            self_margin_m: 0.0,
             edge_step_rad: 0.02,
             rrt_step_rad: 0.15,
             max_nodes: 20_000,
@@ -135,13 +129,8 @@ impl EscapeSettings {
                 return Err(EscapeSettingsError(name));
             }
         }
-        for (name, v) in [
-            ("margin_m", self.margin_m),
-            ("self_margin_m", self.self_margin_m),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(EscapeSettingsError(name));
-            }
+        if !(self.margin_m.is_finite() && self.margin_m >= 0.0) {
+            return Err(EscapeSettingsError("margin_m"));
         }
         for (name, v) in [
             ("min_progress", self.min_progress),

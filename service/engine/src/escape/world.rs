@@ -18,18 +18,14 @@ pub struct PlanningWorld {
     kin: Kinematics,
     capsules: Vec<LinkCapsule>,
     self_pairs: Vec<(usize, usize)>,
-    /// Per self pair: the solver's floor (m), the distance at its rebase of a pair that was
-    /// closer than its margin there (it may stay that close, or as deep as it overlapped);
-    /// `+inf` for an ordinary pair.
+    /// Per self pair: the distance it may not go below (m). 0 for an ordinary pair; a pair
+    /// that overlapped at the solver's rebase may stay as deep as it was.
     self_floors_m: Vec<f64>,
     obstacles: Vec<PlanningObstacle>,
     margin_m: f64,
-    /// The distance kept between checked self pairs (m), down to a pair's floor.
-    self_margin_m: f64,
-    /// Near this configuration the margins are relaxed (see [`PlanningWorld::relax_near`]).
+    /// Near this configuration the margin is relaxed (see [`PlanningWorld::relax_near`]).
     relax_at: Vec<f64>,
     relax_base_m: f64,
-    relax_self_base_m: f64,
 }
 
 /// An obstacle as the planner checks it.
@@ -48,8 +44,7 @@ struct PlanningObstacle {
 const RELAX_SLOPE_M_PER_RAD: f64 = 0.1;
 
 impl PlanningWorld {
-    /// The world of `solver`'s robot, its obstacles as they are now, and `margin_m`; no
-    /// self margin (see [`PlanningWorld::set_self_margin_m`]).
+    /// The world of `solver`'s robot, its obstacles as they are now, and `margin_m`.
     #[must_use]
     pub fn from_solver<O: BoxOptimizer>(solver: &Solver<O>, margin_m: f64) -> Self {
         let objective = solver.objective();
@@ -61,14 +56,12 @@ impl PlanningWorld {
             self_floors_m: objective
                 .self_floors_m()
                 .iter()
-                .map(|f| if f.is_finite() { *f } else { f64::INFINITY })
+                .map(|f| if f.is_finite() { f.min(0.0) } else { 0.0 })
                 .collect(),
             obstacles: Vec::new(),
             margin_m,
-            self_margin_m: 0.0,
             relax_at: Vec::new(),
             relax_base_m: 0.0,
-            relax_self_base_m: 0.0,
         };
         world.set_obstacles(solver.scene().obstacles());
         world
@@ -113,69 +106,30 @@ impl PlanningWorld {
         self.margin_m = margin_m.max(0.0);
     }
 
-    /// The distance kept between checked self pairs (m).
-    #[must_use]
-    pub fn self_margin_m(&self) -> f64 {
-        self.self_margin_m
-    }
-
-    /// Sets the distance kept between checked self pairs (m; negative values read as 0). A
-    /// pair the solver floored keeps only its floor where that is less. The per-instant
-    /// solver follows a path a few millimetres off it, and its self-collision term is a cost
-    /// it trades against the pull along the path: a path that grazes the arm itself is one
-    /// the arm touches itself on.
-    pub fn set_self_margin_m(&mut self, self_margin_m: f64) {
-        self.self_margin_m = self_margin_m.max(0.0);
-    }
-
-    /// Relaxes the margins near `q` (an arm held against an obstacle, or folded close to
-    /// itself, sits inside them): at joint-space distance `r` (rad) from `q` the obstacle
-    /// margin is `min(margin_m, base_m + 0.1 m/rad * r)` and the self margin
-    /// `min(self_margin_m, self_base_m + 0.1 m/rad * r)`, so a path may leave `q` and keeps
-    /// the whole margins from a little way off. An empty `q` ends the relaxation.
-    pub fn relax_near(&mut self, q: &[f64], base_m: f64, self_base_m: f64) {
+    /// Relaxes the margin near `q` (an arm held against an obstacle sits inside the margin):
+    /// at joint-space distance `r` (rad) from `q` the margin is
+    /// `min(margin_m, base_m + 0.1 m/rad * r)`, so a path may leave `q` and keeps the whole
+    /// margin from a little way off. An empty `q` ends the relaxation.
+    pub fn relax_near(&mut self, q: &[f64], base_m: f64) {
         self.relax_at.clear();
         self.relax_at.extend_from_slice(q);
         self.relax_base_m = base_m.max(0.0);
-        self.relax_self_base_m = self_base_m.max(0.0);
     }
 
-    /// Joint-space distance (rad) of `q` from the relaxed configuration, `+inf` with none.
-    fn relax_distance_rad(&self, q: &[f64]) -> f64 {
+    /// The margin in force at `q` (m).
+    #[must_use]
+    pub fn margin_at_m(&self, q: &[f64]) -> f64 {
         if self.relax_at.len() != q.len() {
-            return f64::INFINITY;
+            return self.margin_m;
         }
-        q.iter()
+        let r = q
+            .iter()
             .zip(&self.relax_at)
             .map(|(a, b)| (a - b).powi(2))
             .sum::<f64>()
-            .sqrt()
-    }
-
-    /// The obstacle margin in force at `q` (m).
-    #[must_use]
-    pub fn margin_at_m(&self, q: &[f64]) -> f64 {
-        let r = self.relax_distance_rad(q);
+            .sqrt();
         self.margin_m
             .min(self.relax_base_m + RELAX_SLOPE_M_PER_RAD * r)
-    }
-
-    /// The self margin in force at `q` (m).
-    #[must_use]
-    pub fn self_margin_at_m(&self, q: &[f64]) -> f64 {
-        let r = self.relax_distance_rad(q);
-        self.self_margin_m
-            .min(self.relax_self_base_m + RELAX_SLOPE_M_PER_RAD * r)
-    }
-
-    /// Smallest distance (m) between the checked self pairs at `q`, `+inf` with none.
-    pub fn self_clearance_m(&mut self, q: &[f64]) -> f64 {
-        let _ = self.kin.update(&self.model, q);
-        let kin = &self.kin;
-        self.self_pairs
-            .iter()
-            .map(|&(i, j)| self.capsules[i].distance_to_m(&self.capsules[j], kin))
-            .fold(f64::INFINITY, f64::min)
     }
 
     /// Smallest clearance (m) of `q` from the obstacles (surface to padded surface), `+inf`
@@ -200,8 +154,8 @@ impl PlanningWorld {
     }
 
     /// Whether `q` keeps the margin (relaxed near [`PlanningWorld::relax_near`]'s
-    /// configuration) from every obstacle (beyond its padding) and the self margin between
-    /// every checked self pair (or its floor where that is less).
+    /// configuration) from every obstacle (beyond its padding) and every
+    /// checked self pair apart (or no deeper than its floor).
     pub fn is_free(&mut self, q: &[f64]) -> bool {
         if self.kin.update(&self.model, q).is_err() {
             return false;
@@ -221,14 +175,12 @@ impl PlanningWorld {
                 }
             }
         }
-        let self_margin_m = self.self_margin_at_m(q);
         let kin = &self.kin;
         self.self_pairs
             .iter()
             .zip(&self.self_floors_m)
             .all(|(&(i, j), floor)| {
-                self.capsules[i].distance_to_m(&self.capsules[j], kin)
-                    > floor.min(self_margin_m) - 1e-9
+                self.capsules[i].distance_to_m(&self.capsules[j], kin) > *floor - 1e-9
             })
     }
 
