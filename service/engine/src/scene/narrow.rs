@@ -151,7 +151,15 @@ pub(super) fn capsule_obstacle_lower_bound_m(
     bounding_radius_m: f64,
 ) -> f64 {
     let c = pose.translation;
-    let deepest = || -(a.distance(c).max(b.distance(c)) + bounding_radius_m) - radius_m;
+    // Beyond a shape's stand-in (a cylinder's capsule, a box's or a hull's ball) the distance
+    // to that stand-in; where the capsule's core may reach inside it, the push-out bound.
+    let outside_or_deepest = |core_m: f64| {
+        if core_m >= 0.0 {
+            core_m - radius_m
+        } else {
+            -(a.distance(c).max(b.distance(c)) + bounding_radius_m) - radius_m
+        }
+    };
     match shape {
         ObstacleShape::Sphere { radius_m: r } => {
             closest_on_segment(a, b, c).1.distance(c) - radius_m - r
@@ -170,20 +178,10 @@ pub(super) fn capsule_obstacle_lower_bound_m(
         } => {
             let axis = pose.rotation.z_axis * *half;
             let (p, q) = closest_between_segments(a, b, c - axis, c + axis);
-            let core_m = p.distance(q) - r;
-            if core_m >= 0.0 {
-                core_m - radius_m
-            } else {
-                deepest()
-            }
+            outside_or_deepest(p.distance(q) - r)
         }
         ObstacleShape::Box { .. } | ObstacleShape::Convex(_) => {
-            let core_m = closest_on_segment(a, b, c).1.distance(c) - bounding_radius_m;
-            if core_m >= 0.0 {
-                core_m - radius_m
-            } else {
-                deepest()
-            }
+            outside_or_deepest(closest_on_segment(a, b, c).1.distance(c) - bounding_radius_m)
         }
     }
 }
