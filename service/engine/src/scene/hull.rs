@@ -256,19 +256,7 @@ impl ConvexHull {
     pub fn build(points: &[DVec3], settings: &HullSettings) -> Result<Self, HullBuildError> {
         let started = Instant::now();
         settings.validate()?;
-        if points.len() < 4 {
-            return Err(HullBuildError::TooFewPoints {
-                found: points.len(),
-            });
-        }
-        if let Some(index) = points.iter().position(|p| !p.is_finite()) {
-            return Err(HullBuildError::NotFinite { index });
-        }
-        let far = |p: &DVec3| p.abs().max_element() > MAX_COORDINATE_M;
-        if let Some(index) = points.iter().position(far) {
-            return Err(HullBuildError::OutOfRange { index });
-        }
-        check_volume(points)?;
+        check_points(points)?;
         let mut candidates = if points.len() > PREFILTER_ABOVE {
             prefilter(points)
         } else {
@@ -359,6 +347,36 @@ impl ConvexHull {
         })
     }
 
+    /// The hull of points that are already the vertices of the convex polytope wanted (a
+    /// k-DOP's corners): exact, one QuickHull and no simplification, for the scene cloud's
+    /// parts, which are built many to a camera frame.
+    ///
+    /// # Errors
+    /// [`HullBuildError`] as [`ConvexHull::build`] for points it refuses.
+    pub(super) fn of_polytope(vertices: &[DVec3]) -> Result<Self, HullBuildError> {
+        let started = Instant::now();
+        check_points(vertices)?;
+        let (v, t) = parry3d_f64::transformation::try_convex_hull(vertices)
+            .map_err(|_| HullBuildError::Failed)?;
+        let exact_vertices = v.len();
+        let core = ConvexPolyhedron::from_convex_mesh(v, &t).ok_or(HullBuildError::Failed)?;
+        let planes = face_planes(&core);
+        let normals: Vec<DVec3> = planes.iter().map(|(n, _)| *n).collect();
+        let size_m = smallest_width(core.points(), &normals);
+        Ok(Self {
+            climb: ClimbSupport::new(&core),
+            core,
+            planes,
+            exact_vertices: Some(exact_vertices),
+            is_exact: true,
+            input_points: vertices.len(),
+            excess_m: 0.0,
+            tolerance_m: 0.0,
+            size_m,
+            build_time_s: started.elapsed().as_secs_f64(),
+        })
+    }
+
     /// The polytope core (obstacle frame).
     #[must_use]
     pub fn core(&self) -> &ConvexPolyhedron {
@@ -397,6 +415,23 @@ impl ConvexHull {
                 .fold(f64::NEG_INFINITY, f64::max)
         }
     }
+}
+
+/// Rejects too few points, a point not finite or too far, and clouds without volume.
+fn check_points(points: &[DVec3]) -> Result<(), HullBuildError> {
+    if points.len() < 4 {
+        return Err(HullBuildError::TooFewPoints {
+            found: points.len(),
+        });
+    }
+    if let Some(index) = points.iter().position(|p| !p.is_finite()) {
+        return Err(HullBuildError::NotFinite { index });
+    }
+    let far = |p: &DVec3| p.abs().max_element() > MAX_COORDINATE_M;
+    if let Some(index) = points.iter().position(far) {
+        return Err(HullBuildError::OutOfRange { index });
+    }
+    check_volume(points)
 }
 
 /// Rejects clouds without volume, relative to their size.

@@ -25,7 +25,7 @@ use std::time::Instant;
 
 use glam::{DMat3, DVec3};
 
-use super::hull::{ConvexHull, HullBuildError, HullSettings, MAX_COORDINATE_M};
+use super::hull::{ConvexHull, HullBuildError, MAX_COORDINATE_M};
 use super::kdop::KDop;
 use super::support_plane::{PlaneSearch, SplitMix, find_support_plane};
 use super::voxel_grid::{VoxelGrid, key_offset};
@@ -356,10 +356,6 @@ impl SceneCloudBuilder {
             clusters = merge_nearest(clusters, room.max(1));
         }
         let inv = self.grid.rotation.transpose();
-        let hull = HullSettings {
-            max_vertices: settings.part_max_vertices.max(8),
-            ..HullSettings::default()
-        };
         let mut parts = Vec::with_capacity(clusters.len() + 1);
         let slab_thickness_m = slab.as_ref().map_or(0.0, |s| s.hi.z - s.lo.z);
         for c in slab.iter().chain(&clusters) {
@@ -371,7 +367,7 @@ impl SceneCloudBuilder {
             for v in &mut self.vertices {
                 *v = inv * *v;
             }
-            parts.push(ConvexHull::build(&self.vertices, &hull)?);
+            parts.push(ConvexHull::of_polytope(&self.vertices)?);
         }
         let normal = inv * DVec3::Z;
         Ok(SceneCloud {

@@ -1,5 +1,12 @@
-//! A hash grid of voxels over a point cloud: each occupied cell keeps the tight box of its
+//! A sparse grid of voxels over a point cloud: each occupied cell keeps the tight box of its
 //! points (their exact per-axis bounds) and their count; built in one pass, O(n).
+//!
+//! Cells are grouped in blocks of 8 x 8 x 8: a small hash table maps a block to its 512
+//! cell slots in a pool, and a slot holds its voxel's index. A point costs one probe of a
+//! table that stays in the first-level cache (a camera's cloud occupies a few hundred
+//! blocks), one slot load and the voxel's update, with no branch that depends on where the
+//! point falls beyond "is this a new cell": a table of cells, probed per point, branches
+//! unpredictably on every change of cell, and its size leaves it in the second-level cache.
 
 use glam::{DMat3, DVec3};
 
@@ -10,20 +17,36 @@ pub(super) const MAX_CELL_INDEX: i64 = (1 << 20) - 16;
 const BIAS: i64 = 1 << 20;
 const EMPTY: u64 = u64::MAX;
 
-/// Entries of the cache of recent cells (a power of two), 16 KiB.
-const RECENT_BITS: u32 = 10;
+/// Cells per block edge (a power of two) and its bits.
+const BLOCK_BITS: u32 = 3;
+const BLOCK_CELLS: usize = 1 << (3 * BLOCK_BITS);
+const LOW: u64 = (1 << BLOCK_BITS) - 1;
+
+/// A packed key with each component's low [`BLOCK_BITS`] cleared: its block's key.
+const BLOCK_MASK: u64 = !((LOW << 42) | (LOW << 21) | LOW);
 
 /// Packs three cell indices (each within [`MAX_CELL_INDEX`]) into one key.
 fn pack(i: i64, j: i64, k: i64) -> u64 {
     (((i + BIAS) as u64) << 42) | (((j + BIAS) as u64) << 21) | ((k + BIAS) as u64)
 }
 
-/// `x.floor()` as an integer, for `|x|` within [`MAX_CELL_INDEX`]: a truncation and a
-/// compare (`f64::floor` is a library call on targets without SSE4.1, the cost of the
-/// whole binning).
+/// A key's slot within its block (the bias is a multiple of the block edge, so these are
+/// the cell indices' own low bits).
+fn in_block(key: u64) -> usize {
+    ((((key >> 42) & LOW) << (2 * BLOCK_BITS)) | (((key >> 21) & LOW) << BLOCK_BITS) | (key & LOW))
+        as usize
+}
+
+/// `x.floor()` as an integer, for `|x|` within [`MAX_CELL_INDEX`], without a branch or a
+/// library call: adding 1.5 * 2^52 rounds `x` to the nearest integer, which the low bits of
+/// the sum then hold, and one compare steps it down where it rounded up. (`f64::floor` is a
+/// library call on targets without SSE4.1, and the saturating `as i64` a compare and a
+/// branch per axis: either was half the cost of the whole binning.)
 fn floor(x: f64) -> i64 {
-    let t = x as i64;
-    t - i64::from((t as f64) > x)
+    const ROUND: f64 = 6_755_399_441_055_744.0;
+    let y = x + ROUND;
+    let nearest = y.to_bits() as i64 - ROUND.to_bits() as i64;
+    nearest - i64::from(y - ROUND > x)
 }
 
 /// The key offset of a neighbour `(di, dj, dk)` cells away (added with wrapping arithmetic:
@@ -45,8 +68,9 @@ pub(super) struct Voxel {
     pub count: u32,
 }
 
-/// The grid: a rotation into its frame, a cell size, an origin, and the occupied cells in an
-/// open-addressing table (linear probing, a power-of-two size at most half full).
+/// The grid: a rotation into its frame, a cell size, an origin, the occupied cells, and
+/// the blocks that index them (an open-addressing table, linear probing, a power-of-two
+/// size at most half full, of block keys and their first slot in `cells`).
 #[derive(Debug, Default, Clone)]
 pub(super) struct VoxelGrid {
     /// Rows: the grid frame's axes in the cloud's frame.
@@ -54,7 +78,10 @@ pub(super) struct VoxelGrid {
     pub origin: DVec3,
     pub voxel_m: f64,
     pub voxels: Vec<Voxel>,
-    slots: Vec<(u64, u32)>,
+    blocks: Vec<(u64, u32)>,
+    block_count: usize,
+    /// Per cell of every block in use: its voxel's index + 1, or 0 while empty.
+    cells: Vec<u32>,
     mask: usize,
     shift: u32,
 }
@@ -78,14 +105,15 @@ impl VoxelGrid {
         self.origin = origin;
         self.voxel_m = voxel_m;
         self.voxels.clear();
-        if self.slots.len() < 1 << 12 {
-            self.resize(1 << 12);
+        self.cells.clear();
+        self.block_count = 0;
+        if self.blocks.len() < 1 << 10 {
+            self.resize(1 << 10);
         } else {
-            self.slots.fill((EMPTY, 0));
+            self.blocks.fill((EMPTY, 0));
         }
         let inv = 1.0 / voxel_m;
         let limit = MAX_CELL_INDEX as f64;
-        let mut recent = [(EMPTY, 0u32); 1 << RECENT_BITS];
         for &p in points {
             let g = rotation * p.into();
             let c = (g - origin) * inv;
@@ -94,18 +122,21 @@ impl VoxelGrid {
                 return Err(TooLarge);
             }
             let key = pack(floor(c.x), floor(c.y), floor(c.z));
-            // A small direct-mapped cache of recent cells in front of the table: a camera's
-            // rows revisit the cells of the rows just before, and the table is too large for
-            // the first-level cache.
-            let r = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - RECENT_BITS)) as usize;
-            let index = if recent[r].0 == key {
-                recent[r].1
-            } else {
-                let index = self.insert(key, g);
-                recent[r] = (key, index);
-                index
+            let cell = self.block(key & BLOCK_MASK) + in_block(key);
+            let index = match self.cells[cell] {
+                0 => {
+                    self.voxels.push(Voxel {
+                        key,
+                        lo: g,
+                        hi: g,
+                        count: 0,
+                    });
+                    self.cells[cell] = self.voxels.len() as u32;
+                    self.voxels.len() - 1
+                }
+                n => n as usize - 1,
             };
-            let v = &mut self.voxels[index as usize];
+            let v = &mut self.voxels[index];
             v.lo = v.lo.min(g);
             v.hi = v.hi.max(g);
             v.count += 1;
@@ -113,58 +144,55 @@ impl VoxelGrid {
         Ok(())
     }
 
-    /// The cell of `key`, a new empty one if absent.
-    fn insert(&mut self, key: u64, g: DVec3) -> u32 {
-        let mut s = self.slot_of(key);
+    /// The first cell slot of the block of `block_key`, a new empty block if absent.
+    fn block(&mut self, block_key: u64) -> usize {
+        let mut s = self.slot_of(block_key);
         loop {
-            let (k, v) = self.slots[s];
-            if k == key {
-                return v;
+            let (k, first) = self.blocks[s];
+            if k == block_key {
+                return first as usize;
             }
             if k == EMPTY {
                 break;
             }
             s = (s + 1) & self.mask;
         }
-        let index = self.voxels.len() as u32;
-        self.voxels.push(Voxel {
-            key,
-            lo: g,
-            hi: g,
-            count: 0,
-        });
-        self.slots[s] = (key, index);
-        if self.voxels.len() * 2 > self.slots.len() {
-            self.resize(self.slots.len() * 2);
+        let first = self.cells.len();
+        self.cells.resize(first + BLOCK_CELLS, 0);
+        self.blocks[s] = (block_key, first as u32);
+        self.block_count += 1;
+        if self.block_count * 2 > self.blocks.len() {
+            self.resize(self.blocks.len() * 2);
         }
-        index
+        first
     }
 
-    fn slot_of(&self, key: u64) -> usize {
-        (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> self.shift) as usize
+    fn slot_of(&self, block_key: u64) -> usize {
+        (block_key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> self.shift) as usize
     }
 
+    /// Grows the block table to `slots` (a power of two), keeping its blocks.
     fn resize(&mut self, slots: usize) {
-        self.slots.clear();
-        self.slots.resize(slots, (EMPTY, 0));
+        let old = std::mem::replace(&mut self.blocks, vec![(EMPTY, 0); slots]);
         self.mask = slots - 1;
         self.shift = 64 - slots.trailing_zeros();
-        for (index, v) in self.voxels.iter().enumerate() {
-            let mut s = self.slot_of(v.key);
-            while self.slots[s].0 != EMPTY {
+        for (key, first) in old.into_iter().filter(|(k, _)| *k != EMPTY) {
+            let mut s = self.slot_of(key);
+            while self.blocks[s].0 != EMPTY {
                 s = (s + 1) & self.mask;
             }
-            self.slots[s] = (v.key, index as u32);
+            self.blocks[s] = (key, first);
         }
     }
 
     /// The index of the occupied cell with this key.
     pub fn find(&self, key: u64) -> Option<u32> {
-        let mut s = self.slot_of(key);
+        let block_key = key & BLOCK_MASK;
+        let mut s = self.slot_of(block_key);
         loop {
-            let (k, v) = self.slots[s];
-            if k == key {
-                return Some(v);
+            let (k, first) = self.blocks[s];
+            if k == block_key {
+                return self.cells[first as usize + in_block(key)].checked_sub(1);
             }
             if k == EMPTY {
                 return None;
@@ -178,40 +206,73 @@ impl VoxelGrid {
 mod tests {
     use super::*;
 
-    #[test]
-    fn each_cell_holds_the_exact_bounds_and_count_of_its_points() {
-        let points: Vec<DVec3> = (0..1000)
-            .map(|i| {
-                let t = f64::from(i);
-                DVec3::new((t * 0.37).sin(), (t * 0.11).cos(), (t * 0.05).sin()) * 0.3
-            })
-            .collect();
-        let mut grid = VoxelGrid::default();
-        grid.rebuild(&points, DMat3::IDENTITY, DVec3::ZERO, 0.05)
-            .expect("fits");
-        assert_eq!(
-            grid.voxels.iter().map(|v| v.count as usize).sum::<usize>(),
-            points.len()
-        );
+    /// Every cell of `grid` against the points grouped by `f64::floor` of their cell
+    /// coordinates: the same cells, counts and exact bounds, and each found by its key.
+    fn check_against_floor(grid: &VoxelGrid, points: &[DVec3], voxel_m: f64) {
+        let mut expected: std::collections::HashMap<u64, (DVec3, DVec3, u32)> =
+            std::collections::HashMap::new();
+        for p in points {
+            let c = *p * (1.0 / voxel_m);
+            let key = pack(c.x.floor() as i64, c.y.floor() as i64, c.z.floor() as i64);
+            let e = expected.entry(key).or_insert((*p, *p, 0));
+            e.0 = e.0.min(*p);
+            e.1 = e.1.max(*p);
+            e.2 += 1;
+        }
+        assert_eq!(grid.voxels.len(), expected.len());
         for v in &grid.voxels {
-            let mine: Vec<DVec3> = points
-                .iter()
-                .copied()
-                .filter(|p| {
-                    let c = *p * (1.0 / 0.05);
-                    pack(floor(c.x), floor(c.y), floor(c.z)) == v.key
-                })
-                .collect();
-            assert_eq!(mine.len(), v.count as usize);
-            let lo = mine.iter().copied().fold(DVec3::INFINITY, DVec3::min);
-            let hi = mine.iter().copied().fold(DVec3::NEG_INFINITY, DVec3::max);
-            assert_eq!((lo, hi), (v.lo, v.hi));
+            assert_eq!(expected.get(&v.key), Some(&(v.lo, v.hi, v.count)));
             assert_eq!(
                 grid.find(v.key).map(|i| grid.voxels[i as usize].key),
                 Some(v.key)
             );
         }
-        for x in [-2.5, -2.0, -0.5, -0.0, 0.0, 0.3, 1.0, 7.9] {
+    }
+
+    #[test]
+    fn each_cell_holds_the_exact_bounds_and_count_of_its_points() {
+        let cloud = |n: u32, scale: f64| -> Vec<DVec3> {
+            (0..n)
+                .map(|i| {
+                    let t = f64::from(i);
+                    DVec3::new((t * 0.37).sin(), (t * 0.11).cos(), (t * 0.05).sin()) * scale
+                })
+                .collect()
+        };
+        // A small cloud (a few blocks, cells either side of zero), then a wide one (thousands
+        // of blocks: the block table grows), then the small one again into the same grid.
+        let small = cloud(1000, 0.3);
+        let wide = cloud(20_000, 3.0);
+        let mut grid = VoxelGrid::default();
+        for (points, voxel_m) in [(&small, 0.05), (&wide, 0.01), (&small, 0.05)] {
+            grid.rebuild(points, DMat3::IDENTITY, DVec3::ZERO, voxel_m)
+                .expect("fits");
+            check_against_floor(&grid, points, voxel_m);
+        }
+        assert!(grid.blocks.len() > 1 << 10, "{}", grid.blocks.len());
+        let edge = MAX_CELL_INDEX as f64;
+        for x in [
+            -2.5,
+            -2.0,
+            -1.5,
+            -0.5,
+            -0.0,
+            0.0,
+            0.3,
+            0.5,
+            1.0,
+            1.5,
+            2.5,
+            3.0,
+            7.9,
+            -edge,
+            edge,
+            edge - 0.5,
+            0.5 - edge,
+            1e-300,
+            -1e-300,
+            0.999_999_999_999_9,
+        ] {
             assert_eq!(floor(x), x.floor() as i64, "{x}");
         }
         let far = pack(100, 100, 100);
