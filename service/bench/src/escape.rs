@@ -44,6 +44,9 @@ pub struct EscapeArgs {
     /// How long the goal rests at the pick pose after its line (s).
     #[arg(long, default_value_t = 6.0)]
     hold_s: f64,
+    /// The escape's `limit_hold_fraction` (0: dead ends held by a collision term only).
+    #[arg(long, default_value_t = EscapeSettings::default().limit_hold_fraction)]
+    limit_hold_fraction: f64,
     /// Instead of the cells: the solve time of a loop pinned to a core, in blocks of
     /// `--block-s` alternating between a planning thread computing plans beside it (off
     /// that core, as the service's `cik-escape` thread) and no planning; for this long (s).
@@ -246,7 +249,11 @@ fn run_cells(args: &EscapeArgs) -> anyhow::Result<serde_json::Value> {
                 regenerated.no_collision_free_ik += p.regenerated.no_collision_free_ik;
                 let plain = run_problem(&robot, &p, None, args.hold_s)
                     .with_context(|| format!("{name} {} problem {i}", cell.name()))?;
-                let with = run_problem(&robot, &p, Some(EscapeSettings::default()), args.hold_s)
+                let settings = EscapeSettings {
+                    limit_hold_fraction: args.limit_hold_fraction,
+                    ..EscapeSettings::default()
+                };
+                let with = run_problem(&robot, &p, Some(settings), args.hold_s)
                     .with_context(|| format!("{name} {} problem {i} with escape", cell.name()))?;
                 eprintln!(
                     "{name} {} {i}: CIK {} ({:.3} m), CIK+E {} ({:.3} m) {:?}",
@@ -279,6 +286,7 @@ fn run_cells(args: &EscapeArgs) -> anyhow::Result<serde_json::Value> {
         "problems_per_cell": args.problems,
         "dt_s": DT_S,
         "hold_s": args.hold_s,
+        "limit_hold_fraction": args.limit_hold_fraction,
         "reached_within_m": REACHED_M,
         "reached_within_rad": REACHED_RAD,
         "conditions": {
@@ -411,6 +419,7 @@ mod tests {
             problems: 1,
             seed: 3,
             hold_s: 2.0,
+            limit_hold_fraction: EscapeSettings::default().limit_hold_fraction,
             load_s: None,
             block_s: 1.0,
             json: true,

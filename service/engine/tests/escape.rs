@@ -3,7 +3,8 @@
 //! model; the solver, following it through the joint attraction and tip sub-goals, reaches a
 //! goal under a plate that the plain solver cannot reach, with no collision on the way
 //! (checked with parry's exact distances, not the solver's own); the IK of a pose out of
-//! reach reaches its position with the orientation nearest.
+//! reach reaches its position with the orientation nearest; a joint limit holding the tip far
+//! off its goal in free space is a dead end too.
 
 mod common;
 
@@ -251,21 +252,34 @@ fn run_on(
     ((tip(s, &q).translation - p_goal).length(), closest)
 }
 
+/// `solves` solves toward `goal` (the escape's sub-goals, none while it plans nothing): how
+/// many times the detector asked for a plan.
+fn dead_ends_in(
+    s: &mut Solver,
+    escape: &mut Escape,
+    goal: EeGoal,
+    solves: usize,
+    q: &mut [f64],
+) -> u64 {
+    let mut fired = 0;
+    for _ in 0..solves {
+        let mut sub = [goal];
+        escape.prepare(s, &[goal], &mut sub);
+        let status = s.solve(&sub, q).unwrap();
+        if escape.observe(s, &status, DT_S) == EscapeRequest::Plan {
+            fired += 1;
+        }
+    }
+    fired
+}
+
 #[test]
 fn the_plain_solver_stays_above_the_plate_and_the_detector_fires() {
     let mut s = solver("ur5", DT_S);
     let (plate, goal) = plate_scene(&mut s);
     let mut escape = Escape::new(&s, EscapeSettings::default()).unwrap();
     let mut q = vec![0.0; 6];
-    let mut fired = 0;
-    for _ in 0..800 {
-        let mut sub = [goal];
-        escape.prepare(&mut s, &[goal], &mut sub);
-        let status = s.solve(&sub, &mut q).unwrap();
-        if escape.observe(&s, &status, DT_S) == EscapeRequest::Plan {
-            fired += 1;
-        }
-    }
+    let fired = dead_ends_in(&mut s, &mut escape, goal, 800, &mut q);
     let (p_goal, _) = s.resolve_goal(0, &goal);
     let error = (tip(&s, &q).translation - p_goal).length();
     assert!(
@@ -448,5 +462,41 @@ fn the_detector_never_fires_in_free_space_or_tracking_the_lissajous_path() {
                 }
             }
         }
+    }
+}
+
+/// A joint limit between the arm and its goal, in free space: UR5's base joint may turn only
+/// 0.1 rad toward a goal 0.6 rad round the base (the start pose turned about the base's z).
+/// The plain solver stops with that joint at its limit and the tip far off, no collision
+/// term active: the detector fires when it counts a joint at its limit as holding the arm
+/// (`limit_hold_fraction`), and stays quiet when it watches collision terms only.
+#[test]
+fn a_tip_held_far_off_by_a_joint_limit_is_a_dead_end() {
+    for (limit_hold_fraction, fires) in [(0.02, true), (0.0, false)] {
+        let mut r = robot("ur5");
+        let pan = r.model.joint_index("shoulder_pan_joint").unwrap();
+        let q0 = r.config.start[pan];
+        r.model.set_joint_limits(pan, q0 - 0.1, q0 + 1.0);
+        let mut s = Solver::for_robot(
+            &r,
+            SolverSettings {
+                dt_s: DT_S,
+                ..SolverSettings::default()
+            },
+        )
+        .unwrap();
+        let p0 = tip(&s, s.current()).translation;
+        let turn = DQuat::from_rotation_z(-0.6);
+        let goal = EeGoal::relative(turn * p0 - p0, turn);
+        let settings = EscapeSettings {
+            limit_hold_fraction,
+            ..EscapeSettings::default()
+        };
+        let mut escape = Escape::new(&s, settings).unwrap();
+        let mut q = vec![0.0; 6];
+        let fired = dead_ends_in(&mut s, &mut escape, goal, 800, &mut q);
+        assert!((q[pan] - (q0 - 0.1)).abs() < 1e-3, "at the limit: {q:?}");
+        assert!(escape.goal_error_m() > 0.1, "{} m", escape.goal_error_m());
+        assert_eq!(fired > 0, fires, "fraction {limit_hold_fraction}: {fired}");
     }
 }

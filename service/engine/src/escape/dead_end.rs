@@ -1,5 +1,5 @@
 //! `DeadEndDetector`: the tip's error to its goal has stopped decreasing for a window of
-//! solves while a collision term holds it back.
+//! solves while a collision term or a joint limit holds it back.
 
 use super::EscapeSettings;
 
@@ -11,16 +11,17 @@ use super::EscapeSettings;
 /// - every solve's error stayed above `min_error_m` (the tip never reached the goal),
 /// - no solve was `lagging` (a step cut by the velocity bound is the arm moving as fast as
 ///   it may, which is progress, not a dead end),
-/// - a collision term was active in at least `active_fraction` of the solves (the solve was
-///   `blocked`, or a link was within `active_distance_m` of an obstacle), and
+/// - a collision term or a joint limit held the arm in at least `active_fraction` of the
+///   solves (the solve was `blocked`, a link was within `active_distance_m` of an obstacle,
+///   or a joint was at its limit: the caller says which), and
 /// - the arm's progress summed over the window is below `min_progress e0`. A solve's progress
 ///   is how far it brought the tip toward the goal of that solve: the error from the tip
 ///   before the solve to the goal, less the error after it. The goal's own motion does not
 ///   count, so an arm that follows a moving goal at a steady lag, or slides slowly round an
 ///   edge toward it, progresses; an arm held in place does not, wherever its goal goes.
 ///
-/// Any other close starts a new window at that solve. In free space no collision term is
-/// active, so it never fires. Allocation-free.
+/// Any other close starts a new window at that solve. In free space, away from the joint
+/// limits, nothing holds the arm, so it never fires. Allocation-free.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DeadEndDetector {
     settings: EscapeSettings,

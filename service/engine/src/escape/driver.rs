@@ -110,6 +110,21 @@ pub struct Escape {
 /// Weight of the tip's rotation error in the pose error the detector watches (m per rad).
 const ROTATION_M_PER_RAD: f64 = 0.1;
 
+/// A joint at its limit counts as holding the arm only while the tip is farther than this
+/// from its goal (m): near the goal, a joint limit is the arm's reach, which the solver's
+/// compromise already meets (a few centimetres short on iiwa7's Around Table, where an
+/// escape only adds jerk); far from it, another branch of the IK is needed.
+const LIMIT_HOLD_MIN_ERROR_M: f64 = 0.05;
+
+/// Whether a joint with finite limits is within `fraction` of its range of either limit at
+/// `q` (see `EscapeSettings::limit_hold_fraction`).
+fn at_joint_limit(model: &RobotModel, q: &[f64], fraction: f64) -> bool {
+    model.joints().iter().zip(q).any(|(j, &q)| {
+        let band = fraction * (j.upper - j.lower);
+        band.is_finite() && (q - j.lower < band || j.upper - q < band)
+    })
+}
+
 /// Segments of the path searched for the arm's projection, from the one it was on.
 const PROJECT_SEGMENTS: usize = 4;
 
@@ -491,15 +506,19 @@ impl Escape {
                     self.floor_m = 0.0;
                 }
                 self.floor_m = self.floor_m.min(pose_m);
-                let collision =
-                    status.blocked || status.min_distance_m < self.settings.active_distance_m;
-                if self.detector.observe(
-                    dt,
-                    pose_m - self.floor_m,
-                    progress_m,
-                    status.lagging,
-                    collision,
-                ) {
+                let watched_m = pose_m - self.floor_m;
+                let held = status.blocked
+                    || status.min_distance_m < self.settings.active_distance_m
+                    || (watched_m > LIMIT_HOLD_MIN_ERROR_M
+                        && at_joint_limit(
+                            solver.model(),
+                            solver.current(),
+                            self.settings.limit_hold_fraction,
+                        ));
+                if self
+                    .detector
+                    .observe(dt, watched_m, progress_m, status.lagging, held)
+                {
                     self.counts.dead_ends += 1;
                     EscapeRequest::Plan
                 } else {

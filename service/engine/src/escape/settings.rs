@@ -18,6 +18,12 @@ pub struct EscapeSettings {
     /// A collision term counts as active when the solve is `blocked`, or a link is this close
     /// to an obstacle (m).
     pub active_distance_m: f64,
+    /// A joint within this share of its range of a limit holds the arm as an active
+    /// collision term does (at 0.02 the joint-limit term's penalty is above 0.6, and the box
+    /// bound stops the joint at the limit): a tip held off its goal there is a dead end too,
+    /// which another branch of the arm's inverse kinematics can leave. 0 watches collision
+    /// terms only (0 to 0.5).
+    pub limit_hold_fraction: f64,
     /// Clearance the planned path keeps from obstacles (m), beyond their padding.
     pub margin_m: f64,
     /// Joint-space resolution of the segment checks (rad).
@@ -73,6 +79,7 @@ impl Default for EscapeSettings {
             min_progress: 0.05,
             active_fraction: 0.8,
             active_distance_m: 0.05,
+            limit_hold_fraction: 0.02,
             margin_m: 0.03,
             edge_step_rad: 0.02,
             rrt_step_rad: 0.15,
@@ -129,6 +136,9 @@ impl EscapeSettings {
                 return Err(EscapeSettingsError(name));
             }
         }
+        if !(self.limit_hold_fraction >= 0.0 && self.limit_hold_fraction < 0.5) {
+            return Err(EscapeSettingsError("limit_hold_fraction"));
+        }
         if !(self.margin_m.is_finite() && self.margin_m >= 0.0) {
             return Err(EscapeSettingsError("margin_m"));
         }
@@ -173,5 +183,15 @@ mod tests {
             ..EscapeSettings::default()
         };
         assert_eq!(s.validate(), Err(EscapeSettingsError("window_s")));
+        for bad in [-0.01, 0.5, f64::NAN] {
+            let s = EscapeSettings {
+                limit_hold_fraction: bad,
+                ..EscapeSettings::default()
+            };
+            assert_eq!(
+                s.validate(),
+                Err(EscapeSettingsError("limit_hold_fraction"))
+            );
+        }
     }
 }
