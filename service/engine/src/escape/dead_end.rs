@@ -14,6 +14,13 @@ use super::EscapeSettings;
 /// - a collision term or a joint limit held the arm in at least `active_fraction` of the
 ///   solves (the solve was `blocked`, a link was within `active_distance_m` of an obstacle,
 ///   or a joint was at its limit: the caller says which), and
+/// - the goal's own turning summed over the window (its rotation, weighted as in the error)
+///   is below `max_goal_turn e0`: a tool turned fast in place, held back by an obstacle
+///   beside the arm, is being followed through the turn; a plan would be for an
+///   orientation gone by the time the arm got there (the paper's Isolated Rotations). Once
+///   the turn slows, a window can close as a dead end. The goal's travel does not count:
+///   a goal that runs on behind a wall is the dead end this is for (Experiment 2), and
+///   delaying its plan until the goal settles loses runs, and
 /// - the arm's progress summed over the window is below `min_progress e0`. A solve's progress
 ///   is how far it brought the tip toward the goal of that solve: the error from the tip
 ///   before the solve to the goal, less the error after it. The goal's own motion does not
@@ -32,6 +39,8 @@ pub struct DeadEndDetector {
     active: u32,
     /// Progress summed over the window (m).
     progress_m: f64,
+    /// The goal's turning summed over the window (m, at the error's weight per rad).
+    goal_turn_m: f64,
 }
 
 impl DeadEndDetector {
@@ -45,6 +54,7 @@ impl DeadEndDetector {
             solves: 0,
             active: 0,
             progress_m: 0.0,
+            goal_turn_m: 0.0,
         }
     }
 
@@ -62,17 +72,20 @@ impl DeadEndDetector {
         self.solves = 0;
         self.active = 0;
         self.progress_m = 0.0;
+        self.goal_turn_m = 0.0;
     }
 
     /// Takes one solve: its time step `dt_s`, its tip error (m), its progress toward the goal
-    /// (m: the error from the tip before the solve to this solve's goal, less `error_m`),
-    /// whether it lagged, and whether a collision term was active. Returns `true` when a
-    /// window closes as a dead end.
+    /// (m: the error from the tip before the solve to this solve's goal, less `error_m`), the
+    /// goal's turn since the solve before (m, weighted as the error's rotation), whether it
+    /// lagged, and whether a collision
+    /// term or joint limit held the arm. Returns `true` when a window closes as a dead end.
     pub fn observe(
         &mut self,
         dt_s: f64,
         error_m: f64,
         progress_m: f64,
+        goal_turn_m: f64,
         lagging: bool,
         collision: bool,
     ) -> bool {
@@ -86,6 +99,7 @@ impl DeadEndDetector {
             self.solves = 1;
             self.active = u32::from(collision);
             self.progress_m = 0.0;
+            self.goal_turn_m = 0.0;
             return false;
         };
         self.elapsed_s += dt_s.max(0.0);
@@ -94,17 +108,22 @@ impl DeadEndDetector {
         if progress_m.is_finite() {
             self.progress_m += progress_m;
         }
+        if goal_turn_m.is_finite() {
+            self.goal_turn_m += goal_turn_m.max(0.0);
+        }
         if self.elapsed_s < s.window_s {
             return false;
         }
         let active = f64::from(self.active) >= s.active_fraction * f64::from(self.solves);
-        let stuck = self.progress_m < s.min_progress * e0;
+        let stuck =
+            self.progress_m < s.min_progress * e0 && self.goal_turn_m < s.max_goal_turn * e0;
         // The next window opens here.
         self.start_error_m = Some(error_m);
         self.elapsed_s = 0.0;
         self.solves = 1;
         self.active = u32::from(collision);
         self.progress_m = 0.0;
+        self.goal_turn_m = 0.0;
         active && stuck
     }
 }
@@ -121,7 +140,7 @@ mod tests {
     fn fires_on_a_held_error_with_a_collision_term_active() {
         let mut d = detector();
         let fired = (0..400)
-            .map(|_| d.observe(0.001, 0.2, 0.0, false, true))
+            .map(|_| d.observe(0.001, 0.2, 0.0, 0.0, false, true))
             .filter(|f| *f);
         // One per window of 0.25 s.
         assert_eq!(fired.count(), 1);
@@ -132,29 +151,38 @@ mod tests {
         // The error stays at 0.2 m; the tip closes 0.16 mm a solve on a goal that runs away as
         // fast (20 % of the error a window, twice the threshold).
         let mut d = detector();
-        assert!((0..2000).all(|_| !d.observe(0.001, 0.2, 1.6e-4, false, true)));
+        assert!((0..2000).all(|_| !d.observe(0.001, 0.2, 1.6e-4, 0.0, false, true)));
         // The same error with the goal running away and the tip held.
         let mut d = detector();
-        assert!((0..2000).any(|_| d.observe(0.001, 0.2, 0.0, false, true)));
+        assert!((0..2000).any(|_| d.observe(0.001, 0.2, 0.0, 0.0, false, true)));
         // A tip that backs off a little each solve does not progress either.
         let mut d = detector();
-        assert!((0..2000).any(|_| d.observe(0.001, 0.2, -1e-5, false, true)));
+        assert!((0..2000).any(|_| d.observe(0.001, 0.2, -1e-5, 0.0, false, true)));
+    }
+
+    #[test]
+    fn a_held_tip_behind_a_fast_goal_is_chasing_it_until_the_goal_slows() {
+        // The goal turns 0.3 of the error a window (0.24 mm a solve at 0.2 m), the tip held:
+        // not yet a dead end; the same turn at a tenth of that pace, and it is.
+        let mut d = detector();
+        assert!((0..2000).all(|_| !d.observe(0.001, 0.2, 0.0, 2.4e-4, false, true)));
+        assert!((0..2000).any(|_| d.observe(0.001, 0.2, 0.0, 2.4e-5, false, true)));
     }
 
     #[test]
     fn never_fires_without_a_collision_term_or_with_progress_or_lag() {
         let mut d = detector();
-        assert!((0..2000).all(|_| !d.observe(0.001, 0.2, 0.0, false, false)));
+        assert!((0..2000).all(|_| !d.observe(0.001, 0.2, 0.0, 0.0, false, false)));
         // The error falls 20 % a window: progress.
         let mut d = detector();
         assert!((0..2000).all(|k| {
             let e = 0.2 * 0.999_f64.powi(k);
-            !d.observe(0.001, e, e / 0.999 - e, false, true)
+            !d.observe(0.001, e, e / 0.999 - e, 0.0, false, true)
         }));
         let mut d = detector();
-        assert!((0..2000).all(|_| !d.observe(0.001, 0.2, 0.0, true, true)));
+        assert!((0..2000).all(|_| !d.observe(0.001, 0.2, 0.0, 0.0, true, true)));
         // At the goal.
         let mut d = detector();
-        assert!((0..2000).all(|_| !d.observe(0.001, 0.005, 0.0, false, true)));
+        assert!((0..2000).all(|_| !d.observe(0.001, 0.005, 0.0, 0.0, false, true)));
     }
 }

@@ -94,6 +94,8 @@ pub struct Escape {
     /// Tip positions (base frame) after the last observed solve, for the progress of the
     /// next; `have_tips` once they are set.
     tips: Vec<(DVec3, DQuat)>,
+    /// The goals at the last observed solve, for the goal's own turn since.
+    last_goals: Vec<DQuat>,
     have_tips: bool,
     /// Error floor (m) after a completed escape: the error the arm was held at, as close to
     /// the goal as it can come (a goal pose out of reach or beside an obstacle keeps an
@@ -167,6 +169,7 @@ impl Escape {
             counts: EscapeCounts::default(),
             goal_error_m: f64::INFINITY,
             tips: vec![(DVec3::ZERO, DQuat::IDENTITY); chains],
+            last_goals: vec![DQuat::IDENTITY; chains],
             have_tips: false,
             floor_m: 0.0,
             retarget: false,
@@ -445,13 +448,16 @@ impl Escape {
         // the progress: the same from the tips before the solve, less it. A goal that turns
         // while the arm turns after it is progress too.
         let kin = solver.objective().kinematics();
+        // And the goal's own turn since the last solve, weighted as the error's rotation.
         let (mut error_m, mut pose_m, mut before_m) = (0.0f64, 0.0f64, 0.0f64);
-        for ((chain, (p, r)), tip) in solver
+        let mut goal_turn_m = 0.0f64;
+        for (((chain, (p, r)), tip), last) in solver
             .model()
             .chains()
             .iter()
             .zip(&self.goals)
             .zip(&mut self.tips)
+            .zip(&mut self.last_goals)
         {
             let pose = kin.link_pose(chain.tip);
             let now = (
@@ -463,12 +469,14 @@ impl Escape {
             error_m = error_m.max((now.0 - *p).length());
             pose_m = pose_m.max((now.0 - *p).length() + ROTATION_M_PER_RAD * turn(now.1));
             before_m = before_m.max((tip.0 - *p).length() + ROTATION_M_PER_RAD * turn(tip.1));
+            goal_turn_m = goal_turn_m.max(ROTATION_M_PER_RAD * turn(*last));
             *tip = now;
+            *last = goal;
         }
-        let progress_m = if self.have_tips {
-            before_m - pose_m
+        let (progress_m, goal_turn_m) = if self.have_tips {
+            (before_m - pose_m, goal_turn_m)
         } else {
-            0.0
+            (0.0, 0.0)
         };
         self.have_tips = true;
         self.goal_error_m = error_m;
@@ -491,9 +499,11 @@ impl Escape {
                 } else {
                     pose_m - self.floor_m
                 };
+                // The goal's turn does not count here: a goal that moves on after the
+                // arrival, the arm held behind it, is what this watch is for.
                 if self
                     .detector
-                    .observe(dt, watched_m, progress_m, status.lagging, true)
+                    .observe(dt, watched_m, progress_m, 0.0, status.lagging, true)
                 {
                     self.counts.dead_ends += 1;
                     EscapeRequest::Plan
@@ -515,10 +525,14 @@ impl Escape {
                             solver.current(),
                             self.settings.limit_hold_fraction,
                         ));
-                if self
-                    .detector
-                    .observe(dt, watched_m, progress_m, status.lagging, held)
-                {
+                if self.detector.observe(
+                    dt,
+                    watched_m,
+                    progress_m,
+                    goal_turn_m,
+                    status.lagging,
+                    held,
+                ) {
                     self.counts.dead_ends += 1;
                     EscapeRequest::Plan
                 } else {

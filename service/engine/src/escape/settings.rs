@@ -13,6 +13,10 @@ pub struct EscapeSettings {
     /// ... and the arm's progress toward the goal over the window below `min_progress` times
     /// the error at its start (see [`DeadEndDetector`](super::DeadEndDetector)).
     pub min_progress: f64,
+    /// ... and the goal's own turning over the window (weighted as the error's rotation)
+    /// below `max_goal_turn` times that error: a tool turned fast is followed through its
+    /// turn, not planned for (> 0; large switches it off).
+    pub max_goal_turn: f64,
     /// ... and a collision term active in at least this fraction of the window's solves.
     pub active_fraction: f64,
     /// A collision term counts as active when the solve is `blocked`, or a link is this close
@@ -77,6 +81,7 @@ impl Default for EscapeSettings {
             window_s: 0.25,
             min_error_m: 0.01,
             min_progress: 0.05,
+            max_goal_turn: 0.25,
             active_fraction: 0.8,
             active_distance_m: 0.05,
             limit_hold_fraction: 0.02,
@@ -116,6 +121,7 @@ impl EscapeSettings {
         let positive = [
             ("window_s", self.window_s),
             ("min_error_m", self.min_error_m),
+            ("max_goal_turn", self.max_goal_turn),
             ("active_distance_m", self.active_distance_m),
             ("edge_step_rad", self.edge_step_rad),
             ("rrt_step_rad", self.rrt_step_rad),
