@@ -7,6 +7,11 @@
 //! blocks), one slot load and the voxel's update, with no branch that depends on where the
 //! point falls beyond "is this a new cell": a table of cells, probed per point, branches
 //! unpredictably on every change of cell, and its size leaves it in the second-level cache.
+//!
+//! A sparse cloud (points scattered over a room, a block each) would make the pool 2 KiB a
+//! point: past [`CELL_BUDGET`] slots the binning starts again with blocks half as wide, down
+//! to blocks of one cell (a slot a voxel), so the grid never holds more than that budget
+//! beyond one slot per voxel.
 
 use glam::{DMat3, DVec3};
 
@@ -17,24 +22,51 @@ pub(super) const MAX_CELL_INDEX: i64 = (1 << 20) - 16;
 const BIAS: i64 = 1 << 20;
 const EMPTY: u64 = u64::MAX;
 
-/// Cells per block edge (a power of two) and its bits.
-const BLOCK_BITS: u32 = 3;
-const BLOCK_CELLS: usize = 1 << (3 * BLOCK_BITS);
-const LOW: u64 = (1 << BLOCK_BITS) - 1;
+/// Bits of the widest block's edge (8 cells).
+const MAX_BLOCK_BITS: u32 = 3;
 
-/// A packed key with each component's low [`BLOCK_BITS`] cleared: its block's key.
-const BLOCK_MASK: u64 = !((LOW << 42) | (LOW << 21) | LOW);
+/// Most cell slots (4 bytes each) the blocks may take before the binning narrows them.
+const CELL_BUDGET: usize = 1 << 22;
+
+/// Blocks of `2^bits` cells a side: their slot count and the masks of a packed key.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Blocking {
+    bits: u32,
+    /// The low `bits` of one key component.
+    low: u64,
+    /// A packed key with each component's low `bits` cleared: its block's key.
+    block_mask: u64,
+    cells: usize,
+}
+
+impl Blocking {
+    const fn new(bits: u32) -> Self {
+        let low = (1 << bits) - 1;
+        Self {
+            bits,
+            low,
+            block_mask: !((low << 42) | (low << 21) | low),
+            cells: 1 << (3 * bits),
+        }
+    }
+
+    /// A key's slot within its block (the bias is a multiple of the block edge, so these
+    /// are the cell indices' own low bits).
+    fn in_block(self, key: u64) -> usize {
+        let (b, low) = (self.bits, self.low);
+        ((((key >> 42) & low) << (2 * b)) | (((key >> 21) & low) << b) | (key & low)) as usize
+    }
+}
+
+impl Default for Blocking {
+    fn default() -> Self {
+        Self::new(MAX_BLOCK_BITS)
+    }
+}
 
 /// Packs three cell indices (each within [`MAX_CELL_INDEX`]) into one key.
 fn pack(i: i64, j: i64, k: i64) -> u64 {
     (((i + BIAS) as u64) << 42) | (((j + BIAS) as u64) << 21) | ((k + BIAS) as u64)
-}
-
-/// A key's slot within its block (the bias is a multiple of the block edge, so these are
-/// the cell indices' own low bits).
-fn in_block(key: u64) -> usize {
-    ((((key >> 42) & LOW) << (2 * BLOCK_BITS)) | (((key >> 21) & LOW) << BLOCK_BITS) | (key & LOW))
-        as usize
 }
 
 /// `x.floor()` as an integer, for `|x|` within [`MAX_CELL_INDEX`], without a branch or a
@@ -80,6 +112,7 @@ pub(super) struct VoxelGrid {
     pub voxels: Vec<Voxel>,
     blocks: Vec<(u64, u32)>,
     block_count: usize,
+    blocking: Blocking,
     /// Per cell of every block in use: its voxel's index + 1, or 0 while empty.
     cells: Vec<u32>,
     mask: usize,
@@ -89,6 +122,13 @@ pub(super) struct VoxelGrid {
 /// Why the grid could not hold a cloud: a point beyond its reach, or not finite.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(super) struct TooLarge;
+
+/// Why one binning pass stopped.
+enum Stop {
+    TooLarge,
+    /// The blocks would pass [`CELL_BUDGET`].
+    Sparse,
+}
 
 impl VoxelGrid {
     /// Empties the grid and bins `points` (cloud frame) into cells of `voxel_m`, in the frame
@@ -104,6 +144,21 @@ impl VoxelGrid {
         self.rotation = rotation;
         self.origin = origin;
         self.voxel_m = voxel_m;
+        let mut bits = MAX_BLOCK_BITS;
+        loop {
+            match self.bin(points, Blocking::new(bits)) {
+                Ok(()) => return Ok(()),
+                Err(Stop::TooLarge) => return Err(TooLarge),
+                Err(Stop::Sparse) => bits -= 1,
+            }
+        }
+    }
+
+    /// One binning pass with blocks of `blocking`; at one cell a block it never runs out of
+    /// budget (a slot a voxel).
+    fn bin<P: Copy + Into<DVec3>>(&mut self, points: &[P], blocking: Blocking) -> Result<(), Stop> {
+        let (rotation, origin) = (self.rotation, self.origin);
+        self.blocking = blocking;
         self.voxels.clear();
         self.cells.clear();
         self.block_count = 0;
@@ -112,17 +167,18 @@ impl VoxelGrid {
         } else {
             self.blocks.fill((EMPTY, 0));
         }
-        let inv = 1.0 / voxel_m;
+        let inv = 1.0 / self.voxel_m;
         let limit = MAX_CELL_INDEX as f64;
         for &p in points {
             let g = rotation * p.into();
             let c = (g - origin) * inv;
             // Written so that NaN fails it too: the caller finds out which point and why.
             if !(c.x.abs() <= limit && c.y.abs() <= limit && c.z.abs() <= limit) {
-                return Err(TooLarge);
+                return Err(Stop::TooLarge);
             }
             let key = pack(floor(c.x), floor(c.y), floor(c.z));
-            let cell = self.block(key & BLOCK_MASK) + in_block(key);
+            let first = self.block(key & blocking.block_mask).ok_or(Stop::Sparse)?;
+            let cell = first + blocking.in_block(key);
             let index = match self.cells[cell] {
                 0 => {
                     self.voxels.push(Voxel {
@@ -144,13 +200,14 @@ impl VoxelGrid {
         Ok(())
     }
 
-    /// The first cell slot of the block of `block_key`, a new empty block if absent.
-    fn block(&mut self, block_key: u64) -> usize {
+    /// The first cell slot of the block of `block_key`, a new empty block if absent, or
+    /// `None` if a new one would pass [`CELL_BUDGET`] (never at one cell a block).
+    fn block(&mut self, block_key: u64) -> Option<usize> {
         let mut s = self.slot_of(block_key);
         loop {
             let (k, first) = self.blocks[s];
             if k == block_key {
-                return first as usize;
+                return Some(first as usize);
             }
             if k == EMPTY {
                 break;
@@ -158,13 +215,17 @@ impl VoxelGrid {
             s = (s + 1) & self.mask;
         }
         let first = self.cells.len();
-        self.cells.resize(first + BLOCK_CELLS, 0);
+        let cells = self.blocking.cells;
+        if cells > 1 && first + cells > CELL_BUDGET {
+            return None;
+        }
+        self.cells.resize(first + cells, 0);
         self.blocks[s] = (block_key, first as u32);
         self.block_count += 1;
         if self.block_count * 2 > self.blocks.len() {
             self.resize(self.blocks.len() * 2);
         }
-        first
+        Some(first)
     }
 
     fn slot_of(&self, block_key: u64) -> usize {
@@ -187,12 +248,12 @@ impl VoxelGrid {
 
     /// The index of the occupied cell with this key.
     pub fn find(&self, key: u64) -> Option<u32> {
-        let block_key = key & BLOCK_MASK;
+        let block_key = key & self.blocking.block_mask;
         let mut s = self.slot_of(block_key);
         loop {
             let (k, first) = self.blocks[s];
             if k == block_key {
-                return self.cells[first as usize + in_block(key)].checked_sub(1);
+                return self.cells[first as usize + self.blocking.in_block(key)].checked_sub(1);
             }
             if k == EMPTY {
                 return None;
@@ -278,6 +339,32 @@ mod tests {
         let far = pack(100, 100, 100);
         assert_eq!(grid.find(far), None);
         assert_eq!(far.wrapping_add(key_offset(-1, 2, -3)), pack(99, 102, 97));
+    }
+
+    #[test]
+    fn a_sparse_cloud_narrows_the_blocks_and_stays_within_the_budget() {
+        // 100,000 points 5 cells apart on a lattice: a block each at 8 and at 4 cells a side
+        // (51 and 6.4 million slots), so the grid settles on blocks of 2 cells a side.
+        let voxel_m = 0.01;
+        let points: Vec<DVec3> = (0..100_000)
+            .map(|i| {
+                let (x, y, z) = (i % 50, (i / 50) % 50, i / 2500);
+                DVec3::new(f64::from(x), f64::from(y), f64::from(z)) * (5.0 * voxel_m)
+                    + DVec3::splat(0.3 * voxel_m)
+            })
+            .collect();
+        let mut grid = VoxelGrid::default();
+        grid.rebuild(&points, DMat3::IDENTITY, DVec3::ZERO, voxel_m)
+            .expect("fits");
+        assert_eq!(grid.blocking.bits, 1);
+        assert!(grid.cells.len() <= CELL_BUDGET);
+        check_against_floor(&grid, &points, voxel_m);
+        // A dense cloud into the same grid goes back to the widest blocks.
+        let dense: Vec<DVec3> = points.iter().map(|p| *p * 0.01).collect();
+        grid.rebuild(&dense, DMat3::IDENTITY, DVec3::ZERO, voxel_m)
+            .expect("fits");
+        assert_eq!(grid.blocking.bits, MAX_BLOCK_BITS);
+        check_against_floor(&grid, &dense, voxel_m);
     }
 
     #[test]
