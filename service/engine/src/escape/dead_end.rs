@@ -78,8 +78,8 @@ impl DeadEndDetector {
     /// Takes one solve: its time step `dt_s`, its tip error (m), its progress toward the goal
     /// (m: the error from the tip before the solve to this solve's goal, less `error_m`), the
     /// goal's turn since the solve before (m, weighted as the error's rotation), whether it
-    /// lagged, and whether a collision
-    /// term or joint limit held the arm. Returns `true` when a window closes as a dead end.
+    /// lagged, and whether a collision term or joint limit held the arm. Returns `true` when
+    /// a window closes as a dead end.
     pub fn observe(
         &mut self,
         dt_s: f64,
@@ -95,11 +95,7 @@ impl DeadEndDetector {
             return false;
         }
         let Some(e0) = self.start_error_m else {
-            self.start_error_m = Some(error_m);
-            self.solves = 1;
-            self.active = u32::from(collision);
-            self.progress_m = 0.0;
-            self.goal_turn_m = 0.0;
+            self.open(error_m, collision);
             return false;
         };
         self.elapsed_s += dt_s.max(0.0);
@@ -118,13 +114,18 @@ impl DeadEndDetector {
         let stuck =
             self.progress_m < s.min_progress * e0 && self.goal_turn_m < s.max_goal_turn * e0;
         // The next window opens here.
+        self.open(error_m, collision);
+        active && stuck
+    }
+
+    /// Opens a window at a solve with this error and collision activity.
+    fn open(&mut self, error_m: f64, collision: bool) {
         self.start_error_m = Some(error_m);
         self.elapsed_s = 0.0;
         self.solves = 1;
         self.active = u32::from(collision);
         self.progress_m = 0.0;
         self.goal_turn_m = 0.0;
-        active && stuck
     }
 }
 

@@ -447,8 +447,8 @@ impl Escape {
         // error the detector watches (position plus rotation at `ROTATION_M_PER_RAD`), and
         // the progress: the same from the tips before the solve, less it. A goal that turns
         // while the arm turns after it is progress too.
-        let kin = solver.objective().kinematics();
         // And the goal's own turn since the last solve, weighted as the error's rotation.
+        let kin = solver.objective().kinematics();
         let (mut error_m, mut pose_m, mut before_m) = (0.0f64, 0.0f64, 0.0f64);
         let mut goal_turn_m = 0.0f64;
         for (((chain, (p, r)), tip), last) in solver

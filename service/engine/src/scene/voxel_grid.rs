@@ -111,7 +111,6 @@ pub(super) struct VoxelGrid {
     pub voxel_m: f64,
     pub voxels: Vec<Voxel>,
     blocks: Vec<(u64, u32)>,
-    block_count: usize,
     blocking: Blocking,
     /// Per cell of every block in use: its voxel's index + 1, or 0 while empty.
     cells: Vec<u32>,
@@ -161,7 +160,6 @@ impl VoxelGrid {
         self.blocking = blocking;
         self.voxels.clear();
         self.cells.clear();
-        self.block_count = 0;
         if self.blocks.len() < 1 << 10 {
             self.resize(1 << 10);
         } else {
@@ -221,8 +219,8 @@ impl VoxelGrid {
         }
         self.cells.resize(first + cells, 0);
         self.blocks[s] = (block_key, first as u32);
-        self.block_count += 1;
-        if self.block_count * 2 > self.blocks.len() {
+        // Blocks in use: the pool holds `cells` slots for each.
+        if (self.cells.len() / cells) * 2 > self.blocks.len() {
             self.resize(self.blocks.len() * 2);
         }
         Some(first)
