@@ -94,6 +94,20 @@ impl Client {
         self.latest
     }
 
+    /// Hands every solution received since the last read to `each`, oldest first (the newest
+    /// becomes [`latest_solution`](Self::latest_solution)'s); returns how many. The service
+    /// keeps a subscriber's 16 newest: a recorder that reads at least that many cycles apart
+    /// sees every one (the `cycle` numbers tell what it missed).
+    pub fn drain_solutions(&mut self, mut each: impl FnMut(&Solution)) -> usize {
+        let mut n = 0;
+        while let Ok(Some(s)) = self.connection.ports.solution.receive() {
+            each(&s);
+            self.latest = Some(*s);
+            n += 1;
+        }
+        n
+    }
+
     /// Waits for a solution newer than the last one returned.
     ///
     /// # Errors

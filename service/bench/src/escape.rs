@@ -52,9 +52,21 @@ pub struct EscapeArgs {
     /// that core, as the service's `cik-escape` thread) and no planning; for this long (s).
     #[arg(long)]
     load_s: Option<f64>,
-    /// Length of one block of `--load-s` (s).
+    /// Length of one block of `--load-s` (s; with `--service` at least 1, 4 lets an escape
+    /// cycle finish in a block).
     #[arg(long, default_value_t = 1.0)]
     block_s: f64,
+    /// With `--load-s`: through the real service instead of the engine's planner on a thread
+    /// of the bench's own: `cik-service` at a fixed 1 kHz on the last core, its solve times
+    /// read from its solutions, while its `cik-escape` thread plans a way out to the pick of
+    /// the first `--cell`'s problem 0 (default shelf; blocks with the goal's escape on) and
+    /// while no plan is computed (the same goal, escape off: the arm at the same dead end).
+    #[arg(long, requires = "load_s")]
+    service: bool,
+    /// With `--service`: the cik-service binary (default: `$CIK_SERVICE_BIN`, else next to
+    /// this one, else on PATH).
+    #[arg(long, requires = "service")]
+    service_bin: Option<std::path::PathBuf>,
     /// Print JSON (the only output format; accepted for symmetry with other commands).
     #[arg(long)]
     json: bool,
@@ -398,6 +410,16 @@ fn run_load(args: &EscapeArgs, seconds: f64) -> anyhow::Result<serde_json::Value
 
 pub fn run(args: &EscapeArgs) -> anyhow::Result<()> {
     let value = match args.load_s {
+        Some(seconds) if args.service => {
+            crate::escape_service::run(&crate::escape_service::ServiceLoad {
+                robot: args.robot.first().map_or("ur5", String::as_str),
+                cell: args.cell.first().copied().unwrap_or(PickCell::Shelf),
+                seed: args.seed,
+                service_exe: args.service_bin.as_deref(),
+                seconds,
+                block_s: args.block_s,
+            })?
+        }
         Some(s) => run_load(args, s)?,
         None => run_cells(args)?,
     };
@@ -422,6 +444,8 @@ mod tests {
             limit_hold_fraction: EscapeSettings::default().limit_hold_fraction,
             load_s: None,
             block_s: 1.0,
+            service: false,
+            service_bin: None,
             json: true,
         };
         let v = run_cells(&args).unwrap();

@@ -5,6 +5,7 @@ mod cell;
 mod chart;
 mod cloud;
 mod escape;
+mod escape_service;
 mod fk;
 mod hull;
 mod ipc;
