@@ -16,6 +16,10 @@ use cik_engine::{EeGoal, Kinematics, Solver, SolverSettings, Term};
 const DT_S: f64 = 0.01;
 const PERIOD: f64 = 400.0;
 const INSTANTS: usize = 800;
+/// Hubo8's run: a slow goal (period 4000), long enough for its null space to reach its own
+/// links (after about 1,550 instants).
+const HUBO8_PERIOD: f64 = 4000.0;
+const HUBO8_INSTANTS: usize = 2400;
 /// Today's 11.04 and a margin.
 const JERK_DEFAULT_MAX: f64 = 11.5;
 /// Today's 10.78 (the path's own jerk) and a margin.
@@ -24,10 +28,16 @@ const JERK_SMOOTH0_MAX: f64 = 11.0;
 /// terms: 8.84 today, pink 8.79 on the same goals over 2000 instants; 18,292 over 2000
 /// instants before the Hessian start had a curvature floor in that null space.
 const SAWYER_JERK_SMOOTH0_MAX: f64 = 9.5;
+/// Hubo8 (8 joints, a two-dimensional null space) on the slow path without the smoothness
+/// terms: its null space drifts until the forearm meets the torso's self-collision margin.
+/// Before the estimate carried that margin's curvature the null space slid along it in jumps
+/// of up to 0.02 rad every few instants: 2,767 rad/s^3 over these instants (1,678 over
+/// 4000; pink 5.88); now 9.75 (5.85 over 4000).
+const HUBO8_JERK_SMOOTH0_MAX: f64 = 20.0;
 
-/// The lissajous goal at solve `k`, relative to the start pose.
-fn lissajous(k: usize) -> EeGoal {
-    let t = 2.0 * std::f64::consts::PI / PERIOD * k as f64;
+/// The lissajous goal at solve `k` of a path of `period` solves, relative to the start pose.
+fn lissajous(k: usize, period: f64) -> EeGoal {
+    let t = 2.0 * std::f64::consts::PI / period * k as f64;
     let offset = DVec3::new(
         0.10 * t.sin(),
         0.20 * (1.0 - t.cos()),
@@ -39,8 +49,14 @@ fn lissajous(k: usize) -> EeGoal {
     )
 }
 
-/// Mean joint jerk norm (rad/s^3) and mean tip position error (m) along the path.
+/// Mean joint jerk norm (rad/s^3) and mean tip position error (m) along the path at period
+/// 400, over `INSTANTS`.
 fn run(robot: &str, smoothness: bool) -> (f64, f64) {
+    run_path(robot, smoothness, PERIOD, INSTANTS)
+}
+
+/// [`run`] along a path of `period` solves, over `instants`.
+fn run_path(robot: &str, smoothness: bool, period: f64, instants: usize) -> (f64, f64) {
     let r = common::robot(robot);
     let settings = SolverSettings {
         dt_s: DT_S,
@@ -66,8 +82,8 @@ fn run(robot: &str, smoothness: bool) -> (f64, f64) {
     let mut q = vec![0.0; solver.model().dof()];
     let mut history = vec![r.config.start.clone()];
     let mut pos_err = 0.0;
-    for k in 1..=INSTANTS {
-        let goal = lissajous(k);
+    for k in 1..=instants {
+        let goal = lissajous(k, period);
         solver.solve(&[goal], &mut q).unwrap();
         kin.update(solver.model(), &q).unwrap();
         pos_err +=
@@ -90,7 +106,7 @@ fn run(robot: &str, smoothness: bool) -> (f64, f64) {
         .map(|j| j.iter().map(|v| v * v).sum::<f64>().sqrt())
         .sum::<f64>()
         / jerk.len() as f64;
-    (mean_jerk, pos_err / INSTANTS as f64)
+    (mean_jerk, pos_err / instants as f64)
 }
 
 #[test]
@@ -111,5 +127,12 @@ fn without_smoothness_terms_the_motion_is_the_path_itself() {
 fn a_redundant_arm_without_smoothness_terms_does_not_wander_in_its_null_space() {
     let (jerk, err) = run("sawyer", false);
     assert!(jerk <= SAWYER_JERK_SMOOTH0_MAX, "mean jerk {jerk} rad/s^3");
+    assert!(err <= 2e-5, "mean position error {err} m");
+}
+
+#[test]
+fn a_null_space_that_reaches_the_arm_s_own_links_slides_along_them_smoothly() {
+    let (jerk, err) = run_path("hubo8", false, HUBO8_PERIOD, HUBO8_INSTANTS);
+    assert!(jerk <= HUBO8_JERK_SMOOTH0_MAX, "mean jerk {jerk} rad/s^3");
     assert!(err <= 2e-5, "mean position error {err} m");
 }

@@ -1,9 +1,10 @@
-//! `Objective::hessian_estimate`: the Gauss-Newton Hessian of the pose, joint-space and
-//! environment terms, the metric the optimizer starts each solve from.
+//! `Objective::hessian_estimate`: the Gauss-Newton Hessian of the pose, joint-space,
+//! environment and self-collision terms, the metric the optimizer starts each solve from.
 
 use glam::DVec3;
 
 use super::ee_orientation::rotation_error;
+use super::self_collision::{SelfPairs, for_each_distance_partial};
 use super::term::Term;
 use super::total::Objective;
 use crate::optimizer::{cholesky_factor, cholesky_substitute};
@@ -14,6 +15,10 @@ use crate::scene::{EnvPair, pair_cost};
 /// the largest that leaves the default weights' iterations unchanged on every robot (their
 /// smoothness terms' curvature lies above it); 3e-3 already adds iterations on sawyer.
 const NULL_SPACE_FLOOR: f64 = 1e-3;
+
+/// How far outside its margin a self-collision pair already gets its curvature in the
+/// estimate, where the null-space floor is what bounds the steps (m).
+const SELF_ANTICIPATION_M: f64 = 0.01;
 
 /// Chains whose stacked Jacobian the null-space damping projects with a stack buffer; a
 /// robot with more gets the damping in every direction.
@@ -33,8 +38,16 @@ impl Objective {
     ///   pair `k`'s witness distance at the last evaluation and `s = sum_k c'(dis_k) a_k`
     ///   (`g''` and `c''` by central differences of their derivatives, floored at 0).
     ///
-    /// The self-collision and singularity terms are left out: the optimizer learns their
-    /// curvature from its steps. In the tips' null space, where the pose terms have no
+    /// - the self-collision term `w sum_k u_k^2`, `u_k = (zero_k - dis_k) / scale_k` for each
+    ///   pair inside its margin, gives `2 w / scale_k^2 a_k a_k^T` with `a_k` the gradient of
+    ///   the pair's distance at the last evaluation.
+    ///
+    /// The singularity term is left out: the optimizer learns its curvature from its steps.
+    /// (Without the self-collision block, a redundant arm whose null space drifts toward its
+    /// own links met a wall 10^5 times stiffer than the estimate: its tips held the goal while
+    /// the null space slid in jumps of up to 0.02 rad every few instants; hubo8's lissajous at
+    /// period 4000 without smoothness terms had a mean jerk of 1,678 rad/s^3, 6.0 with it.)
+    /// In the tips' null space, where the pose terms have no
     /// curvature, the joint-space terms' curvature is floored at 0.1 % of the pose terms'
     /// mean diagonal (`NULL_SPACE_FLOOR`), so that a redundant arm whose smoothness terms
     /// are off (or weak) takes bounded null-space steps. The estimate is positive
@@ -123,6 +136,18 @@ impl Objective {
         // what the joint-space terms already give there, bounds those steps and leaves the
         // range of the tips' Jacobians untouched.
         let floor = NULL_SPACE_FLOOR * pose_trace / n as f64 - diagonal;
+        // Where only that floor bounds a redundant arm's null space, its steps are long enough
+        // to cross a self-collision margin from outside in one go, then be pulled back: pairs
+        // near the margin get its curvature already. With the joint-space terms' curvature the steps
+        // are short, and the anticipation would only stiffen the tip's own motion near the
+        // arm's links (hubo8's noisy lissajous: more runs caught at joint limits).
+        let redundant = n > 6 * self.chains.len();
+        let anticipation_m = if floor > 0.0 && redundant {
+            SELF_ANTICIPATION_M
+        } else {
+            0.0
+        };
+        self.add_self_estimate(model, anticipation_m, out);
         if floor > 0.0 {
             self.add_null_space_damping(n, floor, out);
         }
@@ -181,6 +206,41 @@ impl Objective {
                 };
                 let identity = if i == k { 1.0 } else { 0.0 };
                 out[i * n + k] += mu * (identity - range);
+            }
+        }
+    }
+
+    /// Adds the self-collision term's Gauss-Newton matrix to the lower triangle of `out`: for
+    /// each pair inside its margin (as the term scores it at the last evaluation), or less
+    /// than `anticipation_m` outside it, `2 w / scale^2 a a^T`, `a` the gradient of the
+    /// pair's distance.
+    fn add_self_estimate(&mut self, model: &RobotModel, anticipation_m: f64, out: &mut [f64]) {
+        let weight = self.weights.get(Term::SelfCollision);
+        if weight <= 0.0 || self.self_pairs.is_empty() {
+            return;
+        }
+        let n = model.dof();
+        let term = self.terms.self_collision;
+        let pairs = SelfPairs {
+            capsules: &self.capsules,
+            capsule_world: &self.capsule_world,
+            capsule_bound_m: &self.capsule_bound_m,
+        };
+        let (row, _) = &mut self.estimate_scratch;
+        for (&(i, j), &floor) in self.self_pairs.iter().zip(&self.self_floors_m) {
+            let Some(pair) = term.near_pair(&pairs, (i, j), floor, anticipation_m) else {
+                continue;
+            };
+            row.fill(0.0);
+            let links = (self.capsules[i].link, self.capsules[j].link);
+            for_each_distance_partial(model, &self.kin, links, &pair, |dof, d| row[dof] += d);
+            let s = 2.0 * weight / (pair.scale_m * pair.scale_m);
+            for a in 0..n {
+                if row[a] != 0.0 {
+                    for b in 0..=a {
+                        out[a * n + b] += s * row[a] * row[b];
+                    }
+                }
             }
         }
     }

@@ -22,15 +22,15 @@ pub struct Objective {
     pub(crate) values: TermValues,
     /// Every term's object (its parameters, e.g. a groove), one field per term.
     pub terms: Terms,
-    capsules: Vec<LinkCapsule>,
+    pub(super) capsules: Vec<LinkCapsule>,
     /// Each capsule's core segment in the base frame at the last evaluation (filled when the
     /// self-collision term is evaluated), and its bounding radius about the segment's
     /// midpoint (m): half the segment plus the radius.
-    capsule_world: Vec<(DVec3, DVec3)>,
-    capsule_bound_m: Vec<f64>,
-    self_pairs: Vec<(usize, usize)>,
+    pub(super) capsule_world: Vec<(DVec3, DVec3)>,
+    pub(super) capsule_bound_m: Vec<f64>,
+    pub(super) self_pairs: Vec<(usize, usize)>,
     /// Distance of each checked pair at the last rebase (m), aligned with `self_pairs`.
-    self_floors_m: Vec<f64>,
+    pub(super) self_floors_m: Vec<f64>,
     pub(super) env_pairs: Vec<EnvPair>,
     /// Scratch of [`Objective::hessian_estimate`]: one row and one sum, `dof` each.
     pub(super) estimate_scratch: (Vec<f64>, Vec<f64>),
