@@ -25,7 +25,8 @@ Set-up (once) and run, from the repository root:
     .venv-pink/bin/python service/bench/scripts/pink_compare.py --table OUT.json
 
 It prints one table: robot, path, period, our configuration (`default`: the robot's weights;
-`smooth0`: min-velocity, min-acceleration and min-jerk weights 0 and no tip smoothing), our
+`smooth0`: min-velocity, min-acceleration, min-jerk and null-velocity weights 0 and no tip
+smoothing), our
 and pink's mean errors and jerk, and the ratios ours / pink's; `--table` prints the table of a
 saved `--json` run. With `--bench`, or cik-bench under $CARGO_TARGET_DIR (else target/). Runs
 of 2000 solves, or one period at period 4000; our solves without a time cap. Where pink's QP
@@ -63,6 +64,8 @@ CONFIGS = {
         "min-acceleration=0",
         "--weight",
         "min-jerk=0",
+        "--weight",
+        "null-velocity=0",
         "--tip-smoothing",
         "0",
     ],

@@ -93,6 +93,10 @@ fn every_term_gradient_matches_central_differences_on_every_robot() {
                 );
                 obj.set_goal(c, p, DMat3::from_quat(r));
             }
+            // The null-space projector at the last solution, as a solve freezes it.
+            let mut at_last = vec![0.0; n];
+            let _ = obj.evaluate(&model, &hist[0], &mut at_last);
+            obj.update_null_projector();
             for &term in &terms {
                 let mut grad = vec![0.0; n];
                 let value = obj.evaluate_terms(&model, &q, &mut grad, &[term]);

@@ -22,6 +22,17 @@ fn modelled_weights() -> Weights {
     w
 }
 
+/// An objective at `q0` (its history and goals there), evaluated there once and with the
+/// null-space projector of that evaluation, as a solve starts.
+fn objective_at(model: &cik_engine::RobotModel, q0: &[f64], weights: Weights) -> Objective {
+    let floors = vec![f64::NEG_INFINITY; model.chains().len()];
+    let mut obj = Objective::new(model, q0, weights, floors);
+    let mut grad = vec![0.0; model.dof()];
+    let _ = obj.evaluate(model, q0, &mut grad);
+    obj.update_null_projector();
+    obj
+}
+
 #[test]
 fn estimate_is_the_exact_hessian_at_zero_residuals_on_every_robot() {
     let mut rng = ChaCha8Rng::seed_from_u64(5);
@@ -32,10 +43,7 @@ fn estimate_is_the_exact_hessian_at_zero_residuals_on_every_robot() {
             // The goals are the tips' poses at q0 and the history is q0: every residual is
             // zero there, so the Gauss-Newton matrix is the Hessian itself.
             let q0 = random_q(&model, &mut rng);
-            let floors = vec![f64::NEG_INFINITY; model.chains().len()];
-            let mut obj = Objective::new(&model, &q0, modelled_weights(), floors);
-            let mut grad = vec![0.0; n];
-            let _ = obj.evaluate(&model, &q0, &mut grad);
+            let mut obj = objective_at(&model, &q0, modelled_weights());
             let mut h = vec![0.0; n * n];
             obj.hessian_estimate(&model, &q0, &mut h);
 
@@ -81,10 +89,7 @@ fn a_redundant_arm_gets_a_curvature_floor_in_its_null_space_and_nowhere_else() {
     }
     for _ in 0..5 {
         let q0 = random_q(&model, &mut rng);
-        let floors = vec![f64::NEG_INFINITY; model.chains().len()];
-        let mut obj = Objective::new(&model, &q0, weights, floors);
-        let mut grad = vec![0.0; n];
-        let _ = obj.evaluate(&model, &q0, &mut grad);
+        let mut obj = objective_at(&model, &q0, weights);
         let mut h = vec![0.0; n * n];
         obj.hessian_estimate(&model, &q0, &mut h);
 
@@ -127,5 +132,41 @@ fn a_redundant_arm_gets_a_curvature_floor_in_its_null_space_and_nowhere_else() {
             .map(|r| z[r] * (0..n).map(|c| h[r * n + c] * v[c]).sum::<f64>())
             .sum();
         assert!(zhv.abs() < 1e-9 * trace, "z^T H v = {zhv}");
+    }
+}
+
+#[test]
+fn the_null_space_projector_annihilates_the_tips_jacobian_and_is_a_projector() {
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    for name in ROBOTS {
+        let model = robot(name).model;
+        let n = model.dof();
+        for _ in 0..5 {
+            let q0 = random_q(&model, &mut rng);
+            let obj = objective_at(&model, &q0, Weights::default());
+            let p = obj
+                .null_projector()
+                .expect("a projector at a random configuration");
+            let mut kin = cik_engine::Kinematics::new(&model);
+            kin.update(&model, &q0).unwrap();
+            let p = nalgebra::DMatrix::from_row_slice(n, n, p);
+            assert!((&p - p.transpose()).amax() < 1e-9, "{name}: symmetric");
+            // (J J^T)^-1 is damped by 1e-9 of its mean diagonal: a projector to about 1e-5 at
+            // configurations this close to a singularity.
+            let e = (&p * &p - &p).amax();
+            assert!(e < 1e-4, "{name}: idempotent ({e})");
+            for chain in model.chains() {
+                let mut columns = vec![[0.0; 6]; n];
+                let tip = kin.link_pose(chain.tip).translation;
+                kin.jacobian(&model, chain.tip, tip, &mut columns);
+                let j = nalgebra::DMatrix::from_fn(6, n, |r, i| columns[i][r]);
+                let e = (&j * &p).amax();
+                assert!(e < 1e-4, "{name}: J P = 0 ({e})");
+            }
+            // Its rank is the null space's dimension: the joints beyond the tips' six.
+            let trace = p.trace();
+            let expected = n.saturating_sub(6 * model.chains().len()) as f64;
+            assert!((trace - expected).abs() < 1e-4, "{name}: trace {trace}");
+        }
     }
 }

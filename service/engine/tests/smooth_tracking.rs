@@ -34,6 +34,12 @@ const SAWYER_JERK_SMOOTH0_MAX: f64 = 9.5;
 /// of up to 0.02 rad every few instants: 2,767 rad/s^3 over these instants (1,678 over
 /// 4000; pink 5.88); now 9.75 (5.85 over 4000).
 const HUBO8_JERK_SMOOTH0_MAX: f64 = 20.0;
+/// Jaco7 (7 joints) on the slow path with the default weights: away from obstacles only the
+/// acceleration term acted in its null space, whose optimum there is the constant-velocity
+/// continuation, so the self-motion coasted at 0.58 rad/s until a joint limit or a
+/// self-collision margin turned it back: 8.37 rad/s^3 over these instants (11.6 over 4000,
+/// pink 0.071). With the null-space velocity term: 0.105 (0.081 over 4000).
+const JACO7_JERK_DEFAULT_MAX: f64 = 1.0;
 
 /// The lissajous goal at solve `k` of a path of `period` solves, relative to the start pose.
 fn lissajous(k: usize, period: f64) -> EeGoal {
@@ -71,7 +77,12 @@ fn run_path(robot: &str, smoothness: bool, period: f64, instants: usize) -> (f64
     let mut solver = Solver::for_robot(&r, settings).unwrap();
     if !smoothness {
         let mut w = solver.settings().weights;
-        for t in [Term::MinVelocity, Term::MinAcceleration, Term::MinJerk] {
+        for t in [
+            Term::MinVelocity,
+            Term::MinAcceleration,
+            Term::MinJerk,
+            Term::NullVelocity,
+        ] {
             w.set(t, 0.0);
         }
         assert!(solver.set_weights(w));
@@ -135,4 +146,11 @@ fn a_null_space_that_reaches_the_arm_s_own_links_slides_along_them_smoothly() {
     let (jerk, err) = run_path("hubo8", false, HUBO8_PERIOD, HUBO8_INSTANTS);
     assert!(jerk <= HUBO8_JERK_SMOOTH0_MAX, "mean jerk {jerk} rad/s^3");
     assert!(err <= 2e-5, "mean position error {err} m");
+}
+
+#[test]
+fn a_redundant_arm_s_self_motion_does_not_coast_along_a_slow_path() {
+    let (jerk, err) = run_path("jaco7", true, HUBO8_PERIOD, HUBO8_INSTANTS);
+    assert!(jerk <= JACO7_JERK_DEFAULT_MAX, "mean jerk {jerk} rad/s^3");
+    assert!(err <= 1e-4, "mean position error {err} m");
 }

@@ -73,6 +73,8 @@ pub(crate) struct EvalContext<'a> {
     /// Distance (m) of each checked pair at the last rebase, aligned with `self_pairs`.
     pub self_floors_m: &'a [f64],
     pub env_pairs: &'a [EnvPair],
+    /// The tips' null-space projector frozen at the solve's start (`dof x dof`), if any.
+    pub null_projector: Option<&'a [f64]>,
 }
 
 /// What every term is built from, so that the table builds them all the same way.

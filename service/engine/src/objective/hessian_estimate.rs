@@ -7,7 +7,6 @@ use super::ee_orientation::rotation_error;
 use super::self_collision::{SelfPairs, for_each_distance_partial};
 use super::term::Term;
 use super::total::Objective;
-use crate::optimizer::{cholesky_factor, cholesky_substitute};
 use crate::robot::RobotModel;
 use crate::scene::{EnvPair, pair_cost};
 
@@ -19,10 +18,6 @@ const NULL_SPACE_FLOOR: f64 = 1e-3;
 /// How far outside its margin a self-collision pair already gets its curvature in the
 /// estimate, where the null-space floor is what bounds the steps (m).
 const SELF_ANTICIPATION_M: f64 = 0.01;
-
-/// Chains whose stacked Jacobian the null-space damping projects with a stack buffer; a
-/// robot with more gets the damping in every direction.
-const MAX_CHAINS_PROJECTED: usize = 4;
 
 impl Objective {
     /// Writes into `out` (`n x n`, row-major, symmetric) the Gauss-Newton estimate of the
@@ -135,7 +130,18 @@ impl Objective {
         // along it as far as the box allows at every instant. A floor on its curvature, less
         // what the joint-space terms already give there, bounds those steps and leaves the
         // range of the tips' Jacobians untouched.
-        let floor = NULL_SPACE_FLOOR * pose_trace / n as f64 - diagonal;
+        // The null-space velocity term: `w r P` (its error's Jacobian is `P`, idempotent).
+        let null_velocity = self.null_velocity_curvature(q);
+        if null_velocity > 0.0
+            && let Some(p) = self.null_projector()
+        {
+            for i in 0..n {
+                for k in 0..=i {
+                    out[i * n + k] += null_velocity * p[i * n + k];
+                }
+            }
+        }
+        let floor = NULL_SPACE_FLOOR * pose_trace / n as f64 - diagonal - null_velocity;
         // Where only that floor bounds a redundant arm's null space, its steps are long enough
         // to cross a self-collision margin from outside in one go, then be pulled back: pairs
         // near the margin get its curvature already. With the joint-space terms' curvature the steps
@@ -158,54 +164,47 @@ impl Objective {
         }
     }
 
-    /// Adds `mu (I - J^T (J J^T)^-1 J)` to the lower triangle of `out`, `J` the tips'
-    /// Jacobians stacked; `mu I` where that projector is not at hand (`J J^T` singular, or
-    /// more chains than [`MAX_CHAINS_PROJECTED`]).
-    fn add_null_space_damping(&mut self, n: usize, mu: f64, out: &mut [f64]) {
-        let m = 6 * self.chains.len();
-        let (rows, gram, solved) = &mut self.null_space_scratch;
-        for (c, chain) in self.chains.iter().enumerate() {
-            for (i, column) in chain.jacobian.iter().enumerate() {
-                for (r, v) in column.iter().enumerate() {
-                    rows[(6 * c + r) * n + i] = *v;
+    /// `w r` of the null-space velocity term at `q`, `r = groove'(|P x|) / |P x|` (at least 0;
+    /// 0 without a projector).
+    fn null_velocity_curvature(&self, q: &[f64]) -> f64 {
+        let weight = self.weights.get(Term::NullVelocity);
+        let Some(p) = self.null_projector().filter(|_| weight > 0.0) else {
+            return 0.0;
+        };
+        let n = q.len();
+        let h = &self.history;
+        let norm = (0..n)
+            .map(|i| {
+                let d: f64 = (0..n).map(|k| p[i * n + k] * (q[k] - h.q1[k])).sum();
+                d * d
+            })
+            .sum::<f64>()
+            .sqrt();
+        weight
+            * self
+                .terms
+                .null_velocity
+                .groove
+                .value_and_ratio(norm)
+                .1
+                .max(0.0)
+    }
+
+    /// Adds `mu P` to the lower triangle of `out`, `P` the tips' null-space projector of the
+    /// solve ([`Objective::null_projector`]); `mu I` where there is none.
+    fn add_null_space_damping(&self, n: usize, mu: f64, out: &mut [f64]) {
+        match self.null_projector() {
+            Some(p) => {
+                for i in 0..n {
+                    for k in 0..=i {
+                        out[i * n + k] += mu * p[i * n + k];
+                    }
                 }
             }
-        }
-        let mut trace = 0.0;
-        for a in 0..m {
-            for b in 0..=a {
-                let v: f64 = (0..n).map(|i| rows[a * n + i] * rows[b * n + i]).sum();
-                gram[a * m + b] = v;
-                if a == b {
-                    trace += v;
+            None => {
+                for i in 0..n {
+                    out[i * n + i] += mu;
                 }
-            }
-        }
-        let projected = m <= 6 * MAX_CHAINS_PROJECTED
-            && trace > 0.0
-            && cholesky_factor(gram, m, 1e-9 * trace / m as f64);
-        if projected {
-            // solved = (J J^T)^-1 J, one column of J at a time.
-            let mut column = [0.0; 6 * MAX_CHAINS_PROJECTED];
-            for i in 0..n {
-                for r in 0..m {
-                    column[r] = rows[r * n + i];
-                }
-                cholesky_substitute(gram, &mut column[..m], m);
-                for r in 0..m {
-                    solved[r * n + i] = column[r];
-                }
-            }
-        }
-        for i in 0..n {
-            for k in 0..=i {
-                let range: f64 = if projected {
-                    (0..m).map(|r| rows[r * n + i] * solved[r * n + k]).sum()
-                } else {
-                    0.0
-                };
-                let identity = if i == k { 1.0 } else { 0.0 };
-                out[i * n + k] += mu * (identity - range);
             }
         }
     }

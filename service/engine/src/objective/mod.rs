@@ -17,6 +17,7 @@
 mod context;
 mod declare;
 mod hessian_estimate;
+mod null_projector;
 mod term;
 mod total;
 
@@ -28,6 +29,7 @@ mod joint_limits;
 mod min_acceleration;
 mod min_jerk;
 mod min_velocity;
+mod null_velocity;
 mod self_collision;
 mod singularity;
 

@@ -31,6 +31,8 @@ declare_terms! {
     EnvCollision,     env_collision,    "env-collision",      0.001,  false;
     /// Joint-space attraction toward a sub-goal of an escape path (0 unless one is followed).
     JointAttraction,  joint_attraction, "joint-attraction",   0.0,    false;
+    /// A redundant arm's self-motion: the joint step's share in the tips' null space.
+    NullVelocity,     null_velocity,    "null-velocity",      0.1,    false;
 }
 
 impl Term {

@@ -38,6 +38,10 @@ pub struct Objective {
     /// (`6 chains x dof`), their Gram matrix (`6 chains` squared) and the Gram matrix's
     /// inverse applied to the rows (`6 chains x dof`).
     pub(super) null_space_scratch: (Vec<f64>, Vec<f64>, Vec<f64>),
+    /// The tips' null-space projector of the last [`Objective::update_null_projector`]
+    /// (`dof x dof`), and whether it holds one.
+    pub(super) null_projector: Vec<f64>,
+    pub(super) null_projector_valid: bool,
 }
 
 impl Objective {
@@ -90,6 +94,8 @@ impl Objective {
                 let m = 6 * model.chains().len();
                 (vec![0.0; m * n], vec![0.0; m * m], vec![0.0; m * n])
             },
+            null_projector: vec![0.0; n * n],
+            null_projector_valid: false,
         }
     }
 
@@ -279,6 +285,9 @@ impl Objective {
             self_pairs: &self.self_pairs,
             self_floors_m: &self.self_floors_m,
             env_pairs: &self.env_pairs,
+            null_projector: self
+                .null_projector_valid
+                .then_some(self.null_projector.as_slice()),
         };
         let mut total = 0.0;
         for &term in terms {

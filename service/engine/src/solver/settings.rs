@@ -56,6 +56,11 @@ impl Mode {
         );
         let scale = 1.0 - t * (1.0 - settings.velocity_free_scale);
         w.set(Term::MinVelocity, base.get(Term::MinVelocity) * scale);
+        // Away from obstacles the null-space velocity term takes over, where it costs the tip
+        // nothing; near them it would slow the self-motion that keeps the links clear (sawyer's
+        // Isolated Rotations: 1.00 -> 1.13-1.15 cm at weights 0.03-0.1), and the velocity term
+        // damps every direction there already.
+        w.set(Term::NullVelocity, base.get(Term::NullVelocity) * t);
         w
     }
 }

@@ -247,6 +247,8 @@ impl<O: BoxOptimizer> Solver<O> {
         if order > 0 && self.redundant {
             self.split_null_space_step(out);
         }
+        // The tips' null space at the last solution, for the terms that act in it.
+        self.objective.update_null_projector();
         if self.settings.hessian_start {
             self.objective
                 .hessian_estimate(&self.model, out, &mut self.hessian);

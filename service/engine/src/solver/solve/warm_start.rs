@@ -50,8 +50,9 @@ impl<O: BoxOptimizer> Solver<O> {
             );
         }
         let w = self.objective.weights();
+        // The null-space velocity term acts there as the joint velocity term does.
         let (wv, wa, wj) = (
-            w.get(Term::MinVelocity),
+            w.get(Term::MinVelocity) + w.get(Term::NullVelocity),
             w.get(Term::MinAcceleration),
             w.get(Term::MinJerk),
         );
