@@ -31,22 +31,24 @@ impl Objective {
     /// - the environment term `w g(chi)`, `chi = sum_k c(dis_k)`, gives
     ///   `w (g''(chi) s s^T + g'(chi) sum_k c''(dis_k) a_k a_k^T)` with `a_k` the gradient of
     ///   pair `k`'s witness distance at the last evaluation and `s = sum_k c'(dis_k) a_k`
-    ///   (`g''` and `c''` by central differences of their derivatives, floored at 0).
-    ///
-    /// - the self-collision term `w sum_k u_k^2`, `u_k = (zero_k - dis_k) / scale_k` for each
-    ///   pair inside its margin, gives `2 w / scale_k^2 a_k a_k^T` with `a_k` the gradient of
-    ///   the pair's distance at the last evaluation.
+    ///   (`g''` and `c''` by central differences of their derivatives, floored at 0);
+    /// - the self-collision term `w sum_k u_k^2`, `u_k = (zero_k - dis_k) / scale_k`, gives
+    ///   `2 w / scale_k^2 a_k a_k^T` for each pair inside its margin, `a_k` the gradient of the
+    ///   pair's distance at the last evaluation (and for a pair up to `SELF_ANTICIPATION_M`
+    ///   outside it, where only the floor below bounds a redundant arm's null-space steps);
+    /// - the null-space velocity term `w groove(|P x|)` gives `w r P`, `P` the projector of
+    ///   the last [`Objective::update_null_projector`].
     ///
     /// The singularity term is left out: the optimizer learns its curvature from its steps.
-    /// (Without the self-collision block, a redundant arm whose null space drifts toward its
-    /// own links met a wall 10^5 times stiffer than the estimate: its tips held the goal while
-    /// the null space slid in jumps of up to 0.02 rad every few instants; hubo8's lissajous at
-    /// period 4000 without smoothness terms had a mean jerk of 1,678 rad/s^3, 6.0 with it.)
-    /// In the tips' null space, where the pose terms have no
-    /// curvature, the joint-space terms' curvature is floored at 0.1 % of the pose terms'
-    /// mean diagonal (`NULL_SPACE_FLOOR`), so that a redundant arm whose smoothness terms
-    /// are off (or weak) takes bounded null-space steps. The estimate is positive
-    /// semi-definite by construction.
+    /// In the tips' null space, where the pose terms have no curvature, the joint-space
+    /// terms' curvature is floored at 0.1 % of the pose terms' mean diagonal
+    /// (`NULL_SPACE_FLOOR`, `mu P`; `mu I` without a projector), so that a redundant arm
+    /// whose smoothness terms are off (or weak) takes bounded null-space steps. (Without the
+    /// self-collision block, such an arm whose null space drifted to its own links met a wall
+    /// 10^5 times stiffer than the floor and slid along it in jumps of up to 0.02 rad every
+    /// few instants: hubo8's lissajous at period 4000 without smoothness terms had a mean
+    /// jerk of 1,678 rad/s^3, 5.85 with it.) The estimate is positive semi-definite by
+    /// construction.
     /// Allocation-free.
     ///
     /// # Panics
