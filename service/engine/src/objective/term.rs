@@ -31,7 +31,9 @@ declare_terms! {
     EnvCollision,     env_collision,    "env-collision",      0.001,  false;
     /// Joint-space attraction toward a sub-goal of an escape path (0 unless one is followed).
     JointAttraction,  joint_attraction, "joint-attraction",   0.0,    false;
-    /// A redundant arm's self-motion: the joint step's share in the tips' null space.
+    /// A redundant arm's self-motion: the joint step's share in the tips' null space. At 0.1:
+    /// at 0.03 the coasting stops too, but hubo8's noisy lissajous (period 400) drifted into
+    /// its joint limits in 14 of 16 noise seeds (3.6-6.2 mm), at 0.1 in 2 (7 without the term).
     NullVelocity,     null_velocity,    "null-velocity",      0.1,    false;
 }
 
