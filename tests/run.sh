@@ -78,7 +78,7 @@ PY
 # The solve time beside a planning thread (figures only; never asserted).
 "$CIK_BENCH" escape --load-s 2 --block-s 0.5 --json > /dev/null
 # The same through the real service (its cik-escape thread; fails if it never planned).
-"$CIK_BENCH" escape --load-s 8 --block-s 2 --service --json > /dev/null
+"$CIK_BENCH" escape --load-s 12 --block-s 3 --service --json > /dev/null
 
 step "the live demo (README command 1), 3 s"
 cargo run --release --quiet -p cik-client --example live_demo -- --seconds 3
