@@ -137,11 +137,7 @@ impl Objective {
         if null_velocity > 0.0
             && let Some(p) = self.null_projector()
         {
-            for i in 0..n {
-                for k in 0..=i {
-                    out[i * n + k] += null_velocity * p[i * n + k];
-                }
-            }
+            add_lower_scaled(n, null_velocity, p, out);
         }
         let floor = NULL_SPACE_FLOOR * pose_trace / n as f64 - diagonal - null_velocity;
         // Where only that floor bounds a redundant arm's null space, its steps are long enough
@@ -196,13 +192,7 @@ impl Objective {
     /// solve ([`Objective::null_projector`]); `mu I` where there is none.
     fn add_null_space_damping(&self, n: usize, mu: f64, out: &mut [f64]) {
         match self.null_projector() {
-            Some(p) => {
-                for i in 0..n {
-                    for k in 0..=i {
-                        out[i * n + k] += mu * p[i * n + k];
-                    }
-                }
-            }
+            Some(p) => add_lower_scaled(n, mu, p, out),
             None => {
                 for i in 0..n {
                     out[i * n + i] += mu;
@@ -307,6 +297,15 @@ impl Objective {
                     out[i * n + k] += s * sum[i] * sum[k];
                 }
             }
+        }
+    }
+}
+
+/// Adds `s m` to the lower triangle of `out`, both `n x n` row-major.
+fn add_lower_scaled(n: usize, s: f64, m: &[f64], out: &mut [f64]) {
+    for i in 0..n {
+        for k in 0..=i {
+            out[i * n + k] += s * m[i * n + k];
         }
     }
 }

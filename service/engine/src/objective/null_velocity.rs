@@ -10,23 +10,20 @@ use super::context::{EvalContext, ObjectiveTerm, TermBuild};
 /// it the joint acceleration term alone keeps whatever velocity the null space has (its
 /// optimum there is the constant-velocity continuation) until a joint limit or a
 /// self-collision margin turns it back. Zero on an arm without a null space.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct NullVelocity {
     /// Groove over the projected step's norm (rad).
     pub groove: Groove,
-}
-
-impl Default for NullVelocity {
-    fn default() -> Self {
-        Self {
-            groove: Groove::POSE,
-        }
-    }
+    /// Scratch: the projected step `P (q - q1)` of an evaluation (`dof`).
+    projected: Vec<f64>,
 }
 
 impl ObjectiveTerm for NullVelocity {
-    fn build(_: &TermBuild<'_>) -> Self {
-        Self::default()
+    fn build(build: &TermBuild<'_>) -> Self {
+        Self {
+            groove: Groove::POSE,
+            projected: vec![0.0; build.dof],
+        }
     }
 
     #[inline]
@@ -36,19 +33,20 @@ impl ObjectiveTerm for NullVelocity {
         };
         let n = ctx.q.len();
         let h = ctx.history;
-        let projected = |i: usize| {
-            (0..n)
+        for (i, x) in self.projected.iter_mut().enumerate().take(n) {
+            *x = (0..n)
                 .map(|k| p[i * n + k] * (ctx.q[k] - h.q1[k]))
-                .sum::<f64>()
-        };
-        let norm = (0..n).map(|i| projected(i).powi(2)).sum::<f64>().sqrt();
+                .sum::<f64>();
+        }
+        let projected = &self.projected[..n];
+        let norm = projected.iter().map(|x| x.powi(2)).sum::<f64>().sqrt();
         let (v, ratio) = self.groove.value_and_ratio(norm);
         if ratio != 0.0 {
             // d |P x| / dx = P^T P x / |P x|, P symmetric (and a projector up to the rounding
             // of its factorisation, so P^T P is kept rather than taken as P).
             let s = weight * ratio;
             for (i, g) in grad.iter_mut().enumerate().take(n) {
-                let pp: f64 = (0..n).map(|k| p[i * n + k] * projected(k)).sum();
+                let pp: f64 = (0..n).map(|k| p[i * n + k] * projected[k]).sum();
                 *g += s * pp;
             }
         }
