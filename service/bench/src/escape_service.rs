@@ -13,7 +13,6 @@ use cik_engine::{ObstacleShape, Robot};
 use serde_json::json;
 
 use crate::pick::{PickCell, generate};
-
 use crate::stats::{Summary, cpu_model};
 
 /// The rate the service solves at (Hz): a fixed-rate loop, so both conditions solve alike.
@@ -30,7 +29,8 @@ const CYCLE_LIMIT_S: f64 = 20.0;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Block {
     /// The goal with the escape on: the arm reaches its dead end, the service plans; once
-    /// the plan is answered the arm is set back to its start and the same goal sent again.
+    /// the plan is answered the arm is set back at that dead end and the same goal sent
+    /// again.
     Escape,
     /// The same goal with the escape off: the arm stays at its dead end.
     Held,
@@ -186,7 +186,7 @@ pub fn run(load: &ServiceLoad<'_>) -> anyhow::Result<serde_json::Value> {
                     Block::Held => {}
                 }
             });
-            // A plan was answered (or none came): the arm back to its start for the next.
+            // A plan was answered (or none came): the arm back at the dead end for the next.
             let timed_out = sent.elapsed().as_secs_f64() > CYCLE_LIMIT_S;
             if on && (answered || timed_out) {
                 if let Some((first, last)) = plan_span.take() {
