@@ -1,6 +1,6 @@
 //! Triangle-mesh obstacles and touch-allowed links through the Rust client against the real
 //! service: a mesh (one hull) and a non-convex mesh (convex parts) swept into the arm are
-//! avoided; malformed meshes are refused by the client when it can tell, and by the service
+//! avoided, and once the first is gone the arm goes back to where it was; malformed meshes are refused by the client when it can tell, and by the service
 //! (typed in the status, counted) when sent raw; and a gripper link allowed to touch an
 //! object reaches a goal on its surface that the clearance keeps it from otherwise, while
 //! the other links keep their clearance.
@@ -8,10 +8,12 @@
 use std::time::Duration;
 
 use cik_client::{ChainTarget, Client, ObstacleError, PoseMsg};
-use cik_schemas::{ServiceKind, ShapeCommand, ShapeFlags, ShapeKind, ShapeOp, ShapeRefusal};
+use cik_schemas::{
+    ServiceKind, ShapeCommand, ShapeFlags, ShapeKind, ShapeOp, ShapeRefusal, SolutionFlags,
+};
 use cik_tests::{
-    IDENTITY, at, check, event_notifier, raw_node, shape_publisher, start_service, sweep_along_y,
-    wait_stats, with_timeout,
+    IDENTITY, at, check, event_notifier, poll_until, raw_node, shape_publisher, start_service,
+    sweep_along_y, wait_stats, with_timeout,
 };
 
 /// A box mesh with these half extents, centred on the origin: 8 vertices, 12 triangles.
@@ -110,6 +112,28 @@ fn mesh_obstacles_moved_into_the_arm_are_avoided() {
             "the mesh never came near the arm ({closest} m): the test proves nothing"
         );
         c.remove_obstacle(1).unwrap();
+        // The box pushed the arm off its goal (a dead end while it passed: an escape may be
+        // under way). With the box gone the arm goes back the direct way, to the goal's
+        // configuration it left, not round to another branch of its IK.
+        let start = c.robot_info().start.clone();
+        let escaping = SolutionFlags::ESCAPE_PLANNING | SolutionFlags::ESCAPE_FOLLOWING;
+        let back = poll_until(
+            Duration::from_secs(10),
+            Duration::from_millis(20),
+            || c.wait_solution(Duration::from_secs(1)).ok(),
+            |s| s.position_error_m < 1e-3 && s.flags.0 & escaping == 0,
+        )
+        .unwrap_or_else(|s| panic!("not back at the goal: {s:?}"));
+        let off = back
+            .q()
+            .iter()
+            .zip(&start)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            off < 0.05,
+            "back at the goal {off} rad from where it left it"
+        );
 
         let (v, t) = channel_mesh();
         c.add_mesh(2, &v, &t, at(from), true).unwrap();

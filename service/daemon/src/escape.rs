@@ -12,8 +12,8 @@ use std::time::Duration;
 
 use cik_engine::glam::{DMat3, DVec3};
 use cik_engine::{
-    EeGoal, Escape, EscapePhase, EscapeRequest, EscapeSettings, JointPath, Obstacle, Planner,
-    PlanningWorld, SolveStatus, Solver,
+    EeGoal, Escape, EscapePhase, EscapeRequest, EscapeSettings, JointPath, Obstacle, PathCheck,
+    Planner, PlanningWorld, SolveStatus, Solver,
 };
 use cik_schemas::{LoopStats, SolutionFlags};
 
@@ -272,15 +272,17 @@ fn run_planner(
         planner.world_mut().set_obstacles(job.obstacles.iter());
         // The last reference to a removed obstacle's shape may be this snapshot's: freed here.
         job.obstacles.clear();
-        let answer = match job.kind {
-            JobKind::Check
-                if last_path
-                    .as_ref()
-                    .is_some_and(|p| planner.path_still_free(p, job.next)) =>
-            {
-                Answer::Clear
+        let check = match (job.kind, &last_path) {
+            (JobKind::Check, Some(p)) => planner.check(p, job.next, &job.start, &job.goals),
+            _ => PathCheck::Blocked,
+        };
+        let answer = match check {
+            PathCheck::Clear => Answer::Clear,
+            PathCheck::Shortcut(path) => {
+                last_path = Some(path.clone());
+                Answer::Path(path)
             }
-            _ => match planner.plan(&job.start, &job.goals) {
+            PathCheck::Blocked => match planner.plan(&job.start, &job.goals) {
                 Ok(path) => {
                     last_path = Some(path.clone());
                     Answer::Path(path)

@@ -37,8 +37,8 @@ pub use config::{
 };
 pub use escape::{
     DeadEndDetector, Escape, EscapeCounts, EscapePhase, EscapePlanError, EscapeRequest,
-    EscapeSettings, EscapeSettingsError, InlineEscape, JointPath, Planner, PlanningWorld,
-    RrtSettings, collision_free_ik, rrt_connect, shortcut_and_smooth,
+    EscapeSettings, EscapeSettingsError, InlineEscape, JointPath, PathCheck, Planner,
+    PlanningWorld, RrtSettings, collision_free_ik, rrt_connect, shortcut_and_smooth,
 };
 pub use glam;
 pub use groove::Groove;

@@ -4,15 +4,16 @@
 //! goal under a plate that the plain solver cannot reach, with no collision on the way
 //! (checked with parry's exact distances, not the solver's own); the IK of a pose out of
 //! reach reaches its position with the orientation nearest; a joint limit holding the tip far
-//! off its goal in free space is a dead end too.
+//! off its goal in free space is a dead end too; a followed path gives way to the direct one
+//! once the obstacle it went round is gone.
 
 mod common;
 
 use cik_engine::glam::{DMat3, DQuat, DVec3};
 use cik_engine::{
     ConvexHull, EeGoal, Escape, EscapePhase, EscapeRequest, EscapeSettings, HullSettings,
-    JointPath, Kinematics, Obstacle, ObstacleShape, Planner, PlanningWorld, Pose, Solver,
-    SolverSettings, TouchLinks,
+    JointPath, Kinematics, Obstacle, ObstacleShape, PathCheck, Planner, PlanningWorld, Pose,
+    Solver, SolverSettings, TouchLinks,
 };
 use common::robot;
 use parry3d_f64::math::Pose as PPose;
@@ -383,6 +384,53 @@ fn the_planned_path_is_free_in_the_collision_model() {
     s.scene_mut().add(blocker).unwrap();
     planner.world_mut().set_obstacles(s.scene().obstacles());
     assert!(!planner.path_still_free(&path, 1));
+}
+
+/// A path planned around the plate, checked with the plate still there, is followed on; with
+/// the plate gone (an obstacle that moved off after making the dead end), the check gives the
+/// direct way: from the arm's configuration straight to the goal, much shorter than the way
+/// round; on the path's last segment the rest is that way already.
+#[test]
+fn a_path_gives_way_to_the_direct_one_once_its_obstacle_is_gone() {
+    let mut s = solver("ur5", DT_S);
+    let (_plate, goal) = plate_scene(&mut s);
+    let settings = EscapeSettings::default();
+    let mut planner = Planner::new(PlanningWorld::from_solver(&s, 0.0), settings, 3);
+    let goals = [s.resolve_goal(0, &goal)];
+    planner.world_mut().set_obstacles(s.scene().obstacles());
+    let path = planner.plan(s.current(), &goals).unwrap();
+    let length = |p: &JointPath, from: usize| -> f64 {
+        (from..p.len() - 1)
+            .map(|i| {
+                p.waypoint(i)
+                    .iter()
+                    .zip(p.waypoint(i + 1))
+                    .map(|(a, b)| (a - b).powi(2))
+                    .sum::<f64>()
+                    .sqrt()
+            })
+            .sum()
+    };
+    let start = s.current().to_vec();
+    assert_eq!(planner.check(&path, 1, &start, &goals), PathCheck::Clear);
+    planner
+        .world_mut()
+        .set_obstacles(std::iter::empty::<Obstacle>());
+    let PathCheck::Shortcut(direct) = planner.check(&path, 1, &start, &goals) else {
+        panic!("the plate gone: no direct way");
+    };
+    assert_eq!(direct.len(), 2);
+    assert_eq!(direct.waypoint(0), start.as_slice());
+    let end = direct.waypoint(1);
+    assert!((tip(&s, end).translation - goals[0].0).length() < settings.ik_tolerance_m);
+    let (short, long) = (length(&direct, 0), length(&path, 0));
+    assert!(short < 0.8 * long, "{short} rad against {long} rad");
+    // On the path's last segment the rest is the direct way already: no change of course.
+    let last = path.len() - 2;
+    assert_eq!(
+        planner.check(&path, last + 1, path.waypoint(last), &goals),
+        PathCheck::Clear
+    );
 }
 
 /// jaco7's tip 0.30 m below and 0.15 m beside its start, the start orientation held: a pose

@@ -141,6 +141,22 @@ pub fn collision_free_ik(
         .or(near.map(|(_, q)| q))
 }
 
+/// The configuration one pose descent from `seed` reaches, if it puts every tip at its goal
+/// within both tolerances and `world` finds it free: the goal's configuration on the arm's
+/// own branch, or `None` (no restart, no position-first fallback).
+pub(super) fn local_ik(
+    world: &mut PlanningWorld,
+    seed: &[f64],
+    goals: &[(DVec3, DMat3)],
+    settings: &EscapeSettings,
+) -> Option<Vec<f64>> {
+    let model = world.model().clone();
+    let mut q = seed.to_vec();
+    let (ep, er) = Descent::new(&model, goals.len()).descend(world, &mut q, goals, settings, 1.0);
+    (ep < settings.ik_tolerance_m && er < settings.ik_tolerance_rad && world.is_free(&q))
+        .then_some(q)
+}
+
 /// Buffers of the damped-least-squares descents.
 struct Descent {
     kin: Kinematics,

@@ -5,7 +5,7 @@
 
 use crate::escape::{
     Escape, EscapeCounts, EscapePhase, EscapeRequest, EscapeSettings, EscapeSettingsError,
-    JointPath, Planner, PlanningWorld,
+    JointPath, PathCheck, Planner, PlanningWorld,
 };
 use crate::solver::{EeGoal, SolveError, SolveStatus, Solver};
 
@@ -91,14 +91,18 @@ impl InlineEscape {
                     .world_mut()
                     .set_obstacles(solver.scene().obstacles());
                 let next = self.escape.next_waypoint();
-                let free = self
-                    .path
-                    .as_ref()
-                    .is_some_and(|p| self.planner.path_still_free(p, next));
-                if free {
-                    self.escape.check_passed();
-                } else {
-                    self.plan(solver);
+                let check = self.path.as_ref().map(|p| {
+                    self.planner
+                        .check(p, next, solver.current(), self.escape.goals())
+                });
+                match check {
+                    Some(PathCheck::Clear) => self.escape.check_passed(),
+                    Some(PathCheck::Shortcut(path)) => {
+                        if self.escape.accept_path(path.as_flat()) {
+                            self.path = Some(path);
+                        }
+                    }
+                    Some(PathCheck::Blocked) | None => self.plan(solver),
                 }
             }
         }

@@ -24,7 +24,7 @@ pub use dead_end::DeadEndDetector;
 pub use driver::{Escape, EscapeCounts, EscapePhase, EscapeRequest};
 pub use ik::collision_free_ik;
 pub use inline::InlineEscape;
-pub use plan::{EscapePlanError, JointPath, Planner};
+pub use plan::{EscapePlanError, JointPath, PathCheck, Planner};
 pub use rrt_connect::{RrtSettings, rrt_connect, shortcut_and_smooth};
 pub use settings::{EscapeSettings, EscapeSettingsError};
 pub use world::PlanningWorld;

@@ -8,6 +8,7 @@ use glam::{DMat3, DVec3};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+use super::ik::local_ik;
 use super::rrt_connect::dist;
 use super::shortcut_and_smooth;
 use super::{EscapeSettings, PlanningWorld, RrtSettings, collision_free_ik, rrt_connect};
@@ -86,6 +87,18 @@ impl JointPath {
     }
 }
 
+/// What [`Planner::check`] found of a followed path.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PathCheck {
+    /// The rest of the path is free: follow on.
+    Clear,
+    /// An obstacle moved onto the rest of the path: plan again.
+    Blocked,
+    /// The goal is reachable the direct way, shorter than the path's rest: follow this
+    /// path (from the arm's configuration) instead.
+    Shortcut(JointPath),
+}
+
 /// Plans ways out against a [`PlanningWorld`]; seeded, bounded by the settings.
 #[derive(Debug, Clone)]
 pub struct Planner {
@@ -100,6 +113,11 @@ pub struct Planner {
 /// A start farther than this (rad) from every waypoint of the last path is not on it: the
 /// path is planned anew rather than repaired.
 const ON_PATH_RAD: f64 = 0.3;
+
+/// A followed path is left for the direct way to the goal when that is shorter than this
+/// share of the path's rest (joint-space lengths): a shortcut a little shorter is not worth
+/// a change of course.
+const SHORTCUT_FRACTION: f64 = 0.8;
 
 impl Planner {
     /// A planner over `world` (whose margin is replaced by `settings.margin_m`), its random
@@ -244,6 +262,69 @@ impl Planner {
             return Err(EscapePlanError::TooManyWaypoints);
         }
         Ok(JointPath::new(start.len(), &path))
+    }
+
+    /// A followed `path`, checked against the world as it is now with the arm at `start`
+    /// (near waypoint `next`): [`PathCheck::Shortcut`] if the direct way to the `goals` is
+    /// open and shorter, else whether the rest of the path is still free.
+    ///
+    /// The direct way is the configuration one pose descent from `start` reaches (within both
+    /// IK tolerances, no restart) joined to `start` by a free straight segment, the margin relaxed near `start` as a
+    /// plan relaxes it. It is taken when its length is below `SHORTCUT_FRACTION` of the
+    /// path's rest: the obstacle that made the dead end moved off (or was removed), and the
+    /// path, planned around it, may lead the long way round, to another branch of the arm's
+    /// IK.
+    pub fn check(
+        &mut self,
+        path: &JointPath,
+        next: usize,
+        start: &[f64],
+        goals: &[(DVec3, DMat3)],
+    ) -> PathCheck {
+        if let Some(direct) = self.direct_way(path, next, start, goals) {
+            return PathCheck::Shortcut(direct);
+        }
+        if self.path_still_free(path, next) {
+            PathCheck::Clear
+        } else {
+            PathCheck::Blocked
+        }
+    }
+
+    fn direct_way(
+        &mut self,
+        path: &JointPath,
+        next: usize,
+        start: &[f64],
+        goals: &[(DVec3, DMat3)],
+    ) -> Option<JointPath> {
+        let model = self.world.model();
+        if path.len() < 2
+            || start.len() != model.dof()
+            || goals.len() != model.chains().len()
+            || start.iter().any(|v| !v.is_finite())
+        {
+            return None;
+        }
+        let next = next.clamp(1, path.len() - 1);
+        let rest = dist(start, path.waypoint(next))
+            + (next..path.len() - 1)
+                .map(|i| dist(path.waypoint(i), path.waypoint(i + 1)))
+                .sum::<f64>();
+        let clearance = self.world.obstacle_clearance_m(start);
+        let base = self.settings.margin_m.min(0.5 * clearance).max(0.0);
+        self.world.relax_near(start, base);
+        let direct = local_ik(&mut self.world, start, goals, &self.settings)
+            .filter(|q| dist(start, q) < SHORTCUT_FRACTION * rest)
+            .filter(|q| {
+                self.world
+                    .segment_free(start, q, self.settings.edge_step_rad)
+            });
+        self.world.relax_near(&[], 0.0);
+        let mut shortcut = JointPath::new(start.len(), &[start.to_vec(), direct?]);
+        shortcut.start_margin_m = base;
+        self.last = Some((shortcut.clone(), goals.to_vec()));
+        Some(shortcut)
     }
 
     /// Whether the rest of `path` is still free in the world as it is now: every segment
