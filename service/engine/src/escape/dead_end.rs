@@ -14,11 +14,14 @@ use super::EscapeSettings;
 /// - a collision term or a joint limit held the arm in at least `active_fraction` of the
 ///   solves (the solve was `blocked`, a link was within `active_distance_m` of an obstacle,
 ///   or a joint was at its limit: the caller says which), and
-/// - the goal's own turning summed over the window (its rotation, weighted as in the error)
-///   is below `max_goal_turn e0`: a tool turned fast in place, held back by an obstacle
-///   beside the arm, is being followed through the turn; a plan would be for an
-///   orientation gone by the time the arm got there (the paper's Isolated Rotations). Once
-///   the turn slows, a window can close as a dead end. The goal's travel does not count:
+/// - the goal's turning (its rotation, weighted as in the error) is below `max_goal_turn e0`,
+///   both summed over the window and summed with a memory that fades over
+///   `goal_turn_memory_s` (`turn(t) e^(-(now - t) / memory)`): a tool turned in place, held
+///   back by an obstacle beside the arm, is being followed through the turn; a plan would be
+///   for an orientation gone by the time the arm got there (the paper's Isolated Rotations). The memory spans the turn's slow
+///   ends: a goal turned out and back pauses at its reversal, and a window over the pause
+///   alone saw too little turning to tell it from a held goal. Once the goal has stopped
+///   turning for a while, a window can close as a dead end. The goal's travel does not count:
 ///   a goal that runs on behind a wall is the dead end this is for (Experiment 2), and
 ///   delaying its plan until the goal settles loses runs, and
 /// - the arm's progress summed over the window is below `min_progress e0`. A solve's progress
@@ -41,6 +44,9 @@ pub struct DeadEndDetector {
     progress_m: f64,
     /// The goal's turning summed over the window (m, at the error's weight per rad).
     goal_turn_m: f64,
+    /// The same with its fading memory, kept across windows and resets: the goal's motion
+    /// does not depend on the arm's.
+    recent_turn_m: f64,
 }
 
 impl DeadEndDetector {
@@ -55,6 +61,7 @@ impl DeadEndDetector {
             active: 0,
             progress_m: 0.0,
             goal_turn_m: 0.0,
+            recent_turn_m: 0.0,
         }
     }
 
@@ -90,6 +97,10 @@ impl DeadEndDetector {
         collision: bool,
     ) -> bool {
         let s = &self.settings;
+        if dt_s.is_finite() && goal_turn_m.is_finite() {
+            self.recent_turn_m = self.recent_turn_m * (-dt_s.max(0.0) / s.goal_turn_memory_s).exp()
+                + goal_turn_m.max(0.0);
+        }
         if error_m.is_nan() || error_m <= s.min_error_m || lagging || !dt_s.is_finite() {
             self.reset();
             return false;
@@ -111,8 +122,8 @@ impl DeadEndDetector {
             return false;
         }
         let active = f64::from(self.active) >= s.active_fraction * f64::from(self.solves);
-        let stuck =
-            self.progress_m < s.min_progress * e0 && self.goal_turn_m < s.max_goal_turn * e0;
+        let turned_m = self.goal_turn_m.max(self.recent_turn_m);
+        let stuck = self.progress_m < s.min_progress * e0 && turned_m < s.max_goal_turn * e0;
         // The next window opens here.
         self.open(error_m, collision);
         active && stuck
@@ -164,10 +175,32 @@ mod tests {
     #[test]
     fn a_held_tip_behind_a_fast_goal_is_chasing_it_until_the_goal_slows() {
         // The goal turns 0.3 of the error a window (0.24 mm a solve at 0.2 m), the tip held:
-        // not yet a dead end; the same turn at a tenth of that pace, and it is.
+        // not yet a dead end; the same turn at a tenth of that pace, and it is (once the
+        // faster turning has faded from memory).
         let mut d = detector();
         assert!((0..2000).all(|_| !d.observe(0.001, 0.2, 0.0, 2.4e-4, false, true)));
-        assert!((0..2000).any(|_| d.observe(0.001, 0.2, 0.0, 2.4e-5, false, true)));
+        assert!((0..4000).any(|_| d.observe(0.001, 0.2, 0.0, 2.4e-5, false, true)));
+    }
+
+    #[test]
+    fn a_goal_turned_out_and_back_is_followed_through_its_reversal() {
+        // Isolated Rotations: 90 degrees out in 1 s and back (smoothstep), the tip held 8 cm
+        // off by spheres. A window over the reversal alone sees under 0.15 rad of turning
+        // (0.015 m, below a quarter of the error); the memory of the turn spans it.
+        let angle = |t: f64| {
+            let u = 1.0 - (t % 2.0 - 1.0).abs();
+            std::f64::consts::FRAC_PI_2 * u * u * (3.0 - 2.0 * u)
+        };
+        let mut d = detector();
+        let dt = 0.01;
+        // From 0.13 s in: the windows (0.25 s each) are then centred on the reversals.
+        assert!((13..813).all(|k| {
+            let t = f64::from(k) * dt;
+            let turn_m = 0.1 * (angle(t) - angle(t - dt)).abs();
+            !d.observe(dt, 0.08, 0.0, turn_m, false, true)
+        }));
+        // Once the goal stops, the held tip is a dead end.
+        assert!((0..100).any(|_| d.observe(dt, 0.08, 0.0, 0.0, false, true)));
     }
 
     #[test]

@@ -13,10 +13,15 @@ pub struct EscapeSettings {
     /// ... and the arm's progress toward the goal over the window below `min_progress` times
     /// the error at its start (see [`DeadEndDetector`](super::DeadEndDetector)).
     pub min_progress: f64,
-    /// ... and the goal's own turning over the window (weighted as the error's rotation)
-    /// below `max_goal_turn` times that error: a tool turned fast is followed through its
-    /// turn, not planned for (> 0; large switches it off).
+    /// ... and the goal's recent turning (weighted as the error's rotation, remembered over
+    /// `goal_turn_memory_s`) below `max_goal_turn` times that error: a tool being turned is
+    /// followed through its turn, not planned for (> 0; large switches it off).
     pub max_goal_turn: f64,
+    /// How long the goal's turning is remembered (s: the time constant of its fading sum):
+    /// a goal turned out and back is still being followed at its reversal. Longer delays the
+    /// plans for a goal that turned on its way into a cell (at 1 s Sawyer's shelf cell lost
+    /// 5 of 60 picks).
+    pub goal_turn_memory_s: f64,
     /// ... and a collision term active in at least this fraction of the window's solves.
     pub active_fraction: f64,
     /// A collision term counts as active when the solve is `blocked`, or a link is this close
@@ -82,6 +87,7 @@ impl Default for EscapeSettings {
             min_error_m: 0.01,
             min_progress: 0.05,
             max_goal_turn: 0.25,
+            goal_turn_memory_s: 0.3,
             active_fraction: 0.8,
             active_distance_m: 0.05,
             limit_hold_fraction: 0.02,
@@ -122,6 +128,7 @@ impl EscapeSettings {
             ("window_s", self.window_s),
             ("min_error_m", self.min_error_m),
             ("max_goal_turn", self.max_goal_turn),
+            ("goal_turn_memory_s", self.goal_turn_memory_s),
             ("active_distance_m", self.active_distance_m),
             ("edge_step_rad", self.edge_step_rad),
             ("rrt_step_rad", self.rrt_step_rad),
