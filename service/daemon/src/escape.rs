@@ -31,6 +31,8 @@ enum JobKind {
     Plan,
     /// Whether the last path is still free from waypoint `next`; if not, a new way out.
     Check,
+    /// The goals' configuration on the arm's branch, from `start` (after an arrival).
+    Retarget,
 }
 
 /// One request, in a buffer that travels to the planner and back.
@@ -50,6 +52,10 @@ enum Answer {
     Clear,
     /// No way out was found (or an IK goal, or a free start).
     Failed,
+    /// A retarget's way to the goals' configuration.
+    Retargeted(JointPath),
+    /// A retarget found no configuration on the arm's branch.
+    NoRetarget,
 }
 
 /// A reply: the answer and the job's buffer, handed back for the next request.
@@ -197,6 +203,10 @@ impl EscapeLink {
                 }
                 Answer::Clear => self.escape.check_passed(),
                 Answer::Failed => self.escape.plan_failed(),
+                Answer::Retargeted(path) => {
+                    let _ = self.escape.accept_retarget(path.as_flat());
+                }
+                Answer::NoRetarget => self.escape.retarget_failed(),
             }
             // Freed on the planner's thread; if its queue is full the reply is held until the
             // next poll rather than dropped here (one job is out at a time, so one slot does).
@@ -220,6 +230,7 @@ impl EscapeLink {
             EscapeRequest::None => return,
             EscapeRequest::Plan => JobKind::Plan,
             EscapeRequest::Check => JobKind::Check,
+            EscapeRequest::Retarget => JobKind::Retarget,
         };
         let Some(mut job) = self.job.take() else {
             return;
@@ -235,6 +246,7 @@ impl EscapeLink {
             Ok(()) => match kind {
                 JobKind::Plan => self.escape.planning_started(),
                 JobKind::Check => self.escape.check_started(),
+                JobKind::Retarget => self.escape.retarget_started(),
             },
             Err(e) => {
                 let mut job = match e {
@@ -273,16 +285,24 @@ fn run_planner(
         // The last reference to a removed obstacle's shape may be this snapshot's: freed here.
         job.obstacles.clear();
         let check = match (job.kind, &last_path) {
-            (JobKind::Check, Some(p)) => planner.check(p, job.next, &job.start, &job.goals),
-            _ => PathCheck::Blocked,
+            (JobKind::Retarget, _) => None,
+            (JobKind::Check, Some(p)) => Some(planner.check(p, job.next, &job.start, &job.goals)),
+            _ => Some(PathCheck::Blocked),
         };
         let answer = match check {
-            PathCheck::Clear => Answer::Clear,
-            PathCheck::Shortcut(path) => {
+            None => match planner.retarget(&job.start, &job.goals) {
+                Some(path) => {
+                    last_path = Some(path.clone());
+                    Answer::Retargeted(path)
+                }
+                None => Answer::NoRetarget,
+            },
+            Some(PathCheck::Clear) => Answer::Clear,
+            Some(PathCheck::Shortcut(path)) => {
                 last_path = Some(path.clone());
                 Answer::Path(path)
             }
-            PathCheck::Blocked => match planner.plan(&job.start, &job.goals) {
+            Some(PathCheck::Blocked) => match planner.plan(&job.start, &job.goals) {
                 Ok(path) => {
                     last_path = Some(path.clone());
                     Answer::Path(path)

@@ -247,6 +247,17 @@ fn run_on(
                 assert!(free, "nothing moved, yet the path is blocked");
                 escape.check_passed();
             }
+            EscapeRequest::Retarget => {
+                escape.retarget_started();
+                planner.world_mut().set_obstacles(s.scene().obstacles());
+                match planner.retarget(s.current(), escape.goals()) {
+                    Some(p) => {
+                        assert!(escape.accept_retarget(p.as_flat()));
+                        *path = Some(p);
+                    }
+                    None => escape.retarget_failed(),
+                }
+            }
         }
     }
     let (p_goal, _) = s.resolve_goal(0, &goal);
@@ -313,11 +324,11 @@ fn the_escape_reaches_the_goal_under_the_plate_without_touching_it() {
     assert_eq!(escape.counts().dead_ends, 0);
 }
 
-/// After the escape has arrived, the goal moves 1.5 cm (less than `hand_back_m`, so the
-/// attraction to the configuration planned for the old goal stays): the arm held off the new
-/// goal is a dead end of its own, planned again, and the new goal is reached.
+/// After the escape has arrived, the goal moves 1.5 cm under the plate (less than
+/// `hand_back_m`, so the attraction stays): the goal's configuration is found again from the
+/// arrival and the attraction follows it to the new goal, with no new plan.
 #[test]
-fn a_goal_moved_a_little_after_the_arrival_is_planned_for_again_and_reached() {
+fn a_goal_moved_a_little_after_the_arrival_is_retargeted_and_reached() {
     let mut s = solver("ur5", DT_S);
     let (plate, goal) = plate_scene(&mut s);
     let settings = EscapeSettings::default();
@@ -351,7 +362,11 @@ fn a_goal_moved_a_little_after_the_arrival_is_planned_for_again_and_reached() {
         "{error} m from the moved goal; {:?}",
         escape.counts()
     );
-    assert!(escape.counts().plans > plans, "{:?}", escape.counts());
+    // Among obstacles the goal's configuration is found again from the arrival (the
+    // attraction follows it): no new dead end, no new plan.
+    let c = escape.counts();
+    assert!(c.retargets >= 1 && c.plans == plans, "{c:?}");
+    assert_eq!(escape.phase(), EscapePhase::Arrived);
     assert!(closest > 0.0, "touched the plate ({closest} m)");
 }
 

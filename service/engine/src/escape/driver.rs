@@ -24,7 +24,13 @@ pub enum EscapePhase {
     /// The path's end is reached: the plain goals are solved for, with the joint attraction
     /// to the path's last configuration kept (it reaches the goals, so the two agree; with
     /// `arrived_attraction_weight`) until a goal moves more than `hand_back_m` from where it
-    /// was planned for. The detector watches meanwhile: an arm held off a goal that moved a
+    /// was planned for. Among obstacles (one within the environment term's reach), a goal
+    /// that moves half that far has its configuration found again from the arm's
+    /// ([`EscapeRequest::Retarget`]), and the attraction's target moves to it (no faster than
+    /// a followed sub-goal): the plain solve alone would stop short of a pose beside an
+    /// obstacle, and handing back there only to detect a dead end again left the arm
+    /// centimetres off for a detector's window each time (Experiment 2's goal, moving on
+    /// under the table). The detector watches meanwhile: an arm held off a goal that moved a
     /// little since the plan (by an obstacle, or by that very attraction) is a dead end,
     /// planned again for the goal as it is now.
     Arrived,
@@ -43,6 +49,12 @@ pub enum EscapeRequest {
     /// Check the rest of the followed path against the live obstacles (from the current
     /// configuration to waypoint [`Escape::next_waypoint`]), and replan if it is blocked.
     Check,
+    /// The goal moved on a little since the arm arrived at the path's end, among obstacles:
+    /// find the goals' configuration on the arm's branch from the current configuration
+    /// ([`Planner::retarget`](super::Planner::retarget)) and give it to
+    /// [`Escape::accept_retarget`] (or call [`Escape::retarget_failed`]); call
+    /// [`Escape::retarget_started`] once the request is on its way.
+    Retarget,
 }
 
 /// Counts since creation.
@@ -58,6 +70,8 @@ pub struct EscapeCounts {
     pub replans: u64,
     /// Paths followed to their end and handed back to the plain goal.
     pub completed: u64,
+    /// Goal configurations found again after an arrival, for a goal that moved on a little.
+    pub retargets: u64,
 }
 
 /// The escape state machine. See the module docs of `escape` for the protocol.
@@ -126,6 +140,11 @@ fn at_joint_limit(model: &RobotModel, q: &[f64], fraction: f64) -> bool {
         band.is_finite() && (q - j.lower < band || j.upper - q < band)
     })
 }
+
+/// After an arrival among obstacles, a goal that moves this share of `hand_back_m` from the
+/// one planned for has its configuration found again (the attraction's target follows it;
+/// the plain solve alone stops short of a pose beside an obstacle).
+const RETARGET_SHARE: f64 = 0.5;
 
 /// Segments of the path searched for the arm's projection, from the one it was on.
 const PROJECT_SEGMENTS: usize = 4;
@@ -391,9 +410,19 @@ impl Escape {
         }
         if self.phase == EscapePhase::Arrived {
             out.copy_from_slice(goals);
+            // The attraction's target moves to the path's end (a retarget moves that end) no
+            // faster than a followed sub-goal would: a target that jumped would jerk the arm.
             let last = self.waypoints - 1;
-            self.sub
-                .copy_from_slice(&self.path[last * self.dof..(last + 1) * self.dof]);
+            let dt_s = solver.settings().dt_s;
+            for ((sub, end), joint) in self
+                .sub
+                .iter_mut()
+                .zip(&self.path[last * self.dof..(last + 1) * self.dof])
+                .zip(solver.model().joints())
+            {
+                let step = self.settings.follow_speed * dt_s * joint.velocity_limit;
+                *sub += (end - *sub).clamp(-step, step);
+            }
             let _ = solver.set_joint_attraction(&self.sub, self.settings.arrived_attraction_weight);
             return;
         }
@@ -493,6 +522,13 @@ impl Escape {
             // goal has moved by more than the planner's tolerance it watches only the error
             // above the one at the arrival (an unreachable pose always leaves some, and a plan
             // for the same goal would find the same configuration).
+            EscapePhase::Arrived
+                if !self.awaiting
+                    && status.min_distance_m.is_finite()
+                    && self.moved_from_planned(RETARGET_SHARE * self.settings.hand_back_m) =>
+            {
+                EscapeRequest::Retarget
+            }
             EscapePhase::Arrived => {
                 let watched_m = if self.moved_from_planned(self.settings.ik_tolerance_m) {
                     pose_m
@@ -596,6 +632,39 @@ impl Escape {
         self.planned_for.copy_from_slice(&self.goals);
         if matches!(self.phase, EscapePhase::Idle | EscapePhase::Arrived) {
             self.phase = EscapePhase::Planning;
+        }
+    }
+
+    /// The retarget request [`Escape::observe`] asked for is on its way.
+    pub fn retarget_started(&mut self) {
+        self.awaiting = true;
+        self.planned_for.copy_from_slice(&self.goals);
+    }
+
+    /// The configuration a retarget found (`flat`: the arm's configuration then, and the
+    /// goals' configuration from it, joined by a free segment): the attraction's new target,
+    /// the arm still arrived. Returns `false` (and hands back to the plain goal) if the phase
+    /// moved on meanwhile or `flat` is not two finite waypoints.
+    pub fn accept_retarget(&mut self, flat: &[f64]) -> bool {
+        if self.phase != EscapePhase::Arrived || !self.awaiting {
+            return false;
+        }
+        if flat.len() != 2 * self.dof || flat.iter().any(|v| !v.is_finite()) {
+            self.retarget_failed();
+            return false;
+        }
+        self.awaiting = false;
+        self.path[..flat.len()].copy_from_slice(flat);
+        self.waypoints = 2;
+        self.counts.retargets += 1;
+        true
+    }
+
+    /// A retarget found no free configuration on the arm's branch: the plain goal takes over
+    /// (the detector watches it).
+    pub fn retarget_failed(&mut self) {
+        if self.phase == EscapePhase::Arrived {
+            self.end(EscapePhase::Idle);
         }
     }
 

@@ -105,6 +105,20 @@ impl InlineEscape {
                     Some(PathCheck::Blocked) | None => self.plan(solver),
                 }
             }
+            EscapeRequest::Retarget => {
+                self.escape.retarget_started();
+                self.planner
+                    .world_mut()
+                    .set_obstacles(solver.scene().obstacles());
+                match self.planner.retarget(solver.current(), self.escape.goals()) {
+                    Some(path) => {
+                        if self.escape.accept_retarget(path.as_flat()) {
+                            self.path = Some(path);
+                        }
+                    }
+                    None => self.escape.retarget_failed(),
+                }
+            }
         }
         Ok(status)
     }

@@ -298,12 +298,7 @@ impl Planner {
         start: &[f64],
         goals: &[(DVec3, DMat3)],
     ) -> Option<JointPath> {
-        let model = self.world.model();
-        if path.len() < 2
-            || start.len() != model.dof()
-            || goals.len() != model.chains().len()
-            || start.iter().any(|v| !v.is_finite())
-        {
+        if path.len() < 2 || start.len() != path.dof() {
             return None;
         }
         let next = next.clamp(1, path.len() - 1);
@@ -311,20 +306,57 @@ impl Planner {
             + (next..path.len() - 1)
                 .map(|i| dist(path.waypoint(i), path.waypoint(i + 1)))
                 .sum::<f64>();
+        self.direct_to(start, start, goals, SHORTCUT_FRACTION * rest)
+    }
+
+    /// The goals' configuration on the arm's branch, for an arm arrived at a path's end
+    /// whose goal moved on a little: one pose descent from the end of the last path returned
+    /// (the configuration the arm is drawn to; from `start` without one), so that the new
+    /// configuration is the least change of it, and a free segment from `start` to it. A
+    /// path of two waypoints, or `None` if the descent does not reach the goals free of
+    /// collision or the segment is not free.
+    pub fn retarget(&mut self, start: &[f64], goals: &[(DVec3, DMat3)]) -> Option<JointPath> {
+        let seed = match &self.last {
+            Some((path, _)) if !path.is_empty() && path.dof() == start.len() => {
+                path.waypoint(path.len() - 1).to_vec()
+            }
+            _ => start.to_vec(),
+        };
+        self.direct_to(start, &seed, goals, f64::INFINITY)
+    }
+
+    /// The direct way from `start` to the goals' configuration one descent from `seed`
+    /// reaches, if shorter than `shorter_than_rad`.
+    fn direct_to(
+        &mut self,
+        start: &[f64],
+        seed: &[f64],
+        goals: &[(DVec3, DMat3)],
+        shorter_than_rad: f64,
+    ) -> Option<JointPath> {
+        let model = self.world.model();
+        if start.len() != model.dof()
+            || seed.len() != model.dof()
+            || goals.len() != model.chains().len()
+            || start.iter().chain(seed).any(|v| !v.is_finite())
+            || goals.iter().any(|(p, r)| !(p.is_finite() && r.is_finite()))
+        {
+            return None;
+        }
         let clearance = self.world.obstacle_clearance_m(start);
         let base = self.settings.margin_m.min(0.5 * clearance).max(0.0);
         self.world.relax_near(start, base);
-        let direct = local_ik(&mut self.world, start, goals, &self.settings)
-            .filter(|q| dist(start, q) < SHORTCUT_FRACTION * rest)
+        let direct = local_ik(&mut self.world, seed, goals, &self.settings)
+            .filter(|q| dist(start, q) < shorter_than_rad)
             .filter(|q| {
                 self.world
                     .segment_free(start, q, self.settings.edge_step_rad)
             });
         self.world.relax_near(&[], 0.0);
-        let mut shortcut = JointPath::new(start.len(), &[start.to_vec(), direct?]);
-        shortcut.start_margin_m = base;
-        self.last = Some((shortcut.clone(), goals.to_vec()));
-        Some(shortcut)
+        let mut way = JointPath::new(start.len(), &[start.to_vec(), direct?]);
+        way.start_margin_m = base;
+        self.last = Some((way.clone(), goals.to_vec()));
+        Some(way)
     }
 
     /// Whether the rest of `path` is still free in the world as it is now: every segment
