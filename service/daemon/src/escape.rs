@@ -284,31 +284,28 @@ fn run_planner(
         planner.world_mut().set_obstacles(job.obstacles.iter());
         // The last reference to a removed obstacle's shape may be this snapshot's: freed here.
         job.obstacles.clear();
-        let check = match (job.kind, &last_path) {
-            (JobKind::Retarget, _) => None,
-            (JobKind::Check, Some(p)) => Some(planner.check(p, job.next, &job.start, &job.goals)),
-            _ => Some(PathCheck::Blocked),
-        };
-        let answer = match check {
-            None => match planner.retarget(&job.start, &job.goals) {
+        let answer = match job.kind {
+            JobKind::Retarget => match planner.retarget(&job.start, &job.goals) {
                 Some(path) => {
                     last_path = Some(path.clone());
                     Answer::Retargeted(path)
                 }
                 None => Answer::NoRetarget,
             },
-            Some(PathCheck::Clear) => Answer::Clear,
-            Some(PathCheck::Shortcut(path)) => {
-                last_path = Some(path.clone());
-                Answer::Path(path)
-            }
-            Some(PathCheck::Blocked) => match planner.plan(&job.start, &job.goals) {
-                Ok(path) => {
-                    last_path = Some(path.clone());
-                    Answer::Path(path)
+            JobKind::Check => {
+                let check = last_path
+                    .as_ref()
+                    .map(|p| planner.check(p, job.next, &job.start, &job.goals));
+                match check {
+                    Some(PathCheck::Clear) => Answer::Clear,
+                    Some(PathCheck::Shortcut(path)) => {
+                        last_path = Some(path.clone());
+                        Answer::Path(path)
+                    }
+                    Some(PathCheck::Blocked) | None => plan(&mut planner, &job, &mut last_path),
                 }
-                Err(_) => Answer::Failed,
-            },
+            }
+            JobKind::Plan => plan(&mut planner, &job, &mut last_path),
         };
         let reply = Box::new(Reply {
             answer,
@@ -317,5 +314,16 @@ fn run_planner(
         if replies.send(reply).is_err() {
             return;
         }
+    }
+}
+
+/// A way out for `job` (its start and goals), kept as the last path when found.
+fn plan(planner: &mut Planner, job: &Job, last_path: &mut Option<JointPath>) -> Answer {
+    match planner.plan(&job.start, &job.goals) {
+        Ok(path) => {
+            *last_path = Some(path.clone());
+            Answer::Path(path)
+        }
+        Err(_) => Answer::Failed,
     }
 }
