@@ -414,18 +414,6 @@ fn a_path_gives_way_to_the_direct_one_once_its_obstacle_is_gone() {
     let goals = [s.resolve_goal(0, &goal)];
     planner.world_mut().set_obstacles(s.scene().obstacles());
     let path = planner.plan(s.current(), &goals).unwrap();
-    let length = |p: &JointPath, from: usize| -> f64 {
-        (from..p.len() - 1)
-            .map(|i| {
-                p.waypoint(i)
-                    .iter()
-                    .zip(p.waypoint(i + 1))
-                    .map(|(a, b)| (a - b).powi(2))
-                    .sum::<f64>()
-                    .sqrt()
-            })
-            .sum()
-    };
     let start = s.current().to_vec();
     assert_eq!(planner.check(&path, 1, &start, &goals), PathCheck::Clear);
     planner
@@ -438,7 +426,7 @@ fn a_path_gives_way_to_the_direct_one_once_its_obstacle_is_gone() {
     assert_eq!(direct.waypoint(0), start.as_slice());
     let end = direct.waypoint(1);
     assert!((tip(&s, end).translation - goals[0].0).length() < settings.ik_tolerance_m);
-    let (short, long) = (length(&direct, 0), length(&path, 0));
+    let (short, long) = (direct.length_rad(0), path.length_rad(0));
     assert!(short < 0.8 * long, "{short} rad against {long} rad");
     // On the path's last segment the rest is the direct way already: no change of course.
     let last = path.len() - 2;

@@ -18,10 +18,11 @@ use super::EscapeSettings;
 ///   both summed over the window and summed with a memory that fades over
 ///   `goal_turn_memory_s` (`turn(t) e^(-(now - t) / memory)`): a tool turned in place, held
 ///   back by an obstacle beside the arm, is being followed through the turn; a plan would be
-///   for an orientation gone by the time the arm got there (the paper's Isolated Rotations). The memory spans the turn's slow
-///   ends: a goal turned out and back pauses at its reversal, and a window over the pause
-///   alone saw too little turning to tell it from a held goal. Once the goal has stopped
-///   turning for a while, a window can close as a dead end. The goal's travel does not count:
+///   for an orientation gone by the time the arm got there (the paper's Isolated Rotations).
+///   The memory spans the turn's slow ends: a goal turned out and back pauses at its
+///   reversal, and a window over the pause alone saw too little turning to tell it from a
+///   held goal. Once the goal has stopped turning for a while, a window can close as a dead
+///   end. The goal's travel does not count:
 ///   a goal that runs on behind a wall is the dead end this is for (Experiment 2), and
 ///   delaying its plan until the goal settles loses runs, and
 /// - the arm's progress summed over the window is below `min_progress e0`. A solve's progress

@@ -79,7 +79,14 @@ impl InlineEscape {
         self.escape.prepare(solver, goals, &mut self.sub_goals);
         let status = solver.solve(&self.sub_goals, out)?;
         let dt_s = solver.settings().dt_s;
-        match self.escape.observe(solver, &status, dt_s) {
+        let request = self.escape.observe(solver, &status, dt_s);
+        if request != EscapeRequest::None {
+            // Every request is answered against the scene as it is now.
+            self.planner
+                .world_mut()
+                .set_obstacles(solver.scene().obstacles());
+        }
+        match request {
             EscapeRequest::None => {}
             EscapeRequest::Plan => {
                 self.escape.planning_started();
@@ -87,9 +94,6 @@ impl InlineEscape {
             }
             EscapeRequest::Check => {
                 self.escape.check_started();
-                self.planner
-                    .world_mut()
-                    .set_obstacles(solver.scene().obstacles());
                 let next = self.escape.next_waypoint();
                 let check = self.path.as_ref().map(|p| {
                     self.planner
@@ -107,9 +111,6 @@ impl InlineEscape {
             }
             EscapeRequest::Retarget => {
                 self.escape.retarget_started();
-                self.planner
-                    .world_mut()
-                    .set_obstacles(solver.scene().obstacles());
                 match self.planner.retarget(solver.current(), self.escape.goals()) {
                     Some(path) => {
                         if self.escape.accept_retarget(path.as_flat()) {
@@ -123,10 +124,8 @@ impl InlineEscape {
         Ok(status)
     }
 
+    /// Plans from the solver's configuration, in the world the caller set.
     fn plan(&mut self, solver: &Solver) {
-        self.planner
-            .world_mut()
-            .set_obstacles(solver.scene().obstacles());
         match self.planner.plan(solver.current(), self.escape.goals()) {
             Ok(path) => {
                 if self.escape.accept_path(path.as_flat()) {

@@ -80,6 +80,14 @@ impl JointPath {
         &self.points[i * self.dof..(i + 1) * self.dof]
     }
 
+    /// Joint-space length (rad, Euclidean) of the path from waypoint `from` to its end.
+    #[must_use]
+    pub fn length_rad(&self, from: usize) -> f64 {
+        (from..self.len().saturating_sub(1))
+            .map(|i| dist(self.waypoint(i), self.waypoint(i + 1)))
+            .sum()
+    }
+
     /// Every waypoint's values, one after the other.
     #[must_use]
     pub fn as_flat(&self) -> &[f64] {
@@ -172,9 +180,7 @@ impl Planner {
         {
             return Err(EscapePlanError::BadRequest);
         }
-        let clearance = self.world.obstacle_clearance_m(start);
-        let base = self.settings.margin_m.min(0.5 * clearance).max(0.0);
-        self.world.relax_near(start, base);
+        let base = self.relax_at_start(start);
         let result = match self.repair(start, goals) {
             Some(path) => Ok(path),
             None => self.plan_with_margin(start, goals, deadline),
@@ -186,6 +192,16 @@ impl Planner {
         });
         self.last = path.as_ref().ok().map(|p| (p.clone(), goals.to_vec()));
         path
+    }
+
+    /// Relaxes the world's margin near `start` to half its clearance there (at most the
+    /// margin; see [`PlanningWorld::relax_near`]), so that a way can leave an arm held inside
+    /// the margin; returns the relaxed margin (m). End with `relax_near(&[], 0.0)`.
+    fn relax_at_start(&mut self, start: &[f64]) -> f64 {
+        let clearance = self.world.obstacle_clearance_m(start);
+        let base = self.settings.margin_m.min(0.5 * clearance).max(0.0);
+        self.world.relax_near(start, base);
+        base
     }
 
     /// The last path, repaired for goals that moved while it was followed: from `start` on
@@ -269,8 +285,8 @@ impl Planner {
     /// open and shorter, else whether the rest of the path is still free.
     ///
     /// The direct way is the configuration one pose descent from `start` reaches (within both
-    /// IK tolerances, no restart) joined to `start` by a free straight segment, the margin relaxed near `start` as a
-    /// plan relaxes it. It is taken when its length is below `SHORTCUT_FRACTION` of the
+    /// IK tolerances, no restart) joined to `start` by a free straight segment, the margin
+    /// relaxed near `start` as a plan relaxes it. It is taken when its length is below `SHORTCUT_FRACTION` of the
     /// path's rest: the obstacle that made the dead end moved off (or was removed), and the
     /// path, planned around it, may lead the long way round, to another branch of the arm's
     /// IK.
@@ -302,10 +318,7 @@ impl Planner {
             return None;
         }
         let next = next.clamp(1, path.len() - 1);
-        let rest = dist(start, path.waypoint(next))
-            + (next..path.len() - 1)
-                .map(|i| dist(path.waypoint(i), path.waypoint(i + 1)))
-                .sum::<f64>();
+        let rest = dist(start, path.waypoint(next)) + path.length_rad(next);
         self.direct_to(start, start, goals, SHORTCUT_FRACTION * rest)
     }
 
@@ -343,9 +356,7 @@ impl Planner {
         {
             return None;
         }
-        let clearance = self.world.obstacle_clearance_m(start);
-        let base = self.settings.margin_m.min(0.5 * clearance).max(0.0);
-        self.world.relax_near(start, base);
+        let base = self.relax_at_start(start);
         let direct = local_ik(&mut self.world, seed, goals, &self.settings)
             .filter(|q| dist(start, q) < shorter_than_rad)
             .filter(|q| {
