@@ -114,6 +114,12 @@ for f in sorted(pathlib.Path(sys.argv[1], "exp1").glob("*.json")):
         m = r["measures"]
         if r["condition"] == "CIK" and m["env_collisions"] + m["self_collisions"] + m["singularities"]:
             bad.append((f.name, m["env_collisions"], m["self_collisions"], m["singularities"]))
+# Experiment 2 (the table through the path's centre): CIK and CIK+E touch nothing, whether or
+# not the escape gets under the table in this run (its planner's bounds are wall-clock).
+for r in json.loads(pathlib.Path(sys.argv[1], "exp2", "ur5.json").read_text())["runs"]:
+    m = r["measures"]
+    if r["condition"] in ("CIK", "CIK+E") and m["env_collisions"] + m["self_collisions"]:
+        bad.append(("exp2 " + r["condition"], m["env_collisions"], m["self_collisions"], 0))
 print("CIK collisions/singularities in the quick paper run:", bad or "none")
 sys.exit(1 if bad else 0)
 PY

@@ -312,8 +312,15 @@ pub const EXPERIMENT_1: [TaskKind; 3] = [
     TaskKind::IsolatedRotations,
 ];
 
-/// Conditions that take part in Experiment 2 (on [`TaskKind::TableCentre`]).
-pub const EXPERIMENT_2: [Condition; 3] = [Condition::Cik, Condition::CikEscape, Condition::Mcc];
+/// Conditions that take part in Experiment 2 (on [`TaskKind::TableCentre`]). RIK, with no
+/// environment term, passes through the table: its final error is the goal's reach without
+/// the table, the floor under every other condition's.
+pub const EXPERIMENT_2: [Condition; 4] = [
+    Condition::Cik,
+    Condition::CikEscape,
+    Condition::Rik,
+    Condition::Mcc,
+];
 
 #[cfg(test)]
 mod tests {

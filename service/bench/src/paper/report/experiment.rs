@@ -105,7 +105,7 @@ pub fn experiment_2(
     section(
         md,
         "Experiment 2: the table through the path's centre",
-        "The Around Table path with the table centred on it: going around now means leaving the goal by at least the table's half-width (0.15 m along u, 0.20 m along v) first, and the goal never leaves the area below the table again (its last leg moves 0.15 m along v, still under it). A restart in the null space cannot help (the tip itself is blocked, not the elbow), and a look-ahead over the goal's future sees it below the table to the end of the run; escaping needs a detour no per-instant objective rewards, i.e. a planner. MCC plans every move; **CIK+E** is CIK with the escape from dead ends (issue 18): when the tip's error stops falling near an obstacle, a collision-free IK of the goal and an RRT-Connect path to it (planned here inline, in no simulated time; the service plans on a thread of its own while the solver keeps running) are followed through the per-instant solver as moving sub-goals. \"reached\" counts the runs whose final position error is below 1 cm.",
+        "The Around Table path with the table centred on it: going around now means leaving the goal by at least the table's half-width (0.15 m along u, 0.20 m along v) first, and the goal never leaves the area below the table again (its last leg moves 0.15 m along v, still under it). A restart in the null space cannot help (the tip itself is blocked, not the elbow), and a look-ahead over the goal's future sees it below the table to the end of the run; escaping needs a detour no per-instant objective rewards, i.e. a planner. MCC plans every move; **CIK+E** is CIK with the escape from dead ends (issue 18): when the tip's error stops falling near an obstacle, a collision-free IK of the goal and an RRT-Connect path to it (planned here inline, in no simulated time; the service plans on a thread of its own while the solver keeps running) are followed through the per-instant solver as moving sub-goals. \"reached\" counts the runs whose final position error is below 1 cm. **RIK** (no environment term) passes through the table: its final error is how near the arm comes to the goal's last pose with no table at all, the floor under every other row's.",
     );
     table_header(
         md,
@@ -116,6 +116,7 @@ pub fn experiment_2(
                 ENV_COLLISIONS.column,
                 SELF_COLLISIONS.column,
                 "mean pos. err after 4.5 s (m)",
+                "final pos. err (m)",
                 "reached (runs)",
             ],
         ),
@@ -131,6 +132,7 @@ pub fn experiment_2(
                 experiment_2_row(md, notes, robot, *c, runs);
             }
         }
+        experiment_2_reach_note(notes, robot, &by_condition);
         experiment_2_plots(md, charts, robot, &by_condition)?;
     }
     let _ = writeln!(md);
@@ -166,10 +168,12 @@ fn experiment_2_row(
         .iter()
         .filter(|r| r.measures.final_pos_err_m < 0.01)
         .count();
+    let final_m = mean_sd(&values(runs, |m| m.final_pos_err_m)).0;
     cells.extend([
         env.to_string(),
         self_hits.to_string(),
         fmt(late_mean),
+        fmt(final_m),
         format!("{reached}/{}", runs.len()),
     ]);
     row(md, &cells);
@@ -191,6 +195,41 @@ fn experiment_2_row(
                 fmt(late_mean)
             )
         });
+    }
+}
+
+/// `v` with its sign always written.
+fn fmt_signed(v: f64) -> String {
+    if v >= 0.0 {
+        format!("+{}", fmt(v))
+    } else {
+        fmt(v)
+    }
+}
+
+/// A note for a robot whose goal's last pose is out of its reach with no table at all
+/// (RIK's mean final error 1 cm or more): there "reached" cannot be met by any condition,
+/// and CIK+E's final error is measured against RIK's.
+fn experiment_2_reach_note(
+    notes: &mut Vec<String>,
+    robot: &str,
+    by_condition: &[(Condition, Vec<&RunResult>)],
+) {
+    let final_m = |want: Condition| {
+        by_condition
+            .iter()
+            .find(|(c, runs)| *c == want && !runs.is_empty())
+            .map(|(_, runs)| mean_sd(&values(runs, |m| m.final_pos_err_m)).0)
+    };
+    if let (Some(rik), Some(escape)) = (final_m(Condition::Rik), final_m(Condition::CikEscape))
+        && rik >= 0.01
+    {
+        notes.push(format!(
+            "Experiment 2, {robot}: the goal's last pose is out of the arm's reach with its orientation held: RIK, with CIK's position and orientation weights and no table, ends {} m off it on average, so ending within 1 cm means giving up orientation, which those weights do not; CIK+E ends {} m off ({} m against RIK's), without touching the table.",
+            fmt(rik),
+            fmt(escape),
+            fmt_signed(escape - rik)
+        ));
     }
 }
 
