@@ -3,14 +3,20 @@
 
 use super::EscapeSettings;
 
+/// A window with more than this share of lagging solves is an arm on its way, not held.
+const MAX_LAGGING_SHARE: f64 = 0.5;
+
 /// Watches one solve after another for a dead end.
 ///
 /// Definition: a window opens at a solve whose tip error `e0` (the largest over the chains,
 /// to the goals as given) is above `min_error_m`. The window closes `window_s` of solve time
 /// steps later; it is a dead end if, over the whole window,
 /// - every solve's error stayed above `min_error_m` (the tip never reached the goal),
-/// - no solve was `lagging` (a step cut by the velocity bound is the arm moving as fast as
-///   it may, which is progress, not a dead end),
+/// - at most half of its solves were `lagging` (a step cut by the velocity bound is the arm
+///   moving as fast as it may, which is progress, not a dead end; but an arm chattering in
+///   place against an obstacle, a step in three cut by the bound, is held: Sawyer's cage
+///   cell left one 6.5 cm off its pick pose that way, never planned for, while every
+///   lagging solve restarted the window),
 /// - a collision term or a joint limit held the arm in at least `active_fraction` of the
 ///   solves (the solve was `blocked`, a link was within `active_distance_m` of an obstacle,
 ///   or a joint was at its limit: the caller says which), and
@@ -41,6 +47,8 @@ pub struct DeadEndDetector {
     elapsed_s: f64,
     solves: u32,
     active: u32,
+    /// Solves of the window whose step the velocity bound cut.
+    lagging: u32,
     /// Progress summed over the window (m).
     progress_m: f64,
     /// The goal's turning summed over the window (m, at the error's weight per rad).
@@ -60,6 +68,7 @@ impl DeadEndDetector {
             elapsed_s: 0.0,
             solves: 0,
             active: 0,
+            lagging: 0,
             progress_m: 0.0,
             goal_turn_m: 0.0,
             recent_turn_m: 0.0,
@@ -79,6 +88,7 @@ impl DeadEndDetector {
         self.elapsed_s = 0.0;
         self.solves = 0;
         self.active = 0;
+        self.lagging = 0;
         self.progress_m = 0.0;
         self.goal_turn_m = 0.0;
     }
@@ -102,17 +112,18 @@ impl DeadEndDetector {
             self.recent_turn_m = self.recent_turn_m * (-dt_s.max(0.0) / s.goal_turn_memory_s).exp()
                 + goal_turn_m.max(0.0);
         }
-        if error_m.is_nan() || error_m <= s.min_error_m || lagging || !dt_s.is_finite() {
+        if error_m.is_nan() || error_m <= s.min_error_m || !dt_s.is_finite() {
             self.reset();
             return false;
         }
         let Some(e0) = self.start_error_m else {
-            self.open(error_m, collision);
+            self.open(error_m, collision, lagging);
             return false;
         };
         self.elapsed_s += dt_s.max(0.0);
         self.solves += 1;
         self.active += u32::from(collision);
+        self.lagging += u32::from(lagging);
         if progress_m.is_finite() {
             self.progress_m += progress_m;
         }
@@ -123,19 +134,21 @@ impl DeadEndDetector {
             return false;
         }
         let active = f64::from(self.active) >= s.active_fraction * f64::from(self.solves);
+        let moving = f64::from(self.lagging) > MAX_LAGGING_SHARE * f64::from(self.solves);
         let turned_m = self.goal_turn_m.max(self.recent_turn_m);
         let stuck = self.progress_m < s.min_progress * e0 && turned_m < s.max_goal_turn * e0;
         // The next window opens here.
-        self.open(error_m, collision);
-        active && stuck
+        self.open(error_m, collision, lagging);
+        active && stuck && !moving
     }
 
-    /// Opens a window at a solve with this error and collision activity.
-    fn open(&mut self, error_m: f64, collision: bool) {
+    /// Opens a window at a solve with this error, collision activity and lag.
+    fn open(&mut self, error_m: f64, collision: bool, lagging: bool) {
         self.start_error_m = Some(error_m);
         self.elapsed_s = 0.0;
         self.solves = 1;
         self.active = u32::from(collision);
+        self.lagging = u32::from(lagging);
         self.progress_m = 0.0;
         self.goal_turn_m = 0.0;
     }
@@ -219,5 +232,16 @@ mod tests {
         // At the goal.
         let mut d = detector();
         assert!((0..2000).all(|_| !d.observe(0.001, 0.005, 0.0, 0.0, false, true)));
+    }
+
+    #[test]
+    fn an_arm_chattering_in_place_is_held_an_arm_mostly_at_its_speed_limit_is_not() {
+        // Sawyer's cage: three solves in a cycle against the bars, one of them cut by the
+        // velocity bound, the tip 6.5 cm off and going nowhere.
+        let mut d = detector();
+        assert!((0..2000).any(|k| d.observe(0.01, 0.065, 0.0, 0.0, k % 3 == 2, true)));
+        // Two solves in three at the bound: on its way.
+        let mut d = detector();
+        assert!((0..2000).all(|k| !d.observe(0.01, 0.065, 0.0, 0.0, k % 3 != 2, true)));
     }
 }
