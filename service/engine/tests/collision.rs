@@ -387,8 +387,12 @@ fn obstacles_far_beyond_the_margin_are_dropped_and_only_the_costliest_are_kept()
     solver.solve(&[EeGoal::HOLD_START], &mut q).unwrap();
     let scene = solver.scene();
     let caps = scene.capsules().len();
-    // N = 3 obstacles, every capsule near each of them.
-    assert!(scene.pairs().len() <= 3 * caps && !scene.pairs().is_empty());
+    // The paper's N = 3 costliest, the cut between the third and the fourth faded: at most
+    // twice N obstacles, N of them at most wholly (share 1), and whole only above the cut.
+    assert!(scene.pairs().len() <= 6 * caps && !scene.pairs().is_empty());
+    let whole = scene.pairs().iter().filter(|p| p.share >= 1.0).count();
+    assert!(whole <= 3 * caps, "{whole} pairs wholly kept");
+    assert!(scene.pairs().iter().any(|p| p.share < 1.0), "no fade");
     let far_pairs = scene
         .pairs()
         .iter()
@@ -432,7 +436,9 @@ fn allowed_collision_matrix_drops_adjacent_and_rigid_pairs() {
 }
 
 /// The active set and minimum distance by brute force: every capsule against every obstacle
-/// with the exact narrow phase, the `max_active` costliest obstacles kept.
+/// with the exact narrow phase, the `max_active` costliest obstacles kept and those whose
+/// cost is above half the cut (the mean cost of the `max_active`-th and the next), at most
+/// twice `max_active`.
 fn brute_force_active_set(
     scene: &CollisionScene,
     kin: &Kinematics,
@@ -462,7 +468,12 @@ fn brute_force_active_set(
         }
     }
     scored.sort_by(|x, y| y.0.total_cmp(&x.0));
-    scored.truncate(scene.settings().max_active);
+    let n = scene.settings().max_active;
+    if scored.len() > n {
+        let cut = 0.5 * (scored[n - 1].0 + scored[n].0);
+        scored.retain(|(cost, _)| *cost > 0.5 * cut);
+    }
+    scored.truncate(2 * n);
     let mut pairs: Vec<_> = scored.into_iter().flat_map(|(_, p)| p).collect();
     pairs.sort_by(|x, y| x.2.total_cmp(&y.2));
     (min, pairs)
@@ -612,4 +623,76 @@ fn moved_removed_and_added_obstacles_keep_the_active_set_exact() {
         non_empty * 2 > steps && penetrating * 10 > steps,
         "of {steps} updates {non_empty} met obstacles, {penetrating} in penetration"
     );
+}
+
+#[test]
+fn the_environment_model_moves_continuously_as_obstacles_trade_places_in_the_active_set() {
+    // Four spheres round a link, three 4 cm off and one swept from 6 to 2 cm: the swept one
+    // passes the others in cost, across the active set's cut (the paper's N = 3). The pull
+    // the term's model exerts (sum over pairs of share x dcost/ddistance x normal, base
+    // frame) must change by little between sweep steps of 0.1 mm: with a hard cut it jumps
+    // where the third place changes hands, from one sphere's normal to another's.
+    let mut rng = ChaCha8Rng::seed_from_u64(43);
+    let settings = SceneSettings {
+        capacity: 8,
+        ..SceneSettings::default()
+    };
+    let mut checked = 0;
+    random_scenes(&mut rng, settings, 2, |_, s| {
+        let RandomScene {
+            name,
+            capsules,
+            kin,
+            mut scene,
+            ..
+        } = s;
+        let c = &capsules[capsules.len() / 2];
+        let (a, b) = c.world_segment(kin.link_pose(c.link));
+        if (b - a).length() < 0.05 {
+            return;
+        }
+        let axis = (b - a).normalize();
+        let u = axis.any_orthonormal_vector();
+        let w = axis.cross(u);
+        let mid = (a + b) * 0.5;
+        let radius_m = 0.01;
+        let at = |dir: DVec3, gap_m: f64| {
+            Pose::new(DMat3::IDENTITY, mid + dir * (c.radius_m + radius_m + gap_m))
+        };
+        for (id, dir) in [(1, u), (2, w), (3, -u), (4, -w)] {
+            scene
+                .add(Obstacle {
+                    id,
+                    shape: ObstacleShape::Sphere { radius_m },
+                    pose: at(dir, if id == 4 { 0.06 } else { 0.04 }),
+                    padding_m: 0.0,
+                    touch_links: cik_engine::TouchLinks::NONE,
+                })
+                .unwrap();
+        }
+        let pull = |scene: &CollisionScene| {
+            scene.pairs().iter().fold(DVec3::ZERO, |v, p| {
+                v + p.normal * (p.share * cik_engine::pair_cost(p.distance_m).1)
+            })
+        };
+        let (mut largest, mut step) = (0.0f64, 0.0f64);
+        let mut last: Option<DVec3> = None;
+        for k in 0..=400 {
+            let gap_m = 0.06 - 1e-4 * f64::from(k);
+            scene.set_pose(4, at(-w, gap_m)).unwrap();
+            scene.update(&kin);
+            let v = pull(&scene);
+            largest = largest.max(v.length());
+            if let Some(l) = last {
+                step = step.max((v - l).length());
+            }
+            last = Some(v);
+        }
+        assert!(
+            step < 0.03 * largest,
+            "{name}: the model's pull jumped by {step:.3} (largest {largest:.3})"
+        );
+        checked += 1;
+    });
+    assert!(checked >= 4, "only {checked} scenes checked");
 }

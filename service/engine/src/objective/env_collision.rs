@@ -5,9 +5,10 @@ use crate::scene::pair_cost;
 
 use super::context::{EvalContext, ObjectiveTerm, TermBuild};
 
-/// `groove(chi_c)`, `chi_c = sum over active pairs of (5 eps)^2 / dis^2` (continued linearly
-/// through contact, see [`pair_cost`](crate::pair_cost)), with the paper's groove `n = 1,
-/// s = 0, c = 2.5, r = 0.0035`.
+/// `groove(chi_c)`, `chi_c = sum over active pairs of share (5 eps)^2 / dis^2` (continued
+/// linearly through contact, see [`pair_cost`](crate::pair_cost); `share` the pair's
+/// obstacle's part in the active set, see [`EnvPair::share`](crate::EnvPair::share)), with
+/// the paper's groove `n = 1, s = 0, c = 2.5, r = 0.0035`.
 ///
 /// During a solve each pair is its witness model: `dis(q) = n . (p(q) - o) - radii`, with
 /// `p` the witness point fixed on the link, `o` the witness point on the obstacle and `n`
@@ -51,6 +52,7 @@ impl ObjectiveTerm for EnvCollision {
                 .transform_point(pair.local_point);
             let dis = pair.normal.dot(p - pair.obstacle_point) - pair.radius_sum_m;
             let (c, dc) = pair_cost(dis);
+            let (c, dc) = (pair.share * c, pair.share * dc);
             chi += c;
             for &dof in ctx.model.dof_path(pair.link) {
                 let col = ctx.kin.jacobian_column(ctx.model, dof, p);

@@ -255,7 +255,7 @@ impl Objective {
         let chi: f64 = self
             .env_pairs
             .iter()
-            .map(|pair| pair_cost(witness(pair).1).0)
+            .map(|pair| pair.share * pair_cost(witness(pair).1).0)
             .sum();
         let groove = &self.terms.env_collision.groove;
         let dg = groove.value_and_derivative(chi).1.max(0.0);
@@ -268,9 +268,10 @@ impl Objective {
         sum.fill(0.0);
         for pair in &self.env_pairs {
             let (p, dis) = witness(pair);
-            let dc = pair_cost(dis).1;
+            let dc = pair.share * pair_cost(dis).1;
             let h = 1e-6 * dis.abs().max(1e-3);
-            let ddc = ((pair_cost(dis + h).1 - pair_cost(dis - h).1) / (2.0 * h)).max(0.0);
+            let ddc =
+                pair.share * ((pair_cost(dis + h).1 - pair_cost(dis - h).1) / (2.0 * h)).max(0.0);
             row.fill(0.0);
             let mut row_norm2 = 0.0;
             for &dof in model.dof_path(pair.link) {

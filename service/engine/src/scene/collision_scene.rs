@@ -20,7 +20,8 @@ use crate::robot::{Kinematics, LinkId, Pose};
 pub struct SceneSettings {
     /// Obstacles farther than this from every link are dropped (m). The paper's U.
     pub margin_m: f64,
-    /// Most obstacles kept, those of highest cost. The paper's N.
+    /// Obstacles kept, those of highest cost: the paper's N. The cut to the next ones is
+    /// faded (see [`EnvPair::share`]): up to twice as many keep a part.
     pub max_active: usize,
     /// Most obstacles the scene holds (storage is sized for it at creation).
     pub capacity: usize,
@@ -78,6 +79,27 @@ pub struct EnvPair {
     pub radius_sum_m: f64,
     /// Distance when the pair was computed (m).
     pub distance_m: f64,
+    /// The share of its obstacle in the active set, in (0, 1]: 1 for the costliest, fading
+    /// to 0 across the cut between the `max_active`-th and the next (see
+    /// [`CollisionScene::update`]); the environment term weighs the pair's cost by it.
+    pub share: f64,
+}
+
+/// Half-width of the fade across the active set's cut, relative to the cost at the cut: an
+/// obstacle whose cost is within this share of it is kept at a part weight (`cik-bench
+/// solve`, mean jerk in rad/s^3 against a hard cut: 0.5 gave Sawyer's spheres4 379 against
+/// 1883, 0.25 686, 0.1 1418; UR5's tabletop 46 against 220, spheres4 547 against 1018).
+const CUT_BAND: f64 = 0.5;
+
+/// The share of an obstacle of cost `cost` in an active set cut at `cut` (see
+/// [`CollisionScene::update`]).
+fn share_at(cost: f64, cut: f64) -> f64 {
+    let h = CUT_BAND * cut;
+    if h <= 0.0 {
+        return 1.0;
+    }
+    let x = ((cost - cut) / h * 0.5 + 0.5).clamp(0.0, 1.0);
+    x * x * (3.0 - 2.0 * x)
 }
 
 /// A candidate obstacle's bounds from the cheap lower bounds of its pairs' distances.
@@ -221,11 +243,11 @@ impl CollisionScene {
             candidates: Vec::with_capacity(capacity),
             bounds: Vec::with_capacity(capacity),
             lower_m: Vec::with_capacity(capacity * caps),
-            top_costs: Vec::with_capacity(settings.max_active + 1),
+            top_costs: Vec::with_capacity(settings.max_active + 2),
             exact_pairs: 0,
             proximities: Vec::with_capacity(capacity * caps),
             scored: Vec::with_capacity(capacity),
-            pairs: Vec::with_capacity(settings.max_active * caps),
+            pairs: Vec::with_capacity(2 * settings.max_active * caps),
             min_distance_m: f64::INFINITY,
         }
     }
@@ -534,9 +556,14 @@ impl CollisionScene {
         self.exact_pairs = 0;
         let max_active = self.settings.max_active;
         for bound in &self.bounds {
-            let full = self.top_costs.len() >= max_active;
+            // The cut can only rise as candidates come in: one that cannot reach the fade
+            // below the cut as it stands now cannot be kept.
+            let full = self.top_costs.len() > max_active;
             if full
-                && bound.cost_ub < self.top_costs[max_active - 1]
+                && bound.cost_ub
+                    < (1.0 - CUT_BAND)
+                        * 0.5
+                        * (self.top_costs[max_active - 1] + self.top_costs[max_active])
                 && bound.distance_lb_m > self.min_distance_m
             {
                 continue;
@@ -588,21 +615,35 @@ impl CollisionScene {
             }
             if near {
                 self.scored.push((cost, slot));
-                // The max_active costliest so far, in descending order.
+                // The max_active + 1 costliest so far, in descending order.
                 let at = self.top_costs.partition_point(|&c| c >= cost);
-                if at < max_active {
-                    if self.top_costs.len() == max_active {
+                if at <= max_active {
+                    if self.top_costs.len() > max_active {
                         self.top_costs.pop();
                     }
                     self.top_costs.insert(at, cost);
                 }
             }
         }
-        // Active set: the max_active candidates of highest cost.
+        // Active set: the max_active candidates of highest cost, the cut faded. A hard cut
+        // makes the environment term jump whenever the max_active-th and the next obstacle
+        // trade places, and an arm held between more than max_active near obstacles (a
+        // cage's bars) was pushed by each solve toward the one the last solve left out: a
+        // cycle of two or three solves at the velocity limit. Across the cut (the mean cost
+        // of those two) each obstacle's share fades over `CUT_BAND` of it, so the term moves
+        // continuously with the arm; at most 2 max_active obstacles keep a share.
         self.scored.sort_unstable_by(|x, y| y.0.total_cmp(&x.0));
-        self.scored.truncate(self.settings.max_active);
+        let cut = if self.scored.len() > max_active {
+            0.5 * (self.scored[max_active - 1].0 + self.scored[max_active].0)
+        } else {
+            0.0
+        };
         self.pairs.clear();
-        for &(_, slot) in &self.scored {
+        for &(cost, slot) in self.scored.iter().take(2 * max_active) {
+            let share = if cut > 0.0 { share_at(cost, cut) } else { 1.0 };
+            if share <= 0.0 {
+                break;
+            }
             for (k, c) in self.capsules.iter().enumerate() {
                 if let Some(p) = self.proximities[slot * caps + k] {
                     let pose = kin.link_pose(c.link);
@@ -613,6 +654,7 @@ impl CollisionScene {
                         normal: p.normal,
                         radius_sum_m: p.radius_sum_m,
                         distance_m: p.distance_m,
+                        share,
                     });
                 }
             }

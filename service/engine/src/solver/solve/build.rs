@@ -126,7 +126,7 @@ impl<O: BoxOptimizer> Solver<O> {
         objective.set_collision_model(
             capsules.clone(),
             self_pairs,
-            settings.scene.max_active * capsules.len(),
+            2 * settings.scene.max_active * capsules.len(),
         );
         // A pair closer than the margin at the start may only not get closer.
         objective.rebase_self_collision(&model, start);
