@@ -286,10 +286,10 @@ impl Planner {
     ///
     /// The direct way is the configuration one pose descent from `start` reaches (within both
     /// IK tolerances, no restart) joined to `start` by a free straight segment, the margin
-    /// relaxed near `start` as a plan relaxes it. It is taken when its length is below `SHORTCUT_FRACTION` of the
-    /// path's rest: the obstacle that made the dead end moved off (or was removed), and the
-    /// path, planned around it, may lead the long way round, to another branch of the arm's
-    /// IK.
+    /// relaxed near `start` as a plan relaxes it. It is taken when its length is below
+    /// `SHORTCUT_FRACTION` of the path's rest: the obstacle that made the dead end moved off
+    /// (or was removed), and the path, planned around it, may lead the long way round, to
+    /// another branch of the arm's IK.
     pub fn check(
         &mut self,
         path: &JointPath,

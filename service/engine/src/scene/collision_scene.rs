@@ -92,7 +92,7 @@ pub struct EnvPair {
 const CUT_BAND: f64 = 0.5;
 
 /// The share of an obstacle of cost `cost` in an active set cut at `cut` (see
-/// [`CollisionScene::update`]).
+/// [`CollisionScene::update`]); 1 with no cut (`cut` 0: no more than `max_active` near).
 fn share_at(cost: f64, cut: f64) -> f64 {
     let h = CUT_BAND * cut;
     if h <= 0.0 {
@@ -640,7 +640,7 @@ impl CollisionScene {
         };
         self.pairs.clear();
         for &(cost, slot) in self.scored.iter().take(2 * max_active) {
-            let share = if cut > 0.0 { share_at(cost, cut) } else { 1.0 };
+            let share = share_at(cost, cut);
             if share <= 0.0 {
                 break;
             }

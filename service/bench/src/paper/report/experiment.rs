@@ -168,7 +168,7 @@ fn experiment_2_row(
         .iter()
         .filter(|r| r.measures.final_pos_err_m < 0.01)
         .count();
-    let final_m = mean_sd(&values(runs, |m| m.final_pos_err_m)).0;
+    let final_m = mean(runs, |m| m.final_pos_err_m);
     cells.extend([
         env.to_string(),
         self_hits.to_string(),
@@ -219,7 +219,7 @@ fn experiment_2_reach_note(
         by_condition
             .iter()
             .find(|(c, runs)| *c == want && !runs.is_empty())
-            .map(|(_, runs)| mean_sd(&values(runs, |m| m.final_pos_err_m)).0)
+            .map(|(_, runs)| mean(runs, |m| m.final_pos_err_m))
     };
     if let (Some(rik), Some(escape)) = (final_m(Condition::Rik), final_m(Condition::CikEscape))
         && rik >= 0.01
