@@ -5,7 +5,7 @@
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use anyhow::Context;
 use cik_engine::glam::{DMat3, DQuat};
@@ -86,6 +86,11 @@ struct Outcome {
     min_clearance_m: f64,
     #[serde(skip_serializing_if = "Option::is_none")]
     escape: Option<Counts>,
+    /// Wall time (ms) of each solve that answered a plan request (the plan computed inline,
+    /// a solve of some microseconds beside it): the planner's latency, which the service's
+    /// arm spends at the dead end.
+    #[serde(skip)]
+    plan_ms: Vec<f64>,
 }
 
 /// The escape's counts, named as in the service's status.
@@ -156,15 +161,26 @@ fn run_problem(
         self_collisions: 0,
         min_clearance_m: f64::INFINITY,
         escape: None,
+        plan_ms: Vec::new(),
     };
     for k in 1..=instants {
         let t_s = k as f64 * DT_S;
         let (p, r) = problem.goal_at(t_s);
         goals[0] = EeGoal::absolute(p, r);
         match inline.as_mut() {
-            Some(e) => e.solve(&mut solver, &goals, &mut q)?,
-            None => solver.solve(&goals, &mut q)?,
-        };
+            Some(e) => {
+                let answered = |c: EscapeCounts| c.plans + c.failures;
+                let before = answered(e.counts());
+                let started = Instant::now();
+                e.solve(&mut solver, &goals, &mut q)?;
+                if answered(e.counts()) != before {
+                    out.plan_ms.push(started.elapsed().as_secs_f64() * 1e3);
+                }
+            }
+            None => {
+                solver.solve(&goals, &mut q)?;
+            }
+        }
         checker.set(&robot.model, &q);
         let tip = checker.tip_pose();
         let pe = (tip.translation - problem.pick.0).length();
@@ -203,6 +219,10 @@ fn summary(outcomes: &[&Outcome]) -> serde_json::Value {
         escape.replans += c.replans;
     }
     let mut final_err: Vec<f64> = outcomes.iter().map(|o| o.final_pos_err_m).collect();
+    let mut plan_ms: Vec<f64> = outcomes
+        .iter()
+        .flat_map(|o| o.plan_ms.iter().copied())
+        .collect();
     json!({
         "problems": n,
         "reached": reached,
@@ -214,6 +234,7 @@ fn summary(outcomes: &[&Outcome]) -> serde_json::Value {
         "final_pos_err_m": Summary::of(&mut final_err),
         "reach_s": (!reach_s.is_empty()).then(|| Summary::of(&mut reach_s)),
         "escape": outcomes.iter().any(|o| o.escape.is_some()).then_some(escape),
+        "plan_ms": (!plan_ms.is_empty()).then(|| Summary::of(&mut plan_ms)),
     })
 }
 
@@ -466,9 +487,17 @@ mod tests {
             assert!(s["final_pos_err_m"]["median"].is_f64());
             assert!(s["reach_s"].is_null() || s["reach_s"]["median"].is_f64());
         }
-        assert!(cell["CIK"]["escape"].is_null());
+        assert!(cell["CIK"]["escape"].is_null() && cell["CIK"]["plan_ms"].is_null());
         for key in ["dead_ends", "planned", "succeeded", "failed", "replans"] {
             assert!(cell["CIK+E"]["escape"][key].is_u64(), "escape.{key}");
+        }
+        // A plan answered (or failed) means a planning time: positive, at most the bound.
+        let answered = cell["CIK+E"]["escape"]["planned"].as_u64().unwrap()
+            + cell["CIK+E"]["escape"]["failed"].as_u64().unwrap();
+        if answered > 0 {
+            let plan = &cell["CIK+E"]["plan_ms"];
+            let max = plan["max"].as_f64().unwrap();
+            assert!(plan["median"].as_f64().unwrap() > 0.0 && max >= plan["p99"].as_f64().unwrap());
         }
         let p = &cell["problems"][0];
         for key in [

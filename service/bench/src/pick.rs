@@ -49,6 +49,10 @@ impl PickCell {
 /// Most candidates drawn for one problem before giving up.
 const MAX_CANDIDATES: u32 = 400;
 
+/// Descents the pick's collision-free IK tries (the planner's default when the problems were
+/// first drawn; fixed so that a change of the planner's own does not change the problems).
+const PICK_IK_ATTEMPTS: usize = 80;
+
 /// Why candidates were drawn again.
 #[derive(Debug, Clone, Copy, Default, Serialize)]
 pub struct Regenerated {
@@ -288,7 +292,12 @@ pub fn generate(
     let solver = Solver::for_robot(robot, settings).context("solver")?;
     let start = *solver.start_pose(0);
     let start_q = DQuat::from_mat3(&start.rotation).normalize();
-    let escape = EscapeSettings::default();
+    // The problems stay the same whatever the planner's own settings: the pick's IK keeps
+    // the planner's default margin and tolerances with a fixed number of attempts.
+    let escape = EscapeSettings {
+        ik_attempts: PICK_IK_ATTEMPTS,
+        ..EscapeSettings::default()
+    };
     let mut regenerated = Regenerated::default();
     for _ in 0..MAX_CANDIDATES {
         let c = match cell {

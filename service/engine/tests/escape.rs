@@ -188,6 +188,129 @@ fn the_planning_world_sees_padding_touch_links_and_hulls_as_the_solver_models_th
     }
 }
 
+/// The world's yes/no test skips far pairs by balls about the capsules and obstacles and by
+/// the scene's cheap lower bound before the exact test; among obstacles of every kind (some
+/// padded) scattered round the arm, it answers as the exact clearance does (the obstacles'
+/// clearance against the margin, the self pairs on their own) at every configuration.
+#[test]
+fn the_world_s_quick_rejection_of_far_obstacles_changes_no_answer() {
+    use rand::Rng;
+    let s = solver("sawyer", DT_S);
+    let model = s.model().clone();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let corners: Vec<DVec3> = (0..12)
+        .map(|_| {
+            DVec3::new(
+                rng.random_range(-0.06..0.06),
+                rng.random_range(-0.04..0.04),
+                rng.random_range(-0.08..0.08),
+            )
+        })
+        .collect();
+    let hull = ConvexHull::build(&corners, &HullSettings::default()).unwrap();
+    let obstacles: Vec<Obstacle> = (0..40)
+        .map(|i| {
+            let shape = match i % 5 {
+                0 => ObstacleShape::Sphere {
+                    radius_m: rng.random_range(0.02..0.08),
+                },
+                1 => ObstacleShape::Box {
+                    half_extents_m: DVec3::new(
+                        rng.random_range(0.01..0.15),
+                        rng.random_range(0.01..0.15),
+                        rng.random_range(0.01..0.15),
+                    ),
+                },
+                2 => ObstacleShape::Cylinder {
+                    half_height_m: rng.random_range(0.05..0.3),
+                    radius_m: rng.random_range(0.005..0.03),
+                },
+                3 => ObstacleShape::Capsule {
+                    half_length_m: rng.random_range(0.02..0.2),
+                    radius_m: rng.random_range(0.01..0.05),
+                },
+                _ => ObstacleShape::hull(hull.clone()),
+            };
+            let axis = DVec3::new(
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+                rng.random_range(-1.0..1.0),
+            )
+            .normalize_or(DVec3::Z);
+            let centre = DVec3::new(
+                rng.random_range(-0.9..0.9),
+                rng.random_range(-0.9..0.9),
+                rng.random_range(-0.3..1.1),
+            );
+            Obstacle {
+                id: i,
+                shape,
+                pose: Pose::new(
+                    DMat3::from_axis_angle(axis, rng.random_range(0.0..3.0)),
+                    centre,
+                ),
+                padding_m: if i % 3 == 0 { 0.02 } else { 0.0 },
+                touch_links: TouchLinks::NONE,
+            }
+        })
+        .collect();
+    let margin_m = 0.03;
+    let mut world = PlanningWorld::from_solver(&s, margin_m);
+    world.set_obstacles(&obstacles);
+    // The self pairs' reference: every checked pair's exact capsule distance against its
+    // floor (0 for pairs apart at the start).
+    let objective = s.objective();
+    let (capsules, pairs) = (objective.capsules(), objective.self_pairs());
+    let mut kin = Kinematics::new(&model);
+    let mut self_free = |q: &[f64]| {
+        kin.update(&model, q).unwrap();
+        pairs
+            .iter()
+            .zip(objective.self_floors_m())
+            .all(|(&(i, j), floor)| {
+                let floor = if floor.is_finite() {
+                    floor.min(0.0)
+                } else {
+                    0.0
+                };
+                capsules[i].distance_to_m(&capsules[j], &kin) > floor - 1e-9
+            })
+    };
+    // The world of no obstacles answers by its self pairs alone.
+    let mut self_only = PlanningWorld::from_solver(&s, margin_m);
+    let (mut free, mut blocked, mut self_blocked) = (0, 0, 0);
+    for _ in 0..3000 {
+        let q: Vec<f64> = model
+            .joints()
+            .iter()
+            .map(|j| rng.random_range(j.lower.max(-3.0)..=j.upper.min(3.0)))
+            .collect();
+        let clearance_m = world.obstacle_clearance_m(&q);
+        // Leave out configurations at the margin's edge, where rounding decides.
+        if (clearance_m - margin_m).abs() < 1e-9 {
+            continue;
+        }
+        let apart = self_free(&q);
+        assert_eq!(self_only.is_free(&q), apart, "q {q:?}: the self pairs");
+        let expected = clearance_m > margin_m && apart;
+        let got = world.is_free(&q);
+        assert_eq!(got, expected, "q {q:?}: clearance {clearance_m} m");
+        if got {
+            free += 1;
+        } else if clearance_m > 0.0 && clearance_m <= margin_m {
+            blocked += 1;
+        } else if clearance_m > margin_m && !apart {
+            self_blocked += 1;
+        }
+    }
+    // Both answers, configurations blocked by the margin alone and by a self pair alone
+    // are exercised.
+    assert!(
+        free > 100 && blocked > 100 && self_blocked > 20,
+        "{free} free, {blocked} within the margin, {self_blocked} self-blocked"
+    );
+}
+
 /// Runs `solves` instants of the solver with the escape driven synchronously (the planner
 /// answers at once); returns the final tip error (m), the smallest exact distance to the
 /// plate on the way, and the escape.
@@ -198,70 +321,84 @@ fn run(
     on: bool,
     solves: usize,
 ) -> (f64, f64, Escape) {
-    let mut escape = Escape::new(s, EscapeSettings::default()).unwrap();
-    escape.set_enabled(on);
-    let mut planner = Planner::new(
-        PlanningWorld::from_solver(s, 0.0),
-        EscapeSettings::default(),
-        7,
-    );
-    let mut path = None;
-    let (error, closest) = run_on(s, &mut escape, &mut planner, &mut path, goal, plate, solves);
-    (error, closest, escape)
+    let mut d = Driven::new(s, EscapeSettings::default());
+    d.escape.set_enabled(on);
+    let (error, closest) = d.run(s, goal, plate, solves);
+    (error, closest, d.escape)
 }
 
-/// As [`run`], continuing `escape` (its planner and followed path).
-fn run_on(
-    s: &mut Solver,
-    escape: &mut Escape,
-    planner: &mut Planner,
-    path: &mut Option<JointPath>,
-    goal: EeGoal,
-    plate: &Obstacle,
-    solves: usize,
-) -> (f64, f64) {
-    let mut sub = [goal];
-    let mut q = vec![0.0; s.model().dof()];
-    let mut closest = f64::INFINITY;
-    for _ in 0..solves {
-        escape.prepare(s, &[goal], &mut sub);
-        let status = s.solve(&sub, &mut q).unwrap();
-        closest = closest.min(exact_box_distance_m(s, &q, plate));
-        match escape.observe(s, &status, DT_S) {
-            EscapeRequest::None => {}
-            EscapeRequest::Plan => {
-                escape.planning_started();
-                planner.world_mut().set_obstacles(s.scene().obstacles());
-                match planner.plan(s.current(), escape.goals()) {
-                    Ok(p) => {
-                        assert!(escape.accept_path(p.as_flat()));
-                        *path = Some(p);
+/// An escape driven synchronously: its planner (in the solver's world, seed 7) and the path
+/// it follows.
+struct Driven {
+    escape: Escape,
+    planner: Planner,
+    path: Option<JointPath>,
+}
+
+impl Driven {
+    fn new(s: &Solver, settings: EscapeSettings) -> Self {
+        Self {
+            escape: Escape::new(s, settings).unwrap(),
+            planner: Planner::new(PlanningWorld::from_solver(s, 0.0), settings, 7),
+            path: None,
+        }
+    }
+
+    fn phase(&self) -> EscapePhase {
+        self.escape.phase()
+    }
+
+    /// As [`run`], continuing the escape (its planner and followed path): the final tip
+    /// error (m) and the smallest exact distance to the plate on the way.
+    fn run(&mut self, s: &mut Solver, goal: EeGoal, plate: &Obstacle, solves: usize) -> (f64, f64) {
+        let Self {
+            escape,
+            planner,
+            path,
+        } = self;
+        let mut sub = [goal];
+        let mut q = vec![0.0; s.model().dof()];
+        let mut closest = f64::INFINITY;
+        for _ in 0..solves {
+            escape.prepare(s, &[goal], &mut sub);
+            let status = s.solve(&sub, &mut q).unwrap();
+            closest = closest.min(exact_box_distance_m(s, &q, plate));
+            match escape.observe(s, &status, DT_S) {
+                EscapeRequest::None => {}
+                EscapeRequest::Plan => {
+                    escape.planning_started();
+                    planner.world_mut().set_obstacles(s.scene().obstacles());
+                    match planner.plan(s.current(), escape.goals()) {
+                        Ok(p) => {
+                            assert!(escape.accept_path(p.as_flat()));
+                            *path = Some(p);
+                        }
+                        Err(_) => escape.plan_failed(),
                     }
-                    Err(_) => escape.plan_failed(),
                 }
-            }
-            EscapeRequest::Check => {
-                escape.check_started();
-                let p = path.as_ref().unwrap();
-                let free = planner.path_still_free(p, escape.next_waypoint());
-                assert!(free, "nothing moved, yet the path is blocked");
-                escape.check_passed();
-            }
-            EscapeRequest::Retarget => {
-                escape.retarget_started();
-                planner.world_mut().set_obstacles(s.scene().obstacles());
-                match planner.retarget(s.current(), escape.goals()) {
-                    Some(p) => {
-                        assert!(escape.accept_retarget(p.as_flat()));
-                        *path = Some(p);
+                EscapeRequest::Check => {
+                    escape.check_started();
+                    let p = path.as_ref().unwrap();
+                    let free = planner.path_still_free(p, escape.next_waypoint());
+                    assert!(free, "nothing moved, yet the path is blocked");
+                    escape.check_passed();
+                }
+                EscapeRequest::Retarget => {
+                    escape.retarget_started();
+                    planner.world_mut().set_obstacles(s.scene().obstacles());
+                    match planner.retarget(s.current(), escape.goals()) {
+                        Some(p) => {
+                            assert!(escape.accept_retarget(p.as_flat()));
+                            *path = Some(p);
+                        }
+                        None => escape.retarget_failed(),
                     }
-                    None => escape.retarget_failed(),
                 }
             }
         }
+        let (p_goal, _) = s.resolve_goal(0, &goal);
+        ((tip(s, &q).translation - p_goal).length(), closest)
     }
-    let (p_goal, _) = s.resolve_goal(0, &goal);
-    ((tip(s, &q).translation - p_goal).length(), closest)
 }
 
 /// `solves` solves toward `goal` (the escape's sub-goals, none while it plans nothing): how
@@ -327,46 +464,80 @@ fn the_escape_reaches_the_goal_under_the_plate_without_touching_it() {
 /// After the escape has arrived, the goal moves 1.5 cm under the plate (less than
 /// `hand_back_m`, so the attraction stays): the goal's configuration is found again from the
 /// arrival and the attraction follows it to the new goal, with no new plan.
+/// A path's end that reaches the goal is arrived at even while the tip is held off the goal
+/// farther than the hand-back distance (here by a ball beside the goal, the distance 4 mm),
+/// so the arrival's attraction pulls the arm onto it; handing back to the plain goal there
+/// left the tip centimetres short of picks among a cage's bars for good. An end that does
+/// not reach the goal (it moved after the plan) is still handed back.
+#[test]
+fn a_path_s_end_that_reaches_the_goal_is_arrived_at_though_the_tip_is_held_off() {
+    let mut s = solver("ur5", DT_S);
+    let (plate, goal) = plate_scene(&mut s);
+    let (p_goal, _) = s.resolve_goal(0, &goal);
+    s.scene_mut()
+        .add(Obstacle {
+            id: 2,
+            shape: ObstacleShape::Sphere { radius_m: 0.03 },
+            pose: Pose::new(DMat3::IDENTITY, p_goal + DVec3::new(0.0, 0.10, 0.0)),
+            padding_m: 0.0,
+            touch_links: TouchLinks::NONE,
+        })
+        .unwrap();
+    let settings = EscapeSettings {
+        hand_back_m: 0.004,
+        ..EscapeSettings::default()
+    };
+    let mut d = Driven::new(&s, settings);
+    let (error, closest) = d.run(&mut s, goal, &plate, 3000);
+    assert_eq!(d.phase(), EscapePhase::Arrived, "{:?}", d.escape.counts());
+    // Handed back at the end, the ball held the tip 9.9 mm off.
+    assert!(error < 0.006, "{error} m; {:?}", d.escape.counts());
+    assert!(closest > 0.0, "touched the plate ({closest} m)");
+    // The same, the goal moved 3 cm off the path's end once the follow has begun: the end
+    // no longer reaches it, and the arm is handed back to the plain goal without arriving.
+    let mut s = solver("ur5", DT_S);
+    let (plate, goal) = plate_scene(&mut s);
+    let mut d = Driven::new(&s, settings);
+    for _ in 0..3000 {
+        if d.phase() == EscapePhase::Following {
+            break;
+        }
+        d.run(&mut s, goal, &plate, 1);
+    }
+    assert_eq!(d.phase(), EscapePhase::Following);
+    let moved = EeGoal::absolute(goal.position_m + DVec3::new(0.0, 0.03, 0.0), goal.rotation);
+    assert!(0.03 < settings.goal_moved_m, "the follow goes on");
+    for _ in 0..3000 {
+        if d.phase() != EscapePhase::Following {
+            break;
+        }
+        d.run(&mut s, moved, &plate, 1);
+    }
+    assert_eq!(d.phase(), EscapePhase::Idle, "{:?}", d.escape.counts());
+}
+
 #[test]
 fn a_goal_moved_a_little_after_the_arrival_is_retargeted_and_reached() {
     let mut s = solver("ur5", DT_S);
     let (plate, goal) = plate_scene(&mut s);
     let settings = EscapeSettings::default();
-    let mut escape = Escape::new(&s, settings).unwrap();
-    let mut planner = Planner::new(PlanningWorld::from_solver(&s, 0.0), settings, 7);
-    let mut path = None;
-    let (error, _) = run_on(
-        &mut s,
-        &mut escape,
-        &mut planner,
-        &mut path,
-        goal,
-        &plate,
-        3000,
-    );
-    assert!(error < 0.01 && escape.phase() == EscapePhase::Arrived);
-    let plans = escape.counts().plans;
+    let mut d = Driven::new(&s, settings);
+    let (error, _) = d.run(&mut s, goal, &plate, 3000);
+    assert!(error < 0.01 && d.phase() == EscapePhase::Arrived);
+    let plans = d.escape.counts().plans;
     let moved = EeGoal::absolute(goal.position_m + DVec3::new(0.0, 0.015, 0.0), goal.rotation);
     assert!(0.015 < settings.hand_back_m);
-    let (error, closest) = run_on(
-        &mut s,
-        &mut escape,
-        &mut planner,
-        &mut path,
-        moved,
-        &plate,
-        2000,
-    );
+    let (error, closest) = d.run(&mut s, moved, &plate, 2000);
     assert!(
         error < 0.01,
         "{error} m from the moved goal; {:?}",
-        escape.counts()
+        d.escape.counts()
     );
     // Among obstacles the goal's configuration is found again from the arrival (the
     // attraction follows it): no new dead end, no new plan.
-    let c = escape.counts();
+    let c = d.escape.counts();
     assert!(c.retargets >= 1 && c.plans == plans, "{c:?}");
-    assert_eq!(escape.phase(), EscapePhase::Arrived);
+    assert_eq!(d.phase(), EscapePhase::Arrived);
     assert!(closest > 0.0, "touched the plate ({closest} m)");
 }
 

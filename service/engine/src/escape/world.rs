@@ -3,11 +3,15 @@
 //! clouds as the convex parts the solver holds) as a yes/no test of configurations and of
 //! straight joint-space segments, with a clearance margin.
 
+use glam::DVec3;
 use parry3d_f64::math::Pose as PPose;
 
 use crate::optimizer::BoxOptimizer;
 use crate::robot::{Kinematics, Pose, RobotModel};
-use crate::scene::{LinkCapsule, Obstacle, ObstacleShape, TouchLinks, capsule_obstacle};
+use crate::scene::{
+    LinkCapsule, Obstacle, ObstacleShape, TouchLinks, capsule_obstacle,
+    capsule_obstacle_lower_bound_m, closest_between_segments,
+};
 use crate::solver::Solver;
 
 /// The collision model a planner checks against: the same capsules, self pairs and
@@ -26,6 +30,8 @@ pub struct PlanningWorld {
     /// Near this configuration the margin is relaxed (see [`PlanningWorld::relax_near`]).
     relax_at: Vec<f64>,
     relax_base_m: f64,
+    /// Each capsule's segment in the base frame at the configuration last checked.
+    segments: Vec<(DVec3, DVec3)>,
 }
 
 /// An obstacle as the planner checks it.
@@ -34,6 +40,9 @@ struct PlanningObstacle {
     shape: ObstacleShape,
     pose: Pose,
     ppose: PPose,
+    /// Radius of a ball about the pose's origin that holds the shape (m): for the cheap
+    /// lower bound that skips the exact test of a far pair.
+    bound_m: f64,
     padding_m: f64,
     /// Links with no clearance from it (pairs left out, as the solver's scene does).
     touch_links: TouchLinks,
@@ -62,6 +71,7 @@ impl PlanningWorld {
             margin_m,
             relax_at: Vec::new(),
             relax_base_m: 0.0,
+            segments: vec![(DVec3::ZERO, DVec3::ZERO); objective.capsules().len()],
         };
         world.set_obstacles(solver.scene().obstacles());
         world
@@ -83,6 +93,7 @@ impl PlanningWorld {
                 shape: o.shape.clone(),
                 pose: o.pose,
                 ppose,
+                bound_m: o.shape.bounding_radius_m(),
                 padding_m: o.padding_m,
                 touch_links: o.touch_links,
             });
@@ -161,13 +172,27 @@ impl PlanningWorld {
             return false;
         }
         let margin_m = self.margin_at_m(q);
-        for c in &self.capsules {
-            let (a, b) = c.world_segment(self.kin.link_pose(c.link));
+        for (c, segment) in self.capsules.iter().zip(&mut self.segments) {
+            *segment = c.world_segment(self.kin.link_pose(c.link));
+        }
+        // Far pairs are skipped by balls about the capsules and the obstacles, then by the
+        // shape's cheap lower bound; the rest get the exact test.
+        for (c, &(a, b)) in self.capsules.iter().zip(&self.segments) {
+            let (mid, half_m) = ((a + b) * 0.5, 0.5 * a.distance(b) + c.radius_m);
             for o in &self.obstacles {
                 if o.touch_links.contains(c.link) {
                     continue;
                 }
                 let reach_m = o.padding_m + margin_m;
+                let apart_m = half_m + o.bound_m + reach_m;
+                if mid.distance_squared(o.pose.translation) > apart_m * apart_m {
+                    continue;
+                }
+                if capsule_obstacle_lower_bound_m(a, b, c.radius_m, &o.shape, &o.pose, o.bound_m)
+                    > reach_m
+                {
+                    continue;
+                }
                 if capsule_obstacle(a, b, c.radius_m, &o.shape, &o.pose, &o.ppose, reach_m)
                     .is_some()
                 {
@@ -175,12 +200,23 @@ impl PlanningWorld {
                 }
             }
         }
-        let kin = &self.kin;
+        let (capsules, segments) = (&self.capsules, &self.segments);
         self.self_pairs
             .iter()
             .zip(&self.self_floors_m)
             .all(|(&(i, j), floor)| {
-                self.capsules[i].distance_to_m(&self.capsules[j], kin) > *floor - 1e-9
+                let ((a0, a1), (b0, b1)) = (segments[i], segments[j]);
+                let radii_m = capsules[i].radius_m + capsules[j].radius_m;
+                let floor_m = *floor - 1e-9;
+                // The balls about the two capsules bound their distance from below.
+                let balls_m = ((a0 + a1) - (b0 + b1)).length() * 0.5
+                    - 0.5 * (a0.distance(a1) + b0.distance(b1))
+                    - radii_m;
+                if balls_m > floor_m {
+                    return true;
+                }
+                let (p, r) = closest_between_segments(a0, a1, b0, b1);
+                p.distance(r) - radii_m > floor_m
             })
     }
 

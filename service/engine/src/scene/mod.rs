@@ -28,6 +28,7 @@ pub use collision_scene::{
 pub use decomposition::{DecomposeError, DecomposeSettings, decompose_mesh};
 pub use hull::{ConvexHull, HullBuildError, HullSettings, MAX_COORDINATE_M};
 pub use mesh::{MeshBuildError, TriangleMesh};
+pub(crate) use narrow::capsule_obstacle_lower_bound_m;
 pub use narrow::{Proximity, capsule_obstacle};
 pub use obstacle::{MAX_OBSTACLE_EXTENT_M, Obstacle, ObstacleId, ObstacleShape, TouchLinks};
 pub use scene_cloud::{

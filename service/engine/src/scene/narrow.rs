@@ -142,7 +142,7 @@ pub fn capsule_obstacle(
 /// to the bounding ball, while the core segment stays outside those. When it may reach
 /// inside, the distance is minus a push-out depth, which along any direction is at most the
 /// obstacle's reach there plus the farther end's: so at least `-(end + bound) - radius`.
-pub(super) fn capsule_obstacle_lower_bound_m(
+pub(crate) fn capsule_obstacle_lower_bound_m(
     a: DVec3,
     b: DVec3,
     radius_m: f64,
