@@ -135,10 +135,11 @@ const LIMIT_HOLD_MIN_ERROR_M: f64 = 0.05;
 /// Whether a joint with finite limits is within `fraction` of its range of either limit at
 /// `q` (see `EscapeSettings::limit_hold_fraction`).
 fn at_joint_limit(model: &RobotModel, q: &[f64], fraction: f64) -> bool {
-    model.joints().iter().zip(q).any(|(j, &q)| {
-        let band = fraction * (j.upper - j.lower);
-        band.is_finite() && (q - j.lower < band || j.upper - q < band)
-    })
+    model
+        .joints()
+        .iter()
+        .zip(q)
+        .any(|(j, &q)| j.limit_band(q, fraction).is_some())
 }
 
 /// After an arrival among obstacles, a goal that moves this share of `hand_back_m` from the

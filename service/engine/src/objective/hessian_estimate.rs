@@ -116,12 +116,10 @@ impl Objective {
         let band = self.terms.joint_limits.band;
         for (i, (joint, &qi)) in model.joints().iter().zip(q).enumerate() {
             let mut d = diagonal;
-            let range = joint.upper - joint.lower;
-            if wl > 0.0 && range.is_finite() && range > 0.0 {
-                let width = band * range;
-                if qi > joint.upper - width || qi < joint.lower + width {
-                    d += 2.0 * wl / (width * width);
-                }
+            // The band's `w u^2` has curvature `2 w / width^2` inside it.
+            if wl > 0.0 && joint.limit_band(qi, band).is_some() {
+                let width = band * (joint.upper - joint.lower);
+                d += 2.0 * wl / (width * width);
             }
             out[i * n + i] += d;
         }

@@ -26,20 +26,10 @@ impl ObjectiveTerm for JointLimits {
     fn eval(&mut self, ctx: &EvalContext<'_>, weight: f64, grad: &mut [f64]) -> f64 {
         let mut value = 0.0;
         for ((joint, &q), g) in ctx.model.joints().iter().zip(ctx.q).zip(grad.iter_mut()) {
-            let range = joint.upper - joint.lower;
-            if !range.is_finite() || range <= 0.0 {
-                continue;
+            if let Some((u, du)) = joint.limit_band(q, self.band) {
+                value += u * u;
+                *g += weight * 2.0 * u * du;
             }
-            let width = self.band * range;
-            let (u, du) = if q > joint.upper - width {
-                ((q - (joint.upper - width)) / width, 1.0 / width)
-            } else if q < joint.lower + width {
-                (((joint.lower + width) - q) / width, -1.0 / width)
-            } else {
-                continue;
-            };
-            value += u * u;
-            *g += weight * 2.0 * u * du;
         }
         value
     }

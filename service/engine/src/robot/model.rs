@@ -62,6 +62,29 @@ pub struct Joint {
     pub child: LinkId,
 }
 
+impl Joint {
+    /// How far `q` has entered the band of `fraction` of the joint's range next to either
+    /// limit: `(u, du/dq)`, `u` from 0 at the band's inner edge to 1 at the limit (and on
+    /// beyond it), `du/dq = +-1 / width`. `None` in the interior, and for a joint with no
+    /// finite, positive range (a continuous joint).
+    #[inline]
+    #[must_use]
+    pub fn limit_band(&self, q: f64, fraction: f64) -> Option<(f64, f64)> {
+        let range = self.upper - self.lower;
+        if !range.is_finite() || range <= 0.0 {
+            return None;
+        }
+        let width = fraction * range;
+        if q > self.upper - width {
+            Some(((q - (self.upper - width)) / width, 1.0 / width))
+        } else if q < self.lower + width {
+            Some((((self.lower + width) - q) / width, -1.0 / width))
+        } else {
+            None
+        }
+    }
+}
+
 /// A movable URDF joint off the chains (a gripper finger, a mimic joint), held at one value
 /// as a fixed transform: it is no degree of freedom.
 #[derive(Debug, Clone, PartialEq)]
