@@ -464,58 +464,6 @@ fn the_escape_reaches_the_goal_under_the_plate_without_touching_it() {
 /// After the escape has arrived, the goal moves 1.5 cm under the plate (less than
 /// `hand_back_m`, so the attraction stays): the goal's configuration is found again from the
 /// arrival and the attraction follows it to the new goal, with no new plan.
-/// A path's end that reaches the goal is arrived at even while the tip is held off the goal
-/// farther than the hand-back distance (here by a ball beside the goal, the distance 4 mm),
-/// so the arrival's attraction pulls the arm onto it; handing back to the plain goal there
-/// left the tip centimetres short of picks among a cage's bars for good. An end that does
-/// not reach the goal (it moved after the plan) is still handed back.
-#[test]
-fn a_path_s_end_that_reaches_the_goal_is_arrived_at_though_the_tip_is_held_off() {
-    let mut s = solver("ur5", DT_S);
-    let (plate, goal) = plate_scene(&mut s);
-    let (p_goal, _) = s.resolve_goal(0, &goal);
-    s.scene_mut()
-        .add(Obstacle {
-            id: 2,
-            shape: ObstacleShape::Sphere { radius_m: 0.03 },
-            pose: Pose::new(DMat3::IDENTITY, p_goal + DVec3::new(0.0, 0.10, 0.0)),
-            padding_m: 0.0,
-            touch_links: TouchLinks::NONE,
-        })
-        .unwrap();
-    let settings = EscapeSettings {
-        hand_back_m: 0.004,
-        ..EscapeSettings::default()
-    };
-    let mut d = Driven::new(&s, settings);
-    let (error, closest) = d.run(&mut s, goal, &plate, 3000);
-    assert_eq!(d.phase(), EscapePhase::Arrived, "{:?}", d.escape.counts());
-    // Handed back at the end, the ball held the tip 9.9 mm off.
-    assert!(error < 0.006, "{error} m; {:?}", d.escape.counts());
-    assert!(closest > 0.0, "touched the plate ({closest} m)");
-    // The same, the goal moved 3 cm off the path's end once the follow has begun: the end
-    // no longer reaches it, and the arm is handed back to the plain goal without arriving.
-    let mut s = solver("ur5", DT_S);
-    let (plate, goal) = plate_scene(&mut s);
-    let mut d = Driven::new(&s, settings);
-    for _ in 0..3000 {
-        if d.phase() == EscapePhase::Following {
-            break;
-        }
-        d.run(&mut s, goal, &plate, 1);
-    }
-    assert_eq!(d.phase(), EscapePhase::Following);
-    let moved = EeGoal::absolute(goal.position_m + DVec3::new(0.0, 0.03, 0.0), goal.rotation);
-    assert!(0.03 < settings.goal_moved_m, "the follow goes on");
-    for _ in 0..3000 {
-        if d.phase() != EscapePhase::Following {
-            break;
-        }
-        d.run(&mut s, moved, &plate, 1);
-    }
-    assert_eq!(d.phase(), EscapePhase::Idle, "{:?}", d.escape.counts());
-}
-
 #[test]
 fn a_goal_moved_a_little_after_the_arrival_is_retargeted_and_reached() {
     let mut s = solver("ur5", DT_S);

@@ -281,37 +281,6 @@ impl Escape {
         });
     }
 
-    /// The largest pose error (position plus rotation at `ROTATION_M_PER_RAD`, m) of the
-    /// path's last configuration to the goals.
-    fn end_error_m(&mut self, model: &RobotModel) -> f64 {
-        let last = self.waypoints.max(1) - 1;
-        let _ = self
-            .kin
-            .update(model, &self.path[last * self.dof..(last + 1) * self.dof]);
-        model
-            .chains()
-            .iter()
-            .zip(&self.goals)
-            .map(|(chain, (p, r))| {
-                let pose = self.kin.link_pose(chain.tip);
-                let turn = DQuat::from_mat3(&pose.rotation)
-                    .normalize()
-                    .angle_between(DQuat::from_mat3(r).normalize());
-                (pose.translation - *p).length() + ROTATION_M_PER_RAD * turn
-            })
-            .fold(0.0, f64::max)
-    }
-
-    /// The path's end is reached: phase [`EscapePhase::Arrived`], the error floor at
-    /// `pose_m`.
-    fn arrive(&mut self, pose_m: f64) {
-        self.counts.completed += 1;
-        self.phase = EscapePhase::Arrived;
-        self.awaiting = false;
-        self.floor_m = pose_m;
-        self.detector.reset();
-    }
-
     fn end(&mut self, phase: EscapePhase) {
         self.phase = phase;
         self.waypoints = 0;
@@ -624,7 +593,11 @@ impl Escape {
                     self.stalled_s += dt;
                 }
                 if self.s >= end && error_m < self.settings.hand_back_m {
-                    self.arrive(pose_m);
+                    self.counts.completed += 1;
+                    self.phase = EscapePhase::Arrived;
+                    self.awaiting = false;
+                    self.floor_m = pose_m;
+                    self.detector.reset();
                     return EscapeRequest::None;
                 }
                 if self.retarget && !self.awaiting {
@@ -633,21 +606,10 @@ impl Escape {
                 if self.stalled_s >= self.settings.stall_s {
                     self.stalled_s = 0.0;
                     if self.s >= end {
-                        if self.end_error_m(solver.model()) < self.settings.hand_back_m {
-                            // Held off goals that the path's end reaches: the environment
-                            // term holds the arm off that configuration against the following
-                            // attraction; the arrival's stronger one pulls it there (handing
-                            // back left the tip centimetres short of a pick among a cage's
-                            // bars, for good).
-                            self.arrive(pose_m);
-                        } else {
-                            // At an end that does not reach the goals (they moved on, or the
-                            // planner settled for the nearest pose): as near as the arm comes;
-                            // the plain goal takes over and the detector watches the error
-                            // above this.
-                            self.floor_m = pose_m;
-                            self.end(EscapePhase::Idle);
-                        }
+                        // At the end but held off the goal (as near as the arm comes): the
+                        // plain goal takes over and the detector watches the error above this.
+                        self.floor_m = pose_m;
+                        self.end(EscapePhase::Idle);
                         return EscapeRequest::None;
                     }
                     if !self.awaiting {

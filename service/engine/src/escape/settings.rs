@@ -65,10 +65,7 @@ pub struct EscapeSettings {
     /// box (`cik-bench escape`).
     pub arrived_attraction_weight: f64,
     /// At the path's end, once the tip is this close to the goal (m), the plain goal takes
-    /// over (with the end configuration's attraction kept until a goal moves this far). A tip
-    /// held farther off at the end for `stall_s` is arrived at too if the end configuration
-    /// itself is this close to the goal (position plus 0.1 m per rad of rotation), and
-    /// handed back to the plain goal if not.
+    /// over (with the end configuration's attraction kept until a goal moves this far).
     pub hand_back_m: f64,
     /// A followed path whose sub-goal has not advanced for this long (s) is replanned.
     pub stall_s: f64,
