@@ -491,7 +491,7 @@ mod tests {
         for key in ["dead_ends", "planned", "succeeded", "failed", "replans"] {
             assert!(cell["CIK+E"]["escape"][key].is_u64(), "escape.{key}");
         }
-        // A plan answered (or failed) means a planning time: positive, at most the bound.
+        // A plan answered (or failed) means planning times: positive, the p99 below the max.
         let answered = cell["CIK+E"]["escape"]["planned"].as_u64().unwrap()
             + cell["CIK+E"]["escape"]["failed"].as_u64().unwrap();
         if answered > 0 {
