@@ -10,7 +10,7 @@ use crate::optimizer::BoxOptimizer;
 use crate::robot::{Kinematics, Pose, RobotModel};
 use crate::scene::{
     LinkCapsule, Obstacle, ObstacleShape, TouchLinks, capsule_obstacle,
-    capsule_obstacle_lower_bound_m, closest_between_segments,
+    capsule_obstacle_lower_bound_m,
 };
 use crate::solver::Solver;
 
@@ -206,17 +206,14 @@ impl PlanningWorld {
             .zip(&self.self_floors_m)
             .all(|(&(i, j), floor)| {
                 let ((a0, a1), (b0, b1)) = (segments[i], segments[j]);
-                let radii_m = capsules[i].radius_m + capsules[j].radius_m;
                 let floor_m = *floor - 1e-9;
                 // The balls about the two capsules bound their distance from below.
                 let balls_m = ((a0 + a1) - (b0 + b1)).length() * 0.5
                     - 0.5 * (a0.distance(a1) + b0.distance(b1))
-                    - radii_m;
-                if balls_m > floor_m {
-                    return true;
-                }
-                let (p, r) = closest_between_segments(a0, a1, b0, b1);
-                p.distance(r) - radii_m > floor_m
+                    - capsules[i].radius_m
+                    - capsules[j].radius_m;
+                balls_m > floor_m
+                    || capsules[i].distance_at_m(segments[i], &capsules[j], segments[j]) > floor_m
             })
     }
 

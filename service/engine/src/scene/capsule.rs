@@ -67,8 +67,24 @@ impl LinkCapsule {
     #[inline]
     #[must_use]
     pub fn distance_to_m(&self, other: &Self, kin: &Kinematics) -> f64 {
-        let (a0, a1) = self.world_segment(kin.link_pose(self.link));
-        let (b0, b1) = other.world_segment(kin.link_pose(other.link));
+        self.distance_at_m(
+            self.world_segment(kin.link_pose(self.link)),
+            other,
+            other.world_segment(kin.link_pose(other.link)),
+        )
+    }
+
+    /// As [`LinkCapsule::distance_to_m`], with both core segments already placed in the base
+    /// frame (`segment` this capsule's, `other_segment` the other's).
+    #[inline]
+    #[must_use]
+    pub fn distance_at_m(
+        &self,
+        segment: (DVec3, DVec3),
+        other: &Self,
+        other_segment: (DVec3, DVec3),
+    ) -> f64 {
+        let ((a0, a1), (b0, b1)) = (segment, other_segment);
         let (p, r) = closest_between_segments(a0, a1, b0, b1);
         p.distance(r) - self.radius_m - other.radius_m
     }
